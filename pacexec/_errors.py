@@ -1,0 +1,95 @@
+"""Every exception pacexec raises on purpose, in one place.
+
+The hierarchy::
+
+    PacexecError                      base of everything below
+    ├── ClockError                    the event loop cannot go on
+    │   ├── DeadlockError             nothing ready, no timer, no outside work: nobody can wake
+    │   ├── LivelockError             too many loop iterations without time advancing
+    │   └── UnsupportedOnVirtualClock real I/O (sockets, subprocesses, signals) on the virtual clock
+    ├── ScenarioError (ValueError)    a scenario file or value is wrong; names the field
+    ├── DataSetError (ValueError)     a learned data set is missing, corrupt or for other parameters
+    ├── MissionError                  a mission could not finish normally
+    │   ├── MotionError               the motion controller raised or did not answer in time
+    │   ├── ObservationError          observing failed or timed out after every retry
+    │   └── PlannerError              the planner raised
+    └── ...
+
+Messages say what was expected and what came instead.
+"""
+
+from __future__ import annotations
+
+__all__ = [
+    "ClockError",
+    "DataSetError",
+    "DeadlockError",
+    "LivelockError",
+    "MissionError",
+    "MotionError",
+    "ObservationError",
+    "PacexecError",
+    "PlannerError",
+    "ScenarioError",
+    "UnsupportedOnVirtualClock",
+]
+
+
+class PacexecError(Exception):
+    """Base class of every error pacexec raises on purpose."""
+
+
+class ClockError(PacexecError, RuntimeError):
+    """The event loop cannot go on."""
+
+
+class DeadlockError(ClockError):
+    """Nothing is ready, no timer is pending and no outside work is outstanding.
+
+    On a wall clock the program would hang for ever; the virtual clock says so at once. The
+    message names every waiting task and the line where it awaits.
+    """
+
+
+class LivelockError(ClockError):
+    """The loop ran more iterations than allowed without time advancing."""
+
+
+class UnsupportedOnVirtualClock(ClockError, NotImplementedError):  # noqa: N818
+    """Real I/O (sockets, subprocesses, signal handlers) was asked of the virtual clock."""
+
+
+class ScenarioError(PacexecError, ValueError):
+    """A scenario document or value is wrong.
+
+    ``field`` is the dotted path of the offending field (empty for the whole document) and
+    ``problem`` says what was expected; ``str(error)`` is a one-line message for a user.
+    """
+
+    def __init__(self, field: str, problem: str, *, source: str | None = None) -> None:
+        self.field = field
+        self.problem = problem
+        self.source = source
+        where = f"{source}: " if source else ""
+        what = f"{field}: " if field else ""
+        super().__init__(f"{where}{what}{problem}")
+
+
+class DataSetError(PacexecError, ValueError):
+    """A learned data set is missing, corrupt, or was made for other parameters."""
+
+
+class MissionError(PacexecError):
+    """A mission could not finish normally; ``cause`` says why."""
+
+
+class MotionError(MissionError):
+    """The motion controller raised, or did not answer within its deadline."""
+
+
+class ObservationError(MissionError):
+    """Observing failed or timed out after every retry."""
+
+
+class PlannerError(MissionError):
+    """The planner raised while refining."""

@@ -1,0 +1,238 @@
+"""The 1-D gate world of Miura and Shirai (1998), section 1 of the model page.
+
+Pure numpy/scipy, no asyncio. Everything here is a function of a validated :class:`World` and of
+Gaussian beliefs about the gate width ``w``; the functions broadcast over numpy arrays so the
+planner can evaluate many bins and observation points at once.
+
+::
+
+    detour (hallway) <---- x0 ------------- x* --[gate at x_gate]---- l_after ----> destination
+
+Units are metres and seconds; every cost is an expected time in seconds.
+
+Choices this module makes where the model page leaves room:
+
+- The prior is given either as ``mu0`` or as ``p_passable`` (mu0 = W + sigma0 * Phi^-1(p)); with
+  neither, ``p_passable = 0.4``, the paper's middle case.
+- Vision noise ``s(x) = a * (x* - x)^n`` for ``x < x*`` and exactly 0 at and beyond x*.
+- Classification boundaries are strict (``mu1 - k*s1 > W`` is passable), so a measurement that
+  lands exactly on a boundary is "unknown"; this has probability zero and only matters for
+  hand-written tests.
+- At ``x*`` (``s = 0``) the posterior is the measurement itself, so the outcome is passable when
+  ``z > W`` and impassable otherwise; the unknown outcome has probability 0 and an empty
+  z-interval ``[W, W]``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Self
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+from scipy.special import ndtr, ndtri
+
+__all__ = [
+    "Belief",
+    "Outcomes",
+    "World",
+    "detour_cost",
+    "feasible_cost",
+    "improvement_upper_bound",
+    "outcomes",
+    "pass_cost",
+    "posterior",
+    "prob_passable",
+    "vision_sigma",
+]
+
+FloatArray = NDArray[np.float64]
+
+#: The prior probability of a passable gate when a scenario gives neither mu0 nor p_passable.
+DEFAULT_P_PASSABLE = 0.4
+
+
+class World(BaseModel):
+    """Parameters of the gate world, with the model page's defaults (metres, seconds).
+
+    Immutable and validated: geometry must satisfy ``x0 < x_star <= x_gate``; exactly one of
+    ``mu0`` and ``p_passable`` may be given.
+    """
+
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+    x0: float = Field(0.0, description="start of the robot [m]")
+    x_star: float = Field(10.0, description="zero-uncertainty point, just before the gate [m]")
+    x_gate: float = Field(10.5, description="position of the gate [m]")
+    l_after: float = Field(5.0, ge=0.0, description="distance from the gate to the destination [m]")
+    l_detour: float = Field(
+        30.0, gt=0.0, description="distance from x0 through the hallway to the destination [m]"
+    )
+    v_max: float = Field(0.5, gt=0.0, description="top speed of the robot [m/s]")
+    t_obs: float = Field(2.0, ge=0.0, description="time of one observation [s]")
+    robot_width: float = Field(0.7, gt=0.0, description="robot width W [m]")
+    sigma0: float = Field(0.2, gt=0.0, description="prior standard deviation of the gate width [m]")
+    mu0: float | None = Field(None, description="prior mean of the gate width [m]")
+    p_passable: float | None = Field(
+        None, gt=0.0, lt=1.0, description="prior probability that the gate is passable"
+    )
+    vision_a: float = Field(0.01, ge=0.0, description="vision noise coefficient a [m^(1-n)]")
+    vision_n: float = Field(2.0, ge=0.0, description="vision noise exponent n")
+    k: float = Field(2.0, gt=0.0, description="confidence multiplier of the classification")
+    n_grid: int = Field(21, ge=2, le=10_001, description="candidate observation points on [x0, x*]")
+    n_bins: int = Field(8, ge=1, le=1024, description="bins K of an expanded unknown state")
+    tau: float = Field(
+        0.001, ge=0.0, description="modelled compute time of one (bin x action) evaluation [s]"
+    )
+
+    @model_validator(mode="after")
+    def _check_consistency(self) -> Self:
+        if not self.x0 < self.x_star:
+            raise ValueError(f"x0 must lie before x_star; got x0={self.x0}, x_star={self.x_star}")
+        if not self.x_star <= self.x_gate:
+            raise ValueError(
+                f"x_star must not lie beyond x_gate; got x_star={self.x_star}, x_gate={self.x_gate}"
+            )
+        if self.mu0 is not None and self.p_passable is not None:
+            raise ValueError("give mu0 or p_passable, not both")
+        return self
+
+    # -- derived quantities ----------------------------------------------------------------
+
+    @property
+    def prior_mean(self) -> float:
+        """mu0, from the field or from ``p_passable``."""
+        if self.mu0 is not None:
+            return self.mu0
+        p = DEFAULT_P_PASSABLE if self.p_passable is None else self.p_passable
+        return float(self.robot_width + self.sigma0 * ndtri(p))
+
+    @property
+    def prior(self) -> Belief:
+        """The prior belief N(mu0, sigma0^2) about the gate width."""
+        return Belief(self.prior_mean, self.sigma0)
+
+    @property
+    def grid(self) -> FloatArray:
+        """Candidate observation points, evenly spaced on [x0, x*], x* included."""
+        return np.linspace(self.x0, self.x_star, self.n_grid)
+
+
+@dataclass(frozen=True, slots=True)
+class Belief:
+    """A Gaussian belief N(mu, sigma^2) about the gate width [m]."""
+
+    mu: float
+    sigma: float
+
+
+def vision_sigma(world: World, x: ArrayLike) -> FloatArray:
+    """Standard deviation s(x) = a * (x* - x)^n of one observation at ``x`` (0 at and past x*)."""
+    distance = np.maximum(world.x_star - np.asarray(x, dtype=np.float64), 0.0)
+    s = world.vision_a * distance**world.vision_n
+    # 0**0 == 1 would make an n = 0 camera noisy at x*; the page says x* measures exactly.
+    return np.where(distance > 0.0, s, 0.0)
+
+
+def posterior(
+    mu: ArrayLike, sigma: ArrayLike, z: ArrayLike, s: ArrayLike
+) -> tuple[FloatArray, FloatArray]:
+    """Posterior (mu1, s1) after measuring ``z`` with noise ``s``; ``s == 0`` is exact."""
+    mu_a, sigma_a, z_a, s_a = np.broadcast_arrays(
+        *(np.asarray(v, dtype=np.float64) for v in (mu, sigma, z, s))
+    )
+    exact = s_a == 0.0
+    safe_s = np.where(exact, 1.0, s_a)
+    var1 = np.where(exact, 0.0, 1.0 / (1.0 / sigma_a**2 + 1.0 / safe_s**2))
+    mu1 = np.where(exact, z_a, var1 * (mu_a / sigma_a**2 + z_a / safe_s**2))
+    return mu1, np.sqrt(var1)
+
+
+def prob_passable(world: World, mu: ArrayLike, sigma: ArrayLike) -> FloatArray:
+    """p(b) = P(w > W | b) for a Gaussian belief (a point mass where sigma == 0)."""
+    mu_a = np.asarray(mu, dtype=np.float64)
+    sigma_a = np.asarray(sigma, dtype=np.float64)
+    margin = mu_a - world.robot_width
+    with np.errstate(divide="ignore", invalid="ignore"):
+        smooth = ndtr(margin / np.where(sigma_a > 0.0, sigma_a, 1.0))
+    return np.asarray(np.where(sigma_a > 0.0, smooth, (margin > 0.0) * 1.0), dtype=np.float64)
+
+
+@dataclass(frozen=True, slots=True)
+class Outcomes:
+    """The three outcomes of observing at x from belief N(mu, sigma^2), before observing.
+
+    All fields broadcast to the same shape. ``z_lo``/``z_hi`` bound the measurements that leave
+    the state unknown; ``pred_sd`` is the standard deviation of the predictive z ~ N(mu, sigma^2
+    + s^2); ``s1`` the posterior standard deviation (the same for every z).
+    """
+
+    p_pass: FloatArray
+    p_imp: FloatArray
+    p_unknown: FloatArray
+    z_lo: FloatArray
+    z_hi: FloatArray
+    pred_sd: FloatArray
+    s1: FloatArray
+
+
+def outcomes(world: World, mu: ArrayLike, sigma: ArrayLike, x: ArrayLike) -> Outcomes:
+    """Closed-form outcome probabilities and unknown z-interval of observing at ``x``.
+
+    The posterior mean is linear in z, mu1 = s1^2 (mu/sigma^2 + z/s^2), so "passable"
+    (mu1 - k s1 > W) is z > z_hi and "impassable" (mu1 + k s1 < W) is z < z_lo with
+    z_hi = s^2 ((W + k s1)/s1^2 - mu/sigma^2) and z_lo likewise with -k.
+    """
+    s = vision_sigma(world, x)
+    mu_a, sigma_a, s_a = np.broadcast_arrays(
+        np.asarray(mu, dtype=np.float64), np.asarray(sigma, dtype=np.float64), s
+    )
+    width = world.robot_width
+    exact = s_a == 0.0
+    safe_s = np.where(exact, 1.0, s_a)
+    var1 = np.where(exact, 0.0, 1.0 / (1.0 / sigma_a**2 + 1.0 / safe_s**2))
+    s1 = np.sqrt(var1)
+    safe_var1 = np.where(exact, 1.0, var1)
+    z_hi = np.where(
+        exact, width, safe_s**2 * ((width + world.k * s1) / safe_var1 - mu_a / sigma_a**2)
+    )
+    z_lo = np.where(
+        exact, width, safe_s**2 * ((width - world.k * s1) / safe_var1 - mu_a / sigma_a**2)
+    )
+    pred_sd = np.sqrt(sigma_a**2 + s_a**2)
+    cdf_hi = ndtr((z_hi - mu_a) / pred_sd)
+    cdf_lo = ndtr((z_lo - mu_a) / pred_sd)
+    p_pass = 1.0 - cdf_hi
+    p_imp = cdf_lo
+    p_unknown = np.maximum(cdf_hi - cdf_lo, 0.0)
+    return Outcomes(p_pass, p_imp, p_unknown, z_lo, z_hi, pred_sd, s1)
+
+
+def pass_cost(world: World, x: ArrayLike) -> FloatArray:
+    """Time to go from ``x`` through the gate to the destination."""
+    return (world.x_gate - np.asarray(x, dtype=np.float64) + world.l_after) / world.v_max
+
+
+def detour_cost(world: World, x: ArrayLike) -> FloatArray:
+    """Time to turn back from ``x``, pass x0 and take the hallway to the destination."""
+    return (np.asarray(x, dtype=np.float64) - world.x0 + world.l_detour) / world.v_max
+
+
+def feasible_cost(world: World, x: ArrayLike, p: ArrayLike) -> FloatArray:
+    """F(x, b): move to x*, observe exactly, then pass (probability ``p = p(b)``) or detour."""
+    p_a = np.asarray(p, dtype=np.float64)
+    travel = (world.x_star - np.asarray(x, dtype=np.float64)) / world.v_max
+    return (
+        travel
+        + world.t_obs
+        + p_a * pass_cost(world, world.x_star)
+        + (1.0 - p_a) * detour_cost(world, world.x_star)
+    )
+
+
+def improvement_upper_bound(world: World, x: ArrayLike, p: ArrayLike) -> FloatArray:
+    """dC_ub = F(x, b) - [p pass(x) + (1 - p) detour(x)]: perfect information at no cost."""
+    p_a = np.asarray(p, dtype=np.float64)
+    informed = p_a * pass_cost(world, x) + (1.0 - p_a) * detour_cost(world, x)
+    return feasible_cost(world, x, p_a) - informed

@@ -1,0 +1,1 @@
+"""pytest plugin for pacexec (work in progress)."""
