@@ -1,10 +1,22 @@
 """pacexec: planning and acting in parallel for a mobile robot.
 
+The method of Miura and Shirai (1998): an anytime planner narrows the feasible subgoal space
+cycle by cycle while the robot keeps moving in ways every remaining candidate agrees with, and
+the robot commits when more thinking costs more than it gains. Planner and motion run as asyncio
+tasks; :class:`VirtualEventLoop` runs a mission in virtual time, deterministically.
+
 Users import from ``pacexec``; every module whose name starts with an underscore is private.
 """
 
 from __future__ import annotations
 
+from ._clock import Hold as Hold
+from ._clock import VirtualEventLoop as VirtualEventLoop
+from ._clock import charge as charge
+from ._clock import compute as compute
+from ._clock import hold as hold
+from ._clock import is_virtual as is_virtual
+from ._clock import run as run
 from ._errors import ClockError as ClockError
 from ._errors import DataSetError as DataSetError
 from ._errors import DeadlockError as DeadlockError
@@ -16,19 +28,114 @@ from ._errors import PacexecError as PacexecError
 from ._errors import PlannerError as PlannerError
 from ._errors import ScenarioError as ScenarioError
 from ._errors import UnsupportedOnVirtualClock as UnsupportedOnVirtualClock
+from ._executive import STRATEGIES as STRATEGIES
+from ._executive import Classification as Classification
+from ._executive import Commitment as Commitment
+from ._executive import Consistency as Consistency
+from ._executive import CycleRecord as CycleRecord
+from ._executive import CycleView as CycleView
+from ._executive import Executive as Executive
+from ._executive import Mission as Mission
+from ._executive import MissionResult as MissionResult
+from ._executive import Observation as Observation
+from ._executive import Strategy as Strategy
+from ._executive import Verdict as Verdict
+from ._executive import assess as assess
+from ._executive import free_commitment as free_commitment
+from ._executive import get_strategy as get_strategy
+from ._executive import paper_commitment as paper_commitment
+from ._executive import run_mission as run_mission
+from ._executive import run_mission_sync as run_mission_sync
+from ._executive import sequential_commitment as sequential_commitment
+from ._executive import stand_still as stand_still
+from ._executive import towards_p_star as towards_p_star
+from ._executive import towards_target_min as towards_target_min
+from ._motion import Robot as Robot
+from ._motion import SimulatedRobot as SimulatedRobot
+from ._optimal import OptimalResult as OptimalResult
+from ._optimal import optimal_plan as optimal_plan
+from ._planner import AnytimePlanner as AnytimePlanner
+from ._predictor import DataSet as DataSet
+from ._predictor import KnnPredictor as KnnPredictor
+from ._predictor import default_predictor as default_predictor
+from ._report import CycleReport as CycleReport
+from ._report import Planner as Planner
+from ._report import PlanningEpisode as PlanningEpisode
+from ._scenario import Scenario as Scenario
+from ._scenario import load_scenario as load_scenario
+from ._scenario import parse_scenario as parse_scenario
+from ._scenario import scenario_schema as scenario_schema
+from ._trace import FileSink as FileSink
+from ._trace import MemorySink as MemorySink
+from ._trace import Trace as Trace
+from ._trace import TraceSink as TraceSink
+from ._trace import read_trace as read_trace
+from ._world import Belief as Belief
+from ._world import World as World
 
 __version__ = "0.1.0"
 
 __all__ = [
+    "STRATEGIES",
+    "AnytimePlanner",
+    "Belief",
+    "Classification",
     "ClockError",
+    "Commitment",
+    "Consistency",
+    "CycleRecord",
+    "CycleReport",
+    "CycleView",
+    "DataSet",
     "DataSetError",
     "DeadlockError",
+    "Executive",
+    "FileSink",
+    "Hold",
+    "KnnPredictor",
     "LivelockError",
+    "MemorySink",
+    "Mission",
     "MissionError",
+    "MissionResult",
     "MotionError",
+    "Observation",
     "ObservationError",
+    "OptimalResult",
     "PacexecError",
+    "Planner",
     "PlannerError",
+    "PlanningEpisode",
+    "Robot",
+    "Scenario",
     "ScenarioError",
+    "SimulatedRobot",
+    "Strategy",
+    "Trace",
+    "TraceSink",
     "UnsupportedOnVirtualClock",
+    "Verdict",
+    "VirtualEventLoop",
+    "World",
+    "assess",
+    "charge",
+    "compute",
+    "default_predictor",
+    "free_commitment",
+    "get_strategy",
+    "hold",
+    "is_virtual",
+    "load_scenario",
+    "optimal_plan",
+    "paper_commitment",
+    "parse_scenario",
+    "read_trace",
+    "run",
+    "run_mission",
+    "run_mission_sync",
+    "scenario_schema",
+    "sequential_commitment",
+    "stand_still",
+    "towards_p_star",
+    "towards_target_min",
 ]

@@ -1,0 +1,10 @@
+"""``python -m pacexec``: the command line (see :mod:`pacexec._cli`)."""
+
+from __future__ import annotations
+
+import sys
+
+from ._cli import main
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,175 @@
+"""The mission trace: structlog events rendered as JSON lines, byte-identical run to run.
+
+pacexec never touches structlog's global configuration (an application embedding pacexec keeps
+its own logging as it is): each :class:`Trace` wraps its own sink with its own processors
+through :func:`structlog.wrap_logger`.
+
+Each line is one JSON object with sorted keys and compact separators. Every event carries
+``t``, the mission time [s] read from the running loop (on the virtual clock two runs with the
+same inputs therefore give the same bytes: there is no wall-clock timestamp, PID or host name).
+Floats are written with at most :data:`FLOAT_DIGITS` significant digits, so that
+``3.5000000000000004`` is written ``3.5``; non-finite floats (``min_c_new`` of an empty FSS is
+``inf``) become ``null``. Each line is written whole and flushed at once, so a trace cut short by
+an interrupted run is still valid JSON lines.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Callable, Mapping
+from pathlib import Path
+from types import TracebackType
+from typing import IO, Any, Protocol, Self
+
+import structlog
+from structlog.typing import EventDict, Processor, WrappedLogger
+
+__all__ = ["FLOAT_DIGITS", "FileSink", "MemorySink", "Trace", "TraceSink", "read_trace"]
+
+#: Significant digits of the floats in a trace.
+FLOAT_DIGITS = 10
+
+
+class TraceSink(Protocol):
+    """Where rendered trace lines go: one call per line, without the newline."""
+
+    def write_line(self, line: str) -> None: ...
+
+
+class MemorySink:
+    """Keeps the lines in memory (tests, and callers that want the trace as data)."""
+
+    def __init__(self) -> None:
+        self.lines: list[str] = []
+
+    def write_line(self, line: str) -> None:
+        self.lines.append(line)
+
+    @property
+    def events(self) -> list[dict[str, Any]]:
+        """The lines parsed back into dicts."""
+        return [json.loads(line) for line in self.lines]
+
+    @property
+    def text(self) -> str:
+        """The trace as it would be in a file."""
+        return "".join(line + "\n" for line in self.lines)
+
+
+class FileSink:
+    """Appends lines to a text file, flushing each whole line as soon as it is written."""
+
+    def __init__(self, path: str | Path) -> None:
+        self.path = Path(path)
+        self._file: IO[str] = self.path.open("w", encoding="utf-8", newline="\n")
+
+    def write_line(self, line: str) -> None:
+        # One write of the whole line, then flush: an interrupted run leaves whole lines only.
+        self._file.write(line + "\n")
+        self._file.flush()
+
+    def close(self) -> None:
+        self._file.close()
+
+    def __enter__(self) -> Self:
+        return self
+
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
+        self.close()
+
+
+class _SinkLogger:
+    """The structlog "wrapped logger": every log method writes the rendered line to the sink."""
+
+    def __init__(self, sink: TraceSink) -> None:
+        self._sink = sink
+
+    def msg(self, message: str) -> None:
+        self._sink.write_line(message)
+
+    info = debug = warning = error = critical = msg
+
+
+def _normalise(value: Any) -> Any:
+    if isinstance(value, bool) or value is None or isinstance(value, int | str):
+        return value
+    if isinstance(value, float):
+        if not math.isfinite(value):
+            return None
+        rounded = float(f"{value:.{FLOAT_DIGITS}g}")
+        return 0.0 if rounded == 0.0 else rounded  # no "-0.0"
+    if isinstance(value, Mapping):
+        return {str(k): _normalise(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_normalise(v) for v in value]
+    if hasattr(value, "item"):  # numpy scalars
+        return _normalise(value.item())
+    return str(value)
+
+
+def _render(_logger: WrappedLogger, _method: str, event_dict: EventDict) -> str:
+    return json.dumps(
+        _normalise(event_dict), sort_keys=True, separators=(",", ":"), allow_nan=False
+    )
+
+
+class Trace:
+    """A structured trace of one or more missions.
+
+    ``clock`` gives the time stamped on each event as ``t`` unless the event brings its own;
+    the executive sets it to the mission time of the running loop (:meth:`with_clock`).
+    ``context`` is bound to every event (the CLI binds ``strategy`` when it traces several).
+    """
+
+    def __init__(
+        self,
+        sink: TraceSink,
+        *,
+        clock: Callable[[], float] | None = None,
+        **context: Any,
+    ) -> None:
+        self.sink = sink
+        self._clock = clock
+        self._context = dict(context)
+        processors: list[Processor] = [self._stamp, _render]
+        self._log: Any = structlog.wrap_logger(
+            _SinkLogger(sink),
+            processors=processors,
+            wrapper_class=structlog.BoundLogger,
+            context_class=dict,
+            cache_logger_on_first_use=False,
+        ).bind(**self._context)
+
+    @classmethod
+    def in_memory(cls, **context: Any) -> Trace:
+        """A trace kept in a :class:`MemorySink` (``trace.sink.lines``, ``.events``)."""
+        return cls(MemorySink(), **context)
+
+    def bind(self, **context: Any) -> Trace:
+        """A trace to the same sink with more context on every event."""
+        return Trace(self.sink, clock=self._clock, **{**self._context, **context})
+
+    def with_clock(self, clock: Callable[[], float]) -> Trace:
+        """A trace to the same sink stamping ``t`` from ``clock``."""
+        return Trace(self.sink, clock=clock, **self._context)
+
+    def event(self, name: str, **fields: Any) -> None:
+        """Write one event ``name`` with ``fields`` (and ``t``, and the bound context)."""
+        self._log.info(name, **fields)
+
+    def _stamp(self, _logger: WrappedLogger, _method: str, event_dict: EventDict) -> EventDict:
+        if "t" not in event_dict and self._clock is not None:
+            event_dict["t"] = self._clock()
+        return event_dict
+
+
+def read_trace(path: str | Path) -> list[dict[str, Any]]:
+    """Parse a trace file back into its events."""
+    with Path(path).open(encoding="utf-8") as file:
+        return [json.loads(line) for line in file if line.strip()]

@@ -1,0 +1,30 @@
+# The default mission: the model page's world (Miura & Shirai 1998, Fig. 7) with every
+# parameter written out, and the paper's middle case, an initial p_passable of 0.4.
+# Shows: the parallel method at work: the robot drives towards the nearest subgoal candidate
+# while the planner narrows the FSS, and commits when more thinking would cost more than it
+# saves. Try `python -m pacexec scenarios/default.yaml --strategy all`.
+description: the model page's defaults, initial p_passable 0.4
+world:
+  x0: 0.0           # start of the robot [m]
+  x_star: 10.0      # zero-uncertainty point, just before the gate [m]
+  x_gate: 10.5      # the gate [m]
+  l_after: 5.0      # gate to destination [m]
+  l_detour: 30.0    # from x0 back through the hallway to the destination [m]
+  v_max: 0.5        # top speed [m/s]
+  t_obs: 2.0        # one observation [s]
+  robot_width: 0.7  # W [m]
+  sigma0: 0.2       # prior standard deviation of the gate width [m]
+  p_passable: 0.4   # initial P(w > W); sets the prior mean mu0
+  vision_a: 0.01    # vision noise s(x) = a (x* - x)^n [m]
+  vision_n: 2.0
+  k: 2.0            # confidence multiplier of the classification
+  n_grid: 21        # candidate observation points on [x0, x*]
+  n_bins: 8         # bins K of an expanded unknown state
+  tau: 0.05         # modelled compute time of one (bin x action) evaluation [s]; chosen
+                    # so that planning is a visible share of the sequential mission
+true_width: null    # null: sampled from the prior with the seed
+seed: 0
+strategy: parallel
+clock: virtual
+planner:
+  timing: modelled  # deterministic: tau per evaluation

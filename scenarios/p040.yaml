@@ -1,0 +1,9 @@
+# The paper's Fig. 11, third case: initial p_passable 0.4.
+# Shows: the FSS lies nearer x* still and the first action is faster again; here the
+# sequential method's planning takes a visible share of its mission time, which the parallel
+# method hides behind motion.
+description: Fig. 11, initial p_passable 0.4
+world:
+  p_passable: 0.4
+  tau: 0.05
+seed: 0
