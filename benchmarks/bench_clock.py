@@ -11,7 +11,7 @@ Each runs on pacexec's :class:`~pacexec._clock.VirtualEventLoop`, on ``async_sol
 asyncio's default loop doing the same number of ``asyncio.sleep(0)``. An *event* is one sleep
 completed; events per second are 100,000 over the real time of ``run_until_complete`` (the
 loop made beforehand), best of ``--repeat`` runs, the loops taking turns so that noise on a
-shared machine falls on all of them. looptime takes about 40 real seconds for the sequential
+shared machine falls on all of them. looptime takes 15 to 30 real seconds for the sequential
 workload on its defaults, so it runs once (``--looptime-repeat``).
 
 Virtual loops must end at the exact final time; pacexec's is asserted to the nanosecond. The
@@ -131,7 +131,7 @@ def version(distribution: str) -> str:
 
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.partition("\n")[0])
-    parser.add_argument("--repeat", type=int, default=5, help="runs per loop (best is kept)")
+    parser.add_argument("--repeat", type=int, default=7, help="runs per loop (best is kept)")
     parser.add_argument("--looptime-repeat", type=int, default=1, help="runs for looptime")
     parser.add_argument("--seed", type=int, default=20240601, help="seed of the many-task delays")
     parser.add_argument("--target", type=float, default=1.3, help="pacexec / solipsism, at least")

@@ -5,6 +5,20 @@ cycle by cycle while the robot keeps moving in ways every remaining candidate ag
 the robot commits when more thinking costs more than it gains. Planner and motion run as asyncio
 tasks; :class:`VirtualEventLoop` runs a mission in virtual time, deterministically.
 
+Embedding pacexec in an asyncio program takes three pieces:
+
+- a motion controller: a class with the five coroutines of :class:`Robot` (``position``,
+  ``move_to``, ``stop``, ``arrived``, ``observe``); optionally an own :class:`Planner` and own
+  criteria (:class:`Consistency`, :class:`Commitment`), combined in a :class:`Strategy`;
+- ``result = await Executive(world, robot, planner, strategy, trace=trace).run()`` inside the
+  program's running loop, on the wall clock or on the virtual one (:func:`run`);
+- the :class:`MissionResult` it returns (``outcome``, ``cause``, times, observations) and the
+  :class:`Trace` of its events, JSON lines in a :class:`TraceSink`.
+
+The ``examples/`` folder shows each: a robot behind a TCP connection, an application with a
+telemetry task and a watchdog, a user's pytest tests on the virtual clock. :mod:`pacexec.testing`
+has the pytest marker and a scripted planner; :class:`FaultyRobot` injects faults.
+
 Users import from ``pacexec``; every module whose name starts with an underscore is private.
 """
 
@@ -20,6 +34,7 @@ from ._clock import run as run
 from ._errors import ClockError as ClockError
 from ._errors import DataSetError as DataSetError
 from ._errors import DeadlockError as DeadlockError
+from ._errors import InjectedFault as InjectedFault
 from ._errors import LivelockError as LivelockError
 from ._errors import MissionError as MissionError
 from ._errors import MotionError as MotionError
@@ -50,6 +65,9 @@ from ._executive import sequential_commitment as sequential_commitment
 from ._executive import stand_still as stand_still
 from ._executive import towards_p_star as towards_p_star
 from ._executive import towards_target_min as towards_target_min
+from ._faults import FaultPlan as FaultPlan
+from ._faults import FaultRule as FaultRule
+from ._faults import FaultyRobot as FaultyRobot
 from ._motion import Robot as Robot
 from ._motion import SimulatedRobot as SimulatedRobot
 from ._optimal import OptimalResult as OptimalResult
@@ -61,6 +79,8 @@ from ._predictor import default_predictor as default_predictor
 from ._report import CycleReport as CycleReport
 from ._report import Planner as Planner
 from ._report import PlanningEpisode as PlanningEpisode
+from ._scenario import ExecutiveSettings as ExecutiveSettings
+from ._scenario import PlannerSettings as PlannerSettings
 from ._scenario import Scenario as Scenario
 from ._scenario import load_scenario as load_scenario
 from ._scenario import parse_scenario as parse_scenario
@@ -90,8 +110,13 @@ __all__ = [
     "DataSetError",
     "DeadlockError",
     "Executive",
+    "ExecutiveSettings",
+    "FaultPlan",
+    "FaultRule",
+    "FaultyRobot",
     "FileSink",
     "Hold",
+    "InjectedFault",
     "KnnPredictor",
     "LivelockError",
     "MemorySink",
@@ -105,6 +130,7 @@ __all__ = [
     "PacexecError",
     "Planner",
     "PlannerError",
+    "PlannerSettings",
     "PlanningEpisode",
     "Robot",
     "Scenario",

@@ -1,8 +1,9 @@
 """The command line: ``python -m pacexec SCENARIO`` and its subcommands.
 
 Exit status: 0 on success, 2 on a user's mistake (a bad file or value: one line on stderr that
-names the field, no traceback), 1 otherwise (a mission that ended in a fault, or a bug), 130
-when interrupted with Ctrl-C (after printing what was done so far).
+names the field, no traceback), 1 otherwise (a mission that ended in a fault: the summary, and
+one line on stderr with its cause; or a bug: a traceback), 130 when interrupted with Ctrl-C
+(after stopping the robot and printing what was done so far).
 
 Subcommands are looked up in :data:`SUBCOMMANDS` by the first argument; anything else is a
 scenario to run. A new subcommand (``sweep``) is one more entry there.
@@ -50,6 +51,7 @@ other commands:
   pacexec schema              print the JSON Schema of scenario files
   pacexec optimal SCENARIO    the optimal plan's expected cost with zero planning time (JSON)
   pacexec learn --out FILE    learn the improvement predictor's data set
+  pacexec sweep SCENARIO --samples N   every strategy over sampled worlds per p (Fig. 12)
 """
 
 
@@ -127,6 +129,9 @@ def _run(argv: Sequence[str], out: TextIO) -> int:
         p = scenario.world.p_passable
         title = f"{Path(args.scenario).name}" + (f" (p_passable {p:g})" if p is not None else "")
         plot_missions(results, scenario.world, args.plot, title=title)
+    for r in results:
+        if r.outcome != "normal":  # the summary has it too; stderr says it in one line
+            print(f"{PROG}: {r.strategy} mission: {r.outcome}: {r.cause}", file=sys.stderr)
     return EXIT_OK if all(r.outcome == "normal" for r in results) else EXIT_FAILURE
 
 
@@ -255,11 +260,24 @@ def _learn(argv: Sequence[str], out: TextIO) -> int:
     return learn_main(Path(args.out), quick=args.quick, workers=args.workers)
 
 
+def _sweep(argv: Sequence[str], out: TextIO) -> int:
+    from ._sweep import SWEEP_DESCRIPTION, add_sweep_arguments, sweep_command  # noqa: PLC0415
+
+    parser = _Parser(
+        prog=f"{PROG} sweep",
+        description=SWEEP_DESCRIPTION,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    add_sweep_arguments(parser)
+    return sweep_command(parser.parse_args(argv), out)
+
+
 SUBCOMMANDS: dict[str, Callable[[Sequence[str], TextIO], int]] = {
     "run": _run,
     "schema": _schema,
     "optimal": _optimal,
     "learn": _learn,
+    "sweep": _sweep,
 }
 """Subcommand name -> handler(argv after the name, stdout) -> exit status."""
 

@@ -106,9 +106,10 @@ def _seconds_to_ns(seconds: float) -> int:
 class Hold:
     """Outside work the virtual clock waits for; :meth:`release` it once it has called back.
 
-    Use it as a context manager around the ``await`` of the outside work's result, or call
-    :meth:`release` (from any thread, as often as you like). A hold that :func:`hold` made on a
-    loop that is not virtual does nothing.
+    Make it in the loop's thread before the work starts (:meth:`VirtualEventLoop.hold` or
+    :func:`hold`); use it as a context manager around the ``await`` of the work's result, or
+    call :meth:`release` (from any thread, as often as you like). A hold on a loop that is not
+    virtual (``loop=None``) does nothing.
     """
 
     __slots__ = ("_loop", "_released")
@@ -116,6 +117,9 @@ class Hold:
     def __init__(self, loop: VirtualEventLoop | None) -> None:
         self._loop = loop
         self._released = loop is None
+        if loop is not None:
+            with loop._hold_lock:
+                loop._holds += 1
 
     def release(self, _future: object = None) -> None:
         """Let time move again once no other hold is left; also usable as a done callback."""
@@ -171,7 +175,14 @@ class _Timer(_Handle, asyncio.TimerHandle):
     def __init__(
         self, when: float, callback: Any, args: Any, loop: VirtualEventLoop, context: Any
     ) -> None:
-        _Handle.__init__(self, callback, args, loop, context)
+        # _Handle.__init__'s lines, not a call to it, which would cost a tenth of the speed.
+        self._callback = callback
+        self._args = args
+        self._loop = loop
+        self._context = contextvars.copy_context() if context is None else context
+        self._cancelled = False
+        self._repr = None
+        self._source_traceback = extract_stack(sys._getframe(2)) if loop._debug else None
         self._when = when
         self._scheduled = False
 
@@ -365,8 +376,6 @@ class VirtualEventLoop(asyncio.BaseEventLoop):
 
     def hold(self) -> Hold:
         """Register outside work: time stands still until the returned hold is released."""
-        with self._hold_lock:
-            self._holds += 1
         return Hold(self)
 
     def run_in_executor(

@@ -13,7 +13,7 @@ The hierarchy::
     │   ├── MotionError               the motion controller raised or did not answer in time
     │   ├── ObservationError          observing failed or timed out after every retry
     │   └── PlannerError              the planner raised
-    └── ...
+    └── InjectedFault (RuntimeError)  a fault injected on purpose (FaultyRobot, scenario faults:)
 
 Messages say what was expected and what came instead.
 """
@@ -24,6 +24,7 @@ __all__ = [
     "ClockError",
     "DataSetError",
     "DeadlockError",
+    "InjectedFault",
     "LivelockError",
     "MissionError",
     "MotionError",
@@ -63,7 +64,8 @@ class ScenarioError(PacexecError, ValueError):
     """A scenario document or value is wrong.
 
     ``field`` is the dotted path of the offending field (empty for the whole document) and
-    ``problem`` says what was expected; ``str(error)`` is a one-line message for a user.
+    ``problem`` says what was expected; ``str(error)`` is a one-line message for a user (line
+    breaks in a key or a value are written ``\\n``).
     """
 
     def __init__(self, field: str, problem: str, *, source: str | None = None) -> None:
@@ -72,7 +74,9 @@ class ScenarioError(PacexecError, ValueError):
         self.source = source
         where = f"{source}: " if source else ""
         what = f"{field}: " if field else ""
-        super().__init__(f"{where}{what}{problem}")
+        # One line, whatever a key or a value held.
+        line = f"{where}{what}{problem}".replace("\r", "\\r").replace("\n", "\\n")
+        super().__init__(line)
 
 
 class DataSetError(PacexecError, ValueError):
@@ -93,3 +97,11 @@ class ObservationError(MissionError):
 
 class PlannerError(MissionError):
     """The planner raised while refining."""
+
+
+class InjectedFault(PacexecError, RuntimeError):  # noqa: N818 (a fault, not an error)
+    """A fault a :class:`~pacexec.FaultPlan` injected on purpose (``effect: raise``).
+
+    The executive treats it as any other exception of a robot call: it becomes a
+    :class:`MotionError` or an :class:`ObservationError` naming it.
+    """

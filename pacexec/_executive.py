@@ -43,6 +43,7 @@ from typing import TYPE_CHECKING, Any, Literal, Protocol, TypeVar
 
 from ._clock import is_virtual, run
 from ._errors import MissionError, MotionError, ObservationError, PlannerError
+from ._faults import FaultyRobot
 from ._motion import Robot, SimulatedRobot, detour_destination, gate_destination
 from ._report import CycleReport, Planner, PlanningEpisode
 from ._trace import Trace
@@ -82,9 +83,14 @@ __all__ = [
 T = TypeVar("T")
 
 Classification = Literal["passable", "impassable", "unknown"]
+"""What an observation tells the robot about the gate (the paper's Fig. 4)."""
 Route = Literal["gate", "detour"]
 Outcome = Literal["normal", "cancelled", "fault"]
 Timing = Literal["modelled", "measured", "none"]
+Fallback = Literal["feasible", "stop"]
+
+#: The deadline [s] of the stop sent on the way out when ``call_timeout`` is None.
+HALT_TIMEOUT = 5.0
 
 #: Positions closer than this [m] are the same point (robots arrive exactly, floats do not).
 EPS = 1e-9
@@ -172,13 +178,17 @@ class Verdict:
 class Consistency(Protocol):
     """Where the robot heads during the next cycle; ``None`` means stand still."""
 
-    def __call__(self, view: CycleView, /) -> float | None: ...
+    def __call__(self, view: CycleView, /) -> float | None:
+        """Return the point to head for during the next cycle, or None to stand still."""
+        ...
 
 
 class Commitment(Protocol):
     """Whether to stop refining and execute FP* now."""
 
-    def __call__(self, view: CycleView, /) -> Verdict: ...
+    def __call__(self, view: CycleView, /) -> Verdict:
+        """Return whether to commit now, and the name of the rule that decided."""
+        ...
 
 
 def _settled_or_exhausted(view: CycleView) -> Verdict | None:
@@ -397,10 +407,39 @@ async def _pump(episode: PlanningEpisode, channel: asyncio.Queue[CycleReport | _
 class Executive:
     """Runs one mission: plans with ``planner``, drives ``robot``, decides with ``strategy``.
 
-    Each robot call gets a deadline of ``call_timeout`` seconds (waiting for arrival and
-    observing get the expected duration on top); a call that raises or misses its deadline
-    ends the mission with outcome ``fault``. ``seed`` and ``true_width`` are only recorded in
-    the result. Use each executive for one :meth:`run`.
+    ``await executive.run()`` inside any running loop, virtual or wall clock, next to the
+    application's other tasks; it returns the :class:`MissionResult`. ``seed`` and
+    ``true_width`` are only recorded in the result. Use each executive for one :meth:`run`.
+
+    Each robot call gets a deadline of ``call_timeout`` seconds (waiting for arrival gets the
+    predicted travel time on top, observing ``t_obs``). How a mission ends, whatever happens
+    (``outcome`` and ``cause`` of the result; the trace's last event, ``end``, has both)::
+
+        situation                              what the executive does             outcome
+        -------------------------------------  ----------------------------------  ---------
+        a robot call raises or misses its      stop the robot; MotionError         fault
+          deadline (the motion controller)
+        the link to the robot drops            the same; the stop cannot reach     fault
+                                                 it (trace: stop-failed)
+        an observation raises or misses its    observe again where it stands, up   -
+          deadline                               to observe_retries more times
+        ... every try fails before x*          observe_fallback "feasible" (the    normal
+                                                 default): drive to x*, observe
+                                                 there exactly, pass or detour
+                                               observe_fallback "stop": stop;      fault
+                                                 ObservationError
+        ... every try fails at x*              stop; ObservationError              fault
+        the planner raises, or ends an         stop; PlannerError                  fault
+          episode without any report
+        no decision after max_episodes         stop; MissionError                  fault
+        the task running run() is cancelled    stop; CancelledError propagates     cancelled
+          (Ctrl-C, a watchdog, a TaskGroup)      (the result: partial())
+        a criterion, or pacexec, raises        stop; the exception propagates      fault
+
+    "stop" sends ``robot.stop()`` and awaits it within ``call_timeout`` (:data:`HALT_TIMEOUT`
+    if that is None); the trace records ``stop`` (with the reason: ``fault``, ``cancelled`` or
+    ``error``) or, if the robot does not answer, ``stop-failed`` with the error. The planner's
+    task is cancelled and awaited in every case, so no task of the mission outlives it.
     """
 
     def __init__(
@@ -413,15 +452,23 @@ class Executive:
         trace: Trace | None = None,
         call_timeout: float | None = 5.0,
         max_episodes: int = 1000,
+        observe_retries: int = 2,
+        observe_fallback: Fallback = "feasible",
         seed: int | None = None,
         true_width: float | None = None,
     ) -> None:
+        if observe_retries < 0:
+            raise ValueError(f"observe_retries must be >= 0; got {observe_retries}")
+        if observe_fallback not in ("feasible", "stop"):
+            raise ValueError(f"observe_fallback must be feasible or stop; got {observe_fallback!r}")
         self.world = world
         self.robot = robot
         self.planner = planner
         self.strategy = get_strategy(strategy)
         self.call_timeout = call_timeout
         self.max_episodes = max_episodes
+        self.observe_retries = observe_retries
+        self.observe_fallback: Fallback = observe_fallback
         self.seed = seed
         self.true_width = true_width
         self._base_trace = trace
@@ -448,7 +495,7 @@ class Executive:
     # -- public -----------------------------------------------------------------------------
 
     async def run(self) -> MissionResult:
-        """Run the mission to its end (or fault); on cancellation trace the end and re-raise."""
+        """Run the mission to its end (or fault); on cancellation stop, trace it, re-raise."""
         if self._loop is not None:
             raise RuntimeError("an Executive runs one mission; make a new one")
         self._loop = asyncio.get_running_loop()
@@ -458,11 +505,24 @@ class Executive:
             self._trace = self._base_trace.with_clock(self._now)
         try:
             await self._mission()
-        except asyncio.CancelledError:
-            self._finish("cancelled", "the mission was cancelled")
+        except asyncio.CancelledError as exc:
+            try:
+                await self._halt("cancelled")
+            finally:
+                self._finish("cancelled", str(exc) or "the mission was cancelled")
             raise
         except MissionError as exc:
-            return self._finish("fault", f"{type(exc).__name__}: {exc}")
+            try:
+                await self._halt("fault")
+            finally:
+                result = self._finish("fault", f"{type(exc).__name__}: {exc}")
+            return result
+        except Exception as exc:
+            try:
+                await self._halt("error")
+            finally:
+                self._finish("fault", f"internal error: {type(exc).__name__}: {exc}")
+            raise
         return self._finish("normal", None)
 
     def partial(self) -> MissionResult:
@@ -492,7 +552,21 @@ class Executive:
             self._episodes += 1
             point = await self._plan(self._episodes, belief)
             await self._drive(point, reason="observe")
-            belief, verdict = await self._observe(belief)
+            try:
+                belief, verdict = await self._observe(belief)
+            except ObservationError as exc:
+                if self.observe_fallback == "stop" or self._position >= world.x_star - EPS:
+                    raise
+                # The feasible plan: one exact observation at x*, nothing from the planner.
+                self._event(
+                    "fallback",
+                    plan="feasible",
+                    x=self._position,
+                    target=world.x_star,
+                    error=str(exc),
+                )
+                await self._drive(world.x_star, reason="fallback")
+                belief, verdict = await self._observe(belief)
             if verdict == "passable":
                 await self._pass_gate()
                 return
@@ -508,7 +582,12 @@ class Executive:
         self._planning_since = now
         x = await self._read_position()
         self._event("episode", episode=number, x=x, mu=belief.mu, sigma=belief.sigma)
-        episode = self.planner.episode(x, belief, number=number)
+        try:
+            episode = self.planner.episode(x, belief, number=number)
+        except Exception as exc:
+            raise PlannerError(
+                f"the planner raised {type(exc).__name__} starting episode {number}: {exc}"
+            ) from exc
         channel: asyncio.Queue[CycleReport | _Finished] = asyncio.Queue()
         task = asyncio.create_task(_pump(episode, channel), name=f"pacexec-planner-{number}")
         last: CycleView | None = None
@@ -599,10 +678,7 @@ class Executive:
     async def _observe(self, belief: Belief) -> tuple[Belief, Classification]:
         world = self.world
         x = await self._read_position()
-        t_start = self._now()
-        deadline = None if self.call_timeout is None else world.t_obs + self.call_timeout
-        z = await self._call("observe", self.robot.observe(world.t_obs), deadline, ObservationError)
-        self._observation_time += self._now() - t_start
+        z = await self._measure(x)
         s = float(vision_sigma(world, x))
         mu1, s1 = posterior(belief.mu, belief.sigma, z, s)
         new = Belief(float(mu1), float(s1))
@@ -621,6 +697,41 @@ class Executive:
             "observation", x=x, z=z, s=s, mu=new.mu, sigma=new.sigma, classification=verdict
         )
         return new, verdict
+
+    async def _measure(self, x: float) -> float:
+        """Observe where the robot stands (``x``), again after a failure; return the width z."""
+        t_obs = self.world.t_obs
+        deadline = None if self.call_timeout is None else t_obs + self.call_timeout
+        tries = 1 + self.observe_retries
+        attempt = 0
+        while True:
+            attempt += 1
+            t_start = self._now()
+            try:
+                z = await self._call(
+                    "observe", self.robot.observe(t_obs), deadline, ObservationError
+                )
+            except ObservationError as exc:
+                self._event("observation-failed", x=x, attempt=attempt, tries=tries, error=str(exc))
+                if attempt >= tries:
+                    raise ObservationError(f"{exc} ({tries} tries at x={x:g})") from exc
+                continue
+            finally:
+                self._observation_time += self._now() - t_start
+            return z
+
+    async def _halt(self, reason: str) -> None:
+        """Stop the robot on the way out of an abnormal end, within a deadline; never raises."""
+        timeout = HALT_TIMEOUT if self.call_timeout is None else self.call_timeout
+        try:
+            x = await self._call("stop", self.robot.stop(), timeout)
+        except MissionError as exc:
+            self._event("stop-failed", reason=reason, error=str(exc))
+            return
+        self._close_segment(x)
+        self._position = x
+        self._target = None
+        self._event("stop", x=x, reason=reason)
 
     async def _pass_gate(self) -> None:
         world = self.world
@@ -792,7 +903,9 @@ class Mission:
 
     ``seed`` and ``true_width`` override the scenario's; without a true width (in either) the
     width is sampled from the prior with the seed (:meth:`Scenario.random_streams`). ``planner``
-    replaces the factory of the planner (tests pass a scripted one).
+    replaces the factory of the planner (tests pass a scripted one). The scenario's ``faults:``
+    wrap the robot in a :class:`~pacexec.FaultyRobot` (seeded by the plan's seed, else the
+    mission's); :attr:`robot` stays the simulated robot itself.
     """
 
     def __init__(
@@ -811,16 +924,23 @@ class Mission:
         width, self.width_sampled, noise = self.scenario.random_streams()
         self.true_width = width
         self.robot = SimulatedRobot(world, true_width=width, rng=noise)
+        faults = self.scenario.faults
+        robot: Robot = self.robot
+        if faults.rules:
+            robot = FaultyRobot(self.robot, faults, seed=self.scenario.seed)
         timing = self.strategy.planner_timing or self.scenario.planner.timing
         self.planner = (planner or anytime_planner)(world, timing, self.scenario)
+        settings = self.scenario.executive
         self.executive = Executive(
             world,
-            self.robot,
+            robot,
             self.planner,
             self.strategy,
             trace=trace,
-            call_timeout=self.scenario.executive.call_timeout,
-            max_episodes=self.scenario.executive.max_episodes,
+            call_timeout=settings.call_timeout,
+            max_episodes=settings.max_episodes,
+            observe_retries=settings.observe_retries,
+            observe_fallback=settings.observe_fallback,
             seed=self.scenario.seed,
             true_width=width,
         )

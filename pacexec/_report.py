@@ -58,14 +58,21 @@ class PlanningEpisode(Protocol):
     abandons the episode (the executive does this when it commits).
     """
 
-    def __aiter__(self) -> AsyncIterator[CycleReport]: ...
+    def __aiter__(self) -> AsyncIterator[CycleReport]:
+        """The iterator of reports (usually the episode itself)."""
+        ...
 
-    async def __anext__(self) -> CycleReport: ...
+    async def __anext__(self) -> CycleReport:
+        """Run one cycle, charging its compute time to the clock; raise StopAsyncIteration
+        when the episode is exhausted."""
+        ...
 
     def robot_moved(self, position: float) -> None:
         """The robot is now at ``position``; candidates behind it are never offered again."""
 
-    async def aclose(self) -> None: ...
+    async def aclose(self) -> None:
+        """Abandon the episode: release what it holds. Called once, after the last cycle."""
+        ...
 
 
 @runtime_checkable

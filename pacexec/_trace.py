@@ -34,7 +34,9 @@ FLOAT_DIGITS = 10
 class TraceSink(Protocol):
     """Where rendered trace lines go: one call per line, without the newline."""
 
-    def write_line(self, line: str) -> None: ...
+    def write_line(self, line: str) -> None:
+        """Take one whole line (a JSON object), without its newline."""
+        ...
 
 
 class MemorySink:

@@ -25,6 +25,7 @@ Choices this module makes where the model page leaves room:
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Self
 
@@ -52,15 +53,19 @@ FloatArray = NDArray[np.float64]
 #: The prior probability of a passable gate when a scenario gives neither mu0 nor p_passable.
 DEFAULT_P_PASSABLE = 0.4
 
+#: Bounds of the vision noise before x* [m]: finer is "exact" in all but name, coarser is blind.
+MIN_VISION_SIGMA = 1e-9
+MAX_VISION_SIGMA = 1e6
+
 
 class World(BaseModel):
     """Parameters of the gate world, with the model page's defaults (metres, seconds).
 
-    Immutable and validated: geometry must satisfy ``x0 < x_star <= x_gate``; exactly one of
-    ``mu0`` and ``p_passable`` may be given.
+    Immutable and validated: every number is finite; geometry must satisfy
+    ``x0 < x_star <= x_gate``; at most one of ``mu0`` and ``p_passable`` may be given.
     """
 
-    model_config = ConfigDict(frozen=True, extra="forbid")
+    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
 
     x0: float = Field(0.0, description="start of the robot [m]")
     x_star: float = Field(10.0, description="zero-uncertainty point, just before the gate [m]")
@@ -73,11 +78,11 @@ class World(BaseModel):
     t_obs: float = Field(2.0, ge=0.0, description="time of one observation [s]")
     robot_width: float = Field(0.7, gt=0.0, description="robot width W [m]")
     sigma0: float = Field(0.2, gt=0.0, description="prior standard deviation of the gate width [m]")
-    mu0: float | None = Field(None, description="prior mean of the gate width [m]")
+    mu0: float | None = Field(None, gt=0.0, description="prior mean of the gate width [m]")
     p_passable: float | None = Field(
         None, gt=0.0, lt=1.0, description="prior probability that the gate is passable"
     )
-    vision_a: float = Field(0.01, ge=0.0, description="vision noise coefficient a [m^(1-n)]")
+    vision_a: float = Field(0.01, gt=0.0, description="vision noise coefficient a [m^(1-n)]")
     vision_n: float = Field(2.0, ge=0.0, description="vision noise exponent n")
     k: float = Field(2.0, gt=0.0, description="confidence multiplier of the classification")
     n_grid: int = Field(21, ge=2, le=10_001, description="candidate observation points on [x0, x*]")
@@ -96,6 +101,21 @@ class World(BaseModel):
             )
         if self.mu0 is not None and self.p_passable is not None:
             raise ValueError("give mu0 or p_passable, not both")
+        # Only x* measures exactly (the model page); the planner divides by the noise of every
+        # other grid point, so it must be a number a float can square, near and far.
+        # (In logarithms: a huge exponent must not overflow while we check it.)
+        step = (self.x_star - self.x0) / (self.n_grid - 1)
+        log_a = math.log10(self.vision_a)
+        log_near = log_a + self.vision_n * math.log10(step)
+        log_far = log_a + self.vision_n * math.log10(self.x_star - self.x0)
+        low, high = math.log10(MIN_VISION_SIGMA), math.log10(MAX_VISION_SIGMA)
+        if not (low <= min(log_near, log_far) and max(log_near, log_far) <= high):
+            raise ValueError(
+                f"vision noise s(x) = vision_a * (x_star - x)^vision_n must lie within "
+                f"[{MIN_VISION_SIGMA:g}, {MAX_VISION_SIGMA:g}] m on the grid before x_star; "
+                f"got 10^{log_near:.3g} m one grid step before x_star and 10^{log_far:.3g} m "
+                f"at x0"
+            )
         return self
 
     # -- derived quantities ----------------------------------------------------------------

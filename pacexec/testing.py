@@ -39,6 +39,26 @@ It is closed after the test.
 ``async def`` tests without the marker are left alone, to pytest-asyncio or anyio if they are
 installed; do not mark one test with both ``virtual_clock`` and ``asyncio``. Fixtures are
 synchronous: do asynchronous set-up inside the test.
+
+A planner that replays scripted reports, for testing a robot or a strategy's criteria without
+the real planner: :class:`ScriptedPlanner` (one list of reports per planning episode; each
+report's ``cycle_time`` passes on the clock before it is delivered), and :func:`cycle_report`
+to write reports with defaults for what a test does not care about::
+
+    import numpy as np
+    import pytest
+
+    from pacexec import Executive, SimulatedRobot, World
+    from pacexec.testing import ScriptedPlanner, cycle_report
+
+
+    @pytest.mark.virtual_clock
+    async def test_an_empty_fss_commits_at_once() -> None:
+        world = World()
+        robot = SimulatedRobot(world, true_width=0.8, rng=np.random.default_rng(0))
+        planner = ScriptedPlanner([[cycle_report(0, (), world.x_star, cycle_time=0.5)]])
+        result = await Executive(world, robot, planner).run()
+        assert (result.outcome, result.route, result.mission_time) == ("normal", "gate", 33.5)
 """
 
 from __future__ import annotations
@@ -50,10 +70,12 @@ from collections.abc import Iterator
 import pytest
 
 from ._clock import VirtualEventLoop
+from ._scripted import ScriptedEpisode, ScriptedPlanner, cycle_report
 
-__all__ = ["MARKER", "virtual_loop"]
+__all__ = ["MARKER", "ScriptedEpisode", "ScriptedPlanner", "cycle_report", "virtual_loop"]
 
 MARKER = "virtual_clock"
+"""The name of the marker that runs an ``async def`` test on a fresh virtual loop."""
 
 
 def pytest_configure(config: pytest.Config) -> None:

@@ -12,7 +12,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from test_executive import ScriptedPlanner, report
+from test_executive import report
 
 from pacexec import _executive
 from pacexec._cli import main
@@ -20,6 +20,7 @@ from pacexec._report import Planner
 from pacexec._scenario import Scenario
 from pacexec._trace import read_trace
 from pacexec._world import World
+from pacexec.testing import ScriptedPlanner
 
 ROOT = Path(__file__).resolve().parent.parent
 DEFAULT = str(ROOT / "scenarios" / "default.yaml")
@@ -202,8 +203,7 @@ class TestMistakes:
 
         assert status == 2
         assert err == (
-            f"pacexec: error: {bad}: world.v_max: Input should be a valid number, "
-            "unable to parse string as a number, got 'fast'\n"
+            f"pacexec: error: {bad}: world.v_max: Input should be a valid number, got 'fast'\n"
         )
 
     def test_a_yaml_error_says_the_line(
@@ -276,6 +276,9 @@ class TestExitStatus:
         assert "  outcome    cancelled: the mission was cancelled" in out
         assert err.strip().splitlines()[-1] == "pacexec: interrupted"
         assert read_trace(trace)[-1]["outcome"] == "cancelled"
+        # The robot was told to stop, and answered, before the trace ended.
+        assert read_trace(trace)[-2]["event"] == "stop"
+        assert read_trace(trace)[-2]["reason"] == "cancelled"
 
 
 class TestSubcommands:

@@ -11,7 +11,7 @@ from __future__ import annotations
 import asyncio
 import math
 from collections.abc import AsyncIterator, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -41,6 +41,7 @@ from pacexec._report import CycleReport, Planner, PlanningEpisode
 from pacexec._scenario import Scenario
 from pacexec._trace import MemorySink, Trace
 from pacexec._world import Belief, World
+from pacexec.testing import ScriptedEpisode, ScriptedPlanner, cycle_report
 
 WORLD = World()
 INF = math.inf
@@ -61,64 +62,19 @@ def report(
     origin: float = 0.0,
 ) -> CycleReport:
     """A report; p* defaults to the first FSS point, min C_new to inf for an empty FSS."""
-    fss = tuple(fss)
-    return CycleReport(
-        episode=episode,
-        cycle=cycle,
-        origin=origin,
-        fss=fss,
-        p_star=p_star if p_star is not None else (fss[0] if fss else None),
-        min_c_new=c_new if fss else INF,
-        c_fp_star=c_fp,
-        fp_star_first=fp,
+    return cycle_report(
+        cycle,
+        fss,
+        fp,
         c_exp_next=c_exp,
         cycle_time=cycle_time,
+        min_c_new=c_new,
+        c_fp_star=c_fp,
+        p_star=p_star,
         exhausted=exhausted,
+        episode=episode,
+        origin=origin,
     )
-
-
-class ScriptedEpisode:
-    """Replays reports; each cycle charges its report's cycle_time to the clock."""
-
-    def __init__(self, reports: Sequence[CycleReport], fail: Exception | None = None) -> None:
-        self._reports = list(reports)
-        self._fail = fail
-        self.moved: list[float] = []
-        self.closed = False
-
-    def __aiter__(self) -> AsyncIterator[CycleReport]:
-        return self
-
-    async def __anext__(self) -> CycleReport:
-        if not self._reports:
-            if self._fail is not None:
-                raise self._fail
-            raise StopAsyncIteration
-        item = self._reports.pop(0)
-        await asyncio.sleep(item.cycle_time)
-        return item
-
-    def robot_moved(self, position: float) -> None:
-        self.moved.append(position)
-
-    async def aclose(self) -> None:
-        self.closed = True
-
-
-@dataclass
-class ScriptedPlanner:
-    """One list of reports per episode; remembers how each episode was started."""
-
-    scripts: list[list[CycleReport]]
-    fail: Exception | None = None
-    started: list[tuple[float, Belief, int]] = field(default_factory=list)
-    episodes: list[ScriptedEpisode] = field(default_factory=list)
-
-    def episode(self, position: float, belief: Belief, *, number: int = 1) -> PlanningEpisode:
-        self.started.append((position, belief, number))
-        episode = ScriptedEpisode(self.scripts[number - 1], self.fail)
-        self.episodes.append(episode)
-        return episode
 
 
 @dataclass

@@ -162,11 +162,14 @@ class TestOptimalPlan:
         firsts = [REFERENCE_FIRST_OBSERVATIONS[p] for p in sorted(REFERENCE_FIRST_OBSERVATIONS)]
         assert firsts == sorted(firsts)
 
-    def test_an_exact_camera_observes_at_once_where_the_robot_stands(self) -> None:
-        world = make_world(p_passable=0.4, vision_a=0.0)
+    def test_a_near_exact_camera_observes_at_once_where_the_robot_stands(self) -> None:
+        # (An exact camera, vision_a = 0, is refused by World: only x* measures exactly.)
+        world = make_world(p_passable=0.4, vision_a=1e-8)
         result = optimal_plan(world, estimate_error=False)
         assert result.first_observation == world.x0
-        assert result.optimal_cost == pytest.approx(world.t_obs + result.perfect_information_cost)
+        assert result.optimal_cost == pytest.approx(
+            world.t_obs + result.perfect_information_cost, rel=1e-5
+        )
 
     def test_a_robot_between_grid_points_pays_the_travel_to_the_next_one(self) -> None:
         world = make_world(p_passable=0.4)

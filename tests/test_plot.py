@@ -6,13 +6,14 @@ import sys
 from pathlib import Path
 
 import pytest
-from test_executive import ScriptedPlanner, report
+from test_executive import report
 
 from pacexec._cli import main
 from pacexec._executive import MissionResult, run_mission_sync
 from pacexec._plot import PlotExtraMissing, plot_missions, require_pyplot
 from pacexec._scenario import Scenario
 from pacexec._world import World
+from pacexec.testing import ScriptedPlanner
 
 PNG = b"\x89PNG\r\n\x1a\n"
 

@@ -168,6 +168,7 @@ class TestSchema:
             "clock",
             "planner",
             "executive",
+            "faults",
         }
         assert schema["additionalProperties"] is False
         world = schema["$defs"]["World"]

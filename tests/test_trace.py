@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 import structlog
 from structlog.testing import capture_logs
-from test_executive import WORLD, ScriptedPlanner, report
+from test_executive import WORLD, report
 
 from pacexec._clock import run
 from pacexec._executive import Executive, Mission
@@ -20,6 +20,7 @@ from pacexec._report import Planner
 from pacexec._scenario import Scenario
 from pacexec._trace import FileSink, MemorySink, Trace, read_trace
 from pacexec._world import World
+from pacexec.testing import ScriptedPlanner
 
 # A robot at 9 m told at once to execute the incumbent (observe at x*), finding the gate shut.
 WHOLE_TRACE = (
@@ -169,7 +170,14 @@ class TestFileSink:
             run(main())
 
         events = read_trace(path)
-        assert [e["event"] for e in events] == ["mission", "episode", "cycle", "retarget", "end"]
+        assert [e["event"] for e in events] == [
+            "mission",
+            "episode",
+            "cycle",
+            "retarget",
+            "stop",
+            "end",
+        ]
         assert (events[-1]["outcome"], events[-1]["t"]) == ("cancelled", 10.0)
         for line in path.read_text().splitlines():
             json.loads(line)

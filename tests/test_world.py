@@ -50,6 +50,9 @@ class TestWorld:
             ({"p_passable": 1.0}, "less than 1"),
             ({"n_grid": 1}, "greater than or equal to 2"),
             ({"speed": 1.0}, "Extra inputs are not permitted"),
+            ({"vision_a": 0.0}, "greater than 0"),
+            ({"vision_a": 1e-200}, "vision noise s\\(x\\) = vision_a"),
+            ({"vision_n": 1000.0}, "vision noise s\\(x\\) = vision_a"),
         ],
     )
     def test_inconsistent_or_unknown_fields_are_refused(

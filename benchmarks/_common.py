@@ -1,0 +1,30 @@
+"""Helpers shared by the benchmark scripts: the machine they ran on, small PNGs."""
+
+from __future__ import annotations
+
+import io
+import os
+import platform
+from pathlib import Path
+from typing import Any
+
+
+def machine() -> str:
+    """One line naming the machine: the cores this process may use, Python, the platform."""
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+    return (
+        f"{cores} cores available, Python {platform.python_version()}, "
+        f"{platform.system()} {platform.machine()}"
+    )
+
+
+def save_png(fig: Any, path: Path, *, dpi: int = 110) -> Path:
+    """Save a matplotlib figure as a small PNG: rendered at ``dpi``, quantised to 128 colours."""
+    from PIL import Image
+
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", dpi=dpi)
+    buffer.seek(0)
+    with Image.open(buffer) as image:
+        image.convert("RGB").quantize(colors=128).save(path, optimize=True)
+    return path

@@ -1,0 +1,114 @@
+"""Every file in examples/ runs as its docstring says: output and exit status."""
+
+from __future__ import annotations
+
+import os
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+EXAMPLES = ROOT / "examples"
+
+
+def run_example(*argv: str, timeout: float = 60.0) -> subprocess.CompletedProcess[str]:
+    """``python examples/ARGV...`` from the repository's root, as a user would run it."""
+    return subprocess.run(
+        [sys.executable, *argv],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        env={**os.environ, "PYTHONPATH": str(ROOT)},
+        timeout=timeout,
+        check=False,
+    )
+
+
+def test_every_example_is_run_here() -> None:
+    names = {path.name for path in EXAMPLES.glob("*.py")}
+
+    assert names == {"tcp_robot.py", "robot_app.py", "test_my_robot.py"}
+
+
+class TestTcpRobot:
+    """A user's robot class over a real TCP connection, on the wall clock."""
+
+    def test_a_mission_over_tcp_reaches_the_destination(self) -> None:
+        proc = run_example("examples/tcp_robot.py")
+        lines = proc.stdout.splitlines()
+
+        assert (proc.returncode, proc.stderr) == (0, "")
+        assert lines[0].startswith("client: connected to the robot server on 127.0.0.1:")
+        events = [line.split()[2] for line in lines if line.startswith("  ")]
+        assert events[:2] == ["mission", "episode"]
+        assert events[-3:] == ["retarget", "arrival", "end"]
+        assert {"cycle", "commit", "observation", "route"} <= set(events)
+        assert "server: client gone, robot stopped at x=1.550" in lines
+        assert "outcome normal" in lines
+        assert lines[-1].startswith("route gate, ")
+
+    def test_a_dropped_connection_is_a_fault_and_the_server_stops_the_robot(self) -> None:
+        proc = run_example("examples/tcp_robot.py", "--drop-after", "8")
+        lines = proc.stdout.splitlines()
+
+        assert (proc.returncode, proc.stderr) == (1, "")
+        assert "server: dropping the connection at request 9" in lines
+        assert any(line.startswith("server: client gone, robot stopped at x=") for line in lines)
+        assert [line.split()[2] for line in lines if line.startswith("  ")][-2:] == [
+            "stop-failed",
+            "end",
+        ]
+        assert lines[-2] == (
+            "outcome fault: MotionError: robot.position() raised ConnectionResetError: the robot "
+            "server closed the connection"
+        )
+
+
+class TestRobotApp:
+    """A mission next to telemetry and a watchdog, on either clock."""
+
+    @pytest.mark.parametrize("clock", ["virtual", "wall"])
+    def test_the_mission_finishes_on_either_clock(self, clock: str) -> None:
+        proc = run_example("examples/robot_app.py", "--clock", clock)
+        lines = proc.stdout.splitlines()
+
+        assert (proc.returncode, proc.stderr) == (0, "")
+        assert lines[0] == "mission: normal"
+        # On the wall clock the instants jitter by milliseconds; the decisions do not.
+        assert re.fullmatch(
+            rf"  {clock} clock, 1\.3\d s, route gate, 3 cycles \(2-a, 1, after 3 cycles\)",
+            lines[1],
+        )
+        assert lines[2].startswith("telemetry: ")
+        assert lines[3] == "trace: 15 events, the last two: arrival, end"
+
+    def test_on_the_virtual_clock_the_output_is_the_same_every_run(self) -> None:
+        first = run_example("examples/robot_app.py").stdout
+        second = run_example("examples/robot_app.py").stdout
+
+        assert first == second
+        assert "telemetry: 28 samples, x from 0.00 to 1.54 m" in first
+
+    def test_the_watchdog_cancels_an_overrunning_mission(self) -> None:
+        proc = run_example("examples/robot_app.py", "--budget", "0.7")
+
+        assert (proc.returncode, proc.stderr) == (2, "")
+        assert proc.stdout.splitlines()[0] == (
+            "mission: cancelled (watchdog: the mission overran its budget of 0.7 s)"
+        )
+        assert proc.stdout.splitlines()[-1].endswith("the last two: stop (reason cancelled), end")
+
+
+class TestUserTests:
+    """A user's pytest tests of their own code on the virtual clock pass."""
+
+    def test_they_pass(self) -> None:
+        proc = run_example(
+            "-m", "pytest", "examples/test_my_robot.py", "-q", "-p", "no:cacheprovider"
+        )
+
+        assert proc.returncode == 0, proc.stdout + proc.stderr
+        assert "7 passed" in proc.stdout
