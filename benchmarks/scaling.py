@@ -1,6 +1,6 @@
 """Scaling: sweep throughput with 1 and 2 workers; one mission's wall time against grid and bins.
 
-Usage: ``.venv/bin/python benchmarks/scaling.py [--samples 60] [--rounds 2] [--seeds 10]``
+Usage: ``.venv/bin/python benchmarks/scaling.py [--samples 200] [--rounds 2] [--seeds 10]``
 
 1. **Throughput.** The sweep ``scenarios/default.yaml --p 0.1:0.9:0.1 --samples N --seed 0``
    (every strategy: 4 missions a task) runs with 1 worker (in this process, as ``--workers 1``
@@ -72,7 +72,7 @@ def mission_wall(n_grid: int, n_bins: int, strategy: str, seeds: int) -> tuple[f
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--samples", type=int, default=60, help="worlds per p of the sweep")
+    parser.add_argument("--samples", type=int, default=200, help="worlds per p of the sweep")
     parser.add_argument("--rounds", type=int, default=2, help="turns of 1 and 2 workers")
     parser.add_argument("--seeds", type=int, default=10, help="missions per grid/bins cell")
     parser.add_argument("--min-speedup", type=float, default=1.5)

@@ -180,7 +180,7 @@ def main(argv: list[str] | None = None) -> int:
     worst_dt: dict[float | None, float] = dict.fromkeys(modes, 0.0)
     slowest = float("inf")
     for tick in modes:
-        loop_name = "asyncio (as shipped)" if tick is None else f"+ wake-up every {tick * 1e3:g} ms"
+        loop_name = 'run(clock="wall")' if tick is None else f"+ wake-up every {tick * 1e3:g} ms"
         for m in missions:
             wall, virtual = results[(m, tick)], virtuals[m]
             differs, dt, dx = compare(wall["events"], virtual["events"])

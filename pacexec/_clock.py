@@ -55,6 +55,7 @@ import functools
 import heapq
 import itertools
 import math
+import selectors
 import sys
 import threading
 import time
@@ -75,6 +76,7 @@ __all__ = [
     "hold",
     "is_virtual",
     "run",
+    "wall_event_loop",
 ]
 
 T = TypeVar("T")
@@ -486,8 +488,40 @@ def run(
             f"start and max_idle_iterations apply to clock='virtual' only, got {start=},"
             f" {max_idle_iterations=} with clock='wall'"
         )
+    else:
+        factory = wall_event_loop
     with asyncio.Runner(debug=debug, loop_factory=factory) as runner:
         return runner.run(main)
+
+
+#: The longest a wall-clock loop blocks in one wait for I/O when a timer is pending [s].
+WALL_MAX_WAIT = 0.01
+
+
+class _ShortWaitSelector(selectors.DefaultSelector):
+    """The default selector, but it waits at most :data:`WALL_MAX_WAIT` while timers pend.
+
+    Linux lets a blocking ``epoll_wait`` overrun its timeout by up to 0.1 % of it (timer
+    slack), so asyncio's timers fire about 1 ms late per second waited, and on a long mission
+    every later instant is counted from a late one (measured: 40-100 ms behind the virtual
+    clock's instants after 40-110 s). Waiting in short slices keeps each overrun to
+    microseconds; an idle loop with no timer still blocks for as long as it likes.
+    """
+
+    def select(self, timeout: float | None = None) -> list[tuple[selectors.SelectorKey, int]]:
+        if timeout is not None and timeout > WALL_MAX_WAIT:
+            timeout = WALL_MAX_WAIT
+        return super().select(timeout)
+
+
+def wall_event_loop() -> asyncio.AbstractEventLoop:
+    """asyncio's selector event loop on the wall clock, with timers that keep their instants.
+
+    This is what ``run(clock="wall")`` runs on: an ordinary
+    :class:`asyncio.SelectorEventLoop` whose selector waits in slices of at most
+    :data:`WALL_MAX_WAIT` seconds (see :class:`_ShortWaitSelector`).
+    """
+    return asyncio.SelectorEventLoop(_ShortWaitSelector())
 
 
 def _discard(main: object) -> None:

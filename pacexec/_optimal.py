@@ -88,9 +88,11 @@ from ._world import (
 __all__ = [
     "OptimalPolicy",
     "OptimalResult",
+    "PolicyMissions",
     "Resolution",
     "optimal_plan",
     "optimal_summary",
+    "simulate_missions",
     "simulate_policy",
     "solve_optimal",
 ]
@@ -103,6 +105,12 @@ _GRID_TOLERANCE = 1e-9
 #: Keeps Gauss-Legendre points off probability 0 and 1 when the unknown outcome is impossible.
 _Q_FLOOR = 1e-300
 _Q_CEIL = 1.0 - 2.0**-53
+#: Relative slack of the precision reach (``Resolution.max_looks``): sums of 1/s^2 that equal
+#: it in exact arithmetic must not fall on different sides in the tables and in the policy.
+_CAP_TOLERANCE = 1e-9
+#: Sweeps of one table row whose look in place reads the row itself (see
+#: :meth:`OptimalPolicy._solve_in_place`); a few dozen suffice.
+_MAX_SWEEPS = 10_000
 
 
 @dataclass(frozen=True, slots=True)
@@ -115,12 +123,17 @@ class Resolution:
     """Posterior-precision nodes per grid index (exact where the reachable set is this small)."""
     n_quad: int = 24
     """Gauss-Legendre points of the integral over the unknown outcome's measurements."""
+    max_looks: int = 4
+    """Reach of the precision grid when re-observing: at grid index j it covers every precision
+    up to P_b + max_looks * (sum of 1/s_l^2 over l <= j), i.e. ``max_looks`` looks at every
+    point up to x_j; a look in place that would go beyond is not offered."""
 
     def __post_init__(self) -> None:
-        if self.n_u < 3 or self.n_precision < 2 or self.n_quad < 2:
+        if self.n_u < 3 or self.n_precision < 2 or self.n_quad < 2 or self.max_looks < 1:
             raise ValueError(
-                "Resolution needs n_u >= 3, n_precision >= 2 and n_quad >= 2; got "
-                f"n_u={self.n_u}, n_precision={self.n_precision}, n_quad={self.n_quad}"
+                "Resolution needs n_u >= 3, n_precision >= 2, n_quad >= 2 and max_looks >= 1; "
+                f"got n_u={self.n_u}, n_precision={self.n_precision}, n_quad={self.n_quad}, "
+                f"max_looks={self.max_looks}"
             )
 
     def scaled(self, factor: float) -> Resolution:
@@ -135,11 +148,25 @@ class Resolution:
             n_u=max(3, round((self.n_u - 1) * factor) + 1),
             n_precision=max(2, round((self.n_precision - 1) * factor) + 1),
             n_quad=max(2, round(self.n_quad * factor)),
+            max_looks=max(1, round(self.max_looks * factor)),
         )
 
     def to_dict(self) -> dict[str, int]:
-        """The three sizes by name."""
-        return {"n_u": self.n_u, "n_precision": self.n_precision, "n_quad": self.n_quad}
+        """The four sizes by name."""
+        return {
+            "n_u": self.n_u,
+            "n_precision": self.n_precision,
+            "n_quad": self.n_quad,
+            "max_looks": self.max_looks,
+        }
+
+
+def _unique(values: FloatArray) -> FloatArray:
+    """Sorted ``values`` without near-duplicates (log spacing under 1e-12)."""
+    ordered = np.sort(values)
+    keep = np.concatenate([[True], np.diff(np.log(ordered)) > 1e-12])
+    result: FloatArray = ordered[keep]
+    return result
 
 
 def _check_belief(belief: Belief) -> None:
@@ -153,10 +180,13 @@ class OptimalPolicy:
     The tables hold V_j(P, u), the optimal expected cost from an unknown state just after
     observing at grid index j with posterior precision P and normalised mean u, for the
     precisions reachable from ``belief`` (states off those precisions are clamped to the
-    nearest reachable range). Build one with :func:`solve_optimal`.
+    nearest reachable range). With ``reobserve`` (the default) the state may look again at
+    x_j; without it every later look is strictly ahead (the reference as it was before
+    re-observing was allowed, kept for comparison). Build one with :func:`solve_optimal`.
     """
 
     __slots__ = (
+        "_caps",
         "_gl_nodes",
         "_gl_weights",
         "_grid",
@@ -164,20 +194,25 @@ class OptimalPolicy:
         "_noise",
         "_tables",
         "belief",
+        "reobserve",
         "resolution",
         "world",
     )
 
-    def __init__(self, world: World, belief: Belief, resolution: Resolution) -> None:
+    def __init__(
+        self, world: World, belief: Belief, resolution: Resolution, *, reobserve: bool = True
+    ) -> None:
         _check_belief(belief)
         self.world = world
         self.belief = belief
         self.resolution = resolution
+        self.reobserve = reobserve
         self._grid: FloatArray = world.grid
         self._noise: FloatArray = vision_sigma(world, self._grid)
         nodes, weights = np.polynomial.legendre.leggauss(resolution.n_quad)
         self._gl_nodes: FloatArray = (nodes + 1.0) / 2.0
         self._gl_weights: FloatArray = weights / 2.0
+        self._caps: FloatArray = np.full(world.n_grid, math.inf)
         self._log_precision: list[FloatArray] = self._precision_nodes()
         self._tables: list[FloatArray] = [np.empty((0, 0))] * world.n_grid
         self._solve()
@@ -185,28 +220,53 @@ class OptimalPolicy:
     # -- construction ----------------------------------------------------------------------
 
     def _precision_nodes(self) -> list[FloatArray]:
-        """log P nodes per grid index: the exact reachable set if small, else a log-even grid."""
+        """log P nodes per grid index: the exact reachable set if small, else a log-even grid.
+
+        Also fills ``_caps``: the largest precision a state at each index may reach.
+        """
         prior_precision = 1.0 / self.belief.sigma**2
-        max_exact = self.resolution.n_precision
+        looks = self.resolution.max_looks if self.reobserve else 1
+        n_nodes = self.resolution.n_precision
         result: list[FloatArray] = []
-        earlier: list[float] = []  # 1/s^2 of the noisy points before index j
-        for s in self._noise:
+        # The exact precisions a state may carry when it arrives at index j (None once the
+        # reachable sets grow beyond n_precision: they never shrink again).
+        arrivals: FloatArray | None = np.array([prior_precision])
+        total = 0.0  # sum of 1/s_l^2 over the noisy points up to index j
+        for j, s in enumerate(self._noise):
             if s == 0.0:
                 result.append(np.empty(0))
                 continue
-            own = prior_precision + 1.0 / s**2
-            if 2 ** len(earlier) <= max_exact:
-                sums = np.zeros(1)
-                for inv in earlier:
-                    sums = np.concatenate([sums, sums + inv])
-                logs = np.unique(np.log(own + sums))
-                keep = np.concatenate([[True], np.diff(logs) > 1e-12])
-                result.append(logs[keep])
-            else:
-                high = own + sum(earlier)
-                result.append(np.linspace(math.log(own), math.log(high), max_exact))
-            earlier.append(1.0 / s**2)
+            increment = 1.0 / s**2
+            total += increment
+            cap = prior_precision + looks * total
+            self._caps[j] = cap
+            if arrivals is not None:
+                reach = self._reachable(arrivals, increment, cap)
+                if reach is not None:
+                    result.append(np.log(reach))
+                    arrivals = _unique(np.concatenate([arrivals, reach]))
+                    continue
+                arrivals = None
+            low = prior_precision + increment
+            result.append(np.linspace(math.log(low), math.log(cap), n_nodes))
         return result
+
+    def _reachable(self, arrivals: FloatArray, increment: float, cap: float) -> FloatArray | None:
+        """Precisions after one or (re-observing) more looks of precision ``increment`` from
+        ``arrivals``, up to ``cap``; None when there are more than ``n_precision``."""
+        limit = self.resolution.n_precision
+        if not self.reobserve:
+            reach = _unique(arrivals + increment)
+            return reach if reach.size <= limit else None
+        counts = np.floor((cap * (1.0 + _CAP_TOLERANCE) - arrivals) / increment).astype(np.intp)
+        if counts.sum() > limit:
+            return None
+        reach = _unique(
+            np.concatenate(
+                [a + increment * np.arange(1, n + 1) for a, n in zip(arrivals, counts, strict=True)]
+            )
+        )
+        return reach if reach.size <= limit else None
 
     def _solve(self) -> None:
         world = self.world
@@ -217,8 +277,64 @@ class OptimalPolicy:
             sigma = np.exp(-0.5 * self._log_precision[j])
             mu = world.robot_width + u_nodes[None, :] * sigma[:, None]
             sig = np.broadcast_to(sigma[:, None], mu.shape)
-            costs = self._action_costs(float(self._grid[j]), j + 1, mu.ravel(), sig.ravel())
-            self._tables[j] = costs.min(axis=1).reshape(mu.shape)
+            x = float(self._grid[j])
+            ahead = self._action_costs(x, j + 1, mu.ravel(), sig.ravel()).min(axis=1)
+            self._tables[j] = ahead.reshape(mu.shape)
+            if self.reobserve:
+                self._solve_in_place(j, self._tables[j].copy(), mu, sig)
+
+    def _solve_in_place(self, j: int, ahead: FloatArray, mu: FloatArray, sigma: FloatArray) -> None:
+        """Add the look in place at index ``j`` to its table, which holds ``ahead`` on entry.
+
+        A look in place maps precision P to P + 1/s_j^2 at the same index, so the rows are
+        solved from the highest precision down. A row whose target lies at or above the next
+        node reads only rows already final: one evaluation. A row whose target falls short of
+        the next node (a log-grid cell wider than the increment) reads itself too, with weight
+        1 - f (f the target's interpolation weight on the next node): there V = min(ahead,
+        b + A V) with b and the (n_u, n_u) matrix A fixed, solved by iterating from V = ahead.
+        The map is monotone and a contraction (row sums of A are p_unknown * (1 - f) < 1), and
+        ahead is an upper bound of its fixed point, so the iterates decrease to it; the
+        iteration stops when a sweep changes the row by under 1e-13 relative.
+        """
+        table = self._tables[j]
+        precision = np.exp(self._log_precision[j])
+        increment = 1.0 / float(self._noise[j]) ** 2
+        cap = float(self._caps[j]) * (1.0 + _CAP_TOLERANCE)
+        x = float(self._grid[j])
+        for row in range(precision.size - 1, -1, -1):
+            target = precision[row] + increment
+            if target > cap:
+                continue  # beyond the grid's reach: no look in place (only ahead)
+            if row + 1 == precision.size or target >= precision[row + 1] * (1.0 - 1e-12):
+                table[row] = np.minimum(ahead[row], self._candidate_cost(x, j, mu[row], sigma[row]))
+                continue
+            base, p_unknown, _, u1 = self._unknown_kernel(x, j, mu[row], sigma[row])
+            fp = math.log(target / precision[row]) / math.log(precision[row + 1] / precision[row])
+            n_u = table.shape[1]
+            k = self.world.k
+            position = (np.clip(u1, -k, k) + k) * ((n_u - 1) / (2.0 * k))
+            i0 = np.clip(np.floor(position).astype(np.intp), 0, n_u - 2)
+            fu = position - i0
+            weight = p_unknown[:, None] * self._gl_weights
+            nodes = np.arange(n_u)[:, None]
+            matrix = np.zeros((n_u, n_u))
+            np.add.at(matrix, (np.broadcast_to(nodes, i0.shape), i0), weight * (1.0 - fu))
+            np.add.at(matrix, (np.broadcast_to(nodes, i0.shape), i0 + 1), weight * fu)
+            upper = table[row + 1]
+            constant = base + fp * ((upper[i0] * (1.0 - fu) + upper[i0 + 1] * fu) * weight).sum(
+                axis=1
+            )
+            matrix *= 1.0 - fp
+            current = ahead[row]
+            for _ in range(_MAX_SWEEPS):
+                new = np.minimum(ahead[row], constant + matrix @ current)
+                change = float(np.max(np.abs(new - current)))
+                current = new
+                if change <= 1e-13 * float(np.max(new)):
+                    break
+            else:  # pragma: no cover - the contraction factor is below 1
+                raise RuntimeError(f"the look in place at grid index {j} did not converge")
+            table[row] = current
 
     # -- evaluation ------------------------------------------------------------------------
 
@@ -248,10 +364,15 @@ class OptimalPolicy:
         result: FloatArray = low + (high - low) * fp[:, None]
         return result
 
-    def _candidate_cost(
+    def _unknown_kernel(
         self, origin: float, index: int, mu: FloatArray, sigma: FloatArray
-    ) -> FloatArray:
-        """Expected cost of observing next at grid ``index`` and acting optimally afterwards."""
+    ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+        """Observing next at noisy grid ``index``: (decided cost, p_unknown, P', u' nodes).
+
+        The decided cost is the travel, the look and the decided outcomes' costs; the unknown
+        outcome's posteriors have precision P' (n,) and normalised means u' (n, n_quad), the
+        quadrature nodes of the integral over z in [z_lo, z_hi], taken in probability space.
+        """
         world = self.world
         x = float(self._grid[index])
         s = float(self._noise[index])
@@ -262,16 +383,14 @@ class OptimalPolicy:
             + out.p_pass * pass_cost(world, x)
             + out.p_imp * detour_cost(world, x)
         )
-        if s == 0.0:
-            return cost
-        # The unknown outcome: integrate V over z in [z_lo, z_hi] in probability space. Mirror
-        # the interval onto the lower tail, where ndtr/ndtri keep their relative precision.
+        # Mirror the interval onto the lower tail, where ndtr/ndtri keep their relative
+        # precision.
         a = (out.z_lo - mu) / out.pred_sd
         b = (out.z_hi - mu) / out.pred_sd
         flip = (a + b) > 0.0
         c_lo = ndtr(np.where(flip, -b, a))
         c_hi = ndtr(np.where(flip, -a, b))
-        p_unknown = np.maximum(c_hi - c_lo, 0.0)
+        p_unknown: FloatArray = np.maximum(c_hi - c_lo, 0.0)
         q = np.clip(c_lo[:, None] + p_unknown[:, None] * self._gl_nodes, _Q_FLOOR, _Q_CEIL)
         t = ndtri(q)
         # The posterior mean is affine in z = mu + pred_sd * t, so u1 = (mu1 - W)/s1 is affine
@@ -279,8 +398,26 @@ class OptimalPolicy:
         centre, s1 = posterior(mu, sigma, mu, s)
         slope = (posterior(mu, sigma, mu + out.pred_sd, s)[0] - centre) / s1
         slope = np.where(flip, -slope, slope)
-        u1 = ((centre - world.robot_width) / s1)[:, None] + slope[:, None] * t
-        continuation: FloatArray = self._interpolate(index, 1.0 / s1**2, u1) @ self._gl_weights
+        u1: FloatArray = ((centre - world.robot_width) / s1)[:, None] + slope[:, None] * t
+        return cost, p_unknown, 1.0 / s1**2, u1
+
+    def _candidate_cost(
+        self, origin: float, index: int, mu: FloatArray, sigma: FloatArray
+    ) -> FloatArray:
+        """Expected cost of observing next at grid ``index`` and acting optimally afterwards."""
+        world = self.world
+        if self._noise[index] == 0.0:
+            out = outcomes(world, mu, sigma, float(self._grid[index]))
+            x = float(self._grid[index])
+            exact: FloatArray = (
+                (x - origin) / world.v_max
+                + world.t_obs
+                + out.p_pass * pass_cost(world, x)
+                + out.p_imp * detour_cost(world, x)
+            )
+            return exact
+        cost, p_unknown, precision, u1 = self._unknown_kernel(origin, index, mu, sigma)
+        continuation: FloatArray = self._interpolate(index, precision, u1) @ self._gl_weights
         total: FloatArray = cost + p_unknown * continuation
         return total
 
@@ -293,6 +430,27 @@ class OptimalPolicy:
             for index in range(first, self.world.n_grid)
         ]
         return np.stack(columns, axis=1)
+
+    def _next_costs(self, index: int, mu: ArrayLike, sigma: ArrayLike) -> tuple[int, FloatArray]:
+        """(first option, costs (..., options)) of the next look after unknown at ``index``.
+
+        With ``reobserve`` the first option is ``index`` itself (a look in place), offered
+        where the precision stays within the grid's reach (else its cost is inf).
+        """
+        if not 0 <= index < self.world.n_grid - 1:
+            raise ValueError(
+                f"index must lie in [0, {self.world.n_grid - 2}] (x* is exact); got {index}"
+            )
+        mu_a, sigma_a = np.broadcast_arrays(
+            np.asarray(mu, dtype=np.float64), np.asarray(sigma, dtype=np.float64)
+        )
+        first = index if self.reobserve else index + 1
+        costs = self._action_costs(float(self._grid[index]), first, mu_a.ravel(), sigma_a.ravel())
+        if self.reobserve:
+            target = 1.0 / sigma_a.ravel() ** 2 + 1.0 / float(self._noise[index]) ** 2
+            allowed = target <= self._caps[index] * (1.0 + _CAP_TOLERANCE)
+            costs[:, 0] = np.where(allowed, costs[:, 0], math.inf)
+        return first, costs.reshape(*mu_a.shape, costs.shape[1])
 
     def first_candidate(self, position: float) -> int:
         """Index of the first grid point at or ahead of ``position`` (the root's candidates)."""
@@ -322,24 +480,17 @@ class OptimalPolicy:
     def next_index(self, index: int, mu: ArrayLike, sigma: ArrayLike) -> IntArray:
         """The policy after an unknown outcome at grid ``index``: the next grid index to observe.
 
-        ``mu`` and ``sigma`` (broadcast together) are posteriors; the answer is strictly ahead.
+        ``mu`` and ``sigma`` (broadcast together) are posteriors. With ``reobserve`` the
+        answer is ``index`` itself (look again where the robot stands) or any index ahead of
+        it; without, it is strictly ahead.
         """
-        if not 0 <= index < self.world.n_grid - 1:
-            raise ValueError(
-                f"index must lie in [0, {self.world.n_grid - 2}] (x* is exact); got {index}"
-            )
-        mu_a, sigma_a = np.broadcast_arrays(
-            np.asarray(mu, dtype=np.float64), np.asarray(sigma, dtype=np.float64)
-        )
-        shape = mu_a.shape
-        costs = self._action_costs(
-            float(self._grid[index]), index + 1, mu_a.ravel(), sigma_a.ravel()
-        )
-        chosen: IntArray = (index + 1 + np.argmin(costs, axis=1)).reshape(shape)
+        first, costs = self._next_costs(index, mu, sigma)
+        chosen: IntArray = first + np.argmin(costs, axis=-1)
         return chosen
 
     def next_observation(self, index: int, mu: ArrayLike, sigma: ArrayLike) -> FloatArray:
-        """Like :meth:`next_index`, as positions [m] on the candidate grid."""
+        """Like :meth:`next_index`, as positions [m] on the candidate grid (``grid[index]``
+        itself for a look in place)."""
         result: FloatArray = self._grid[self.next_index(index, mu, sigma)]
         return result
 
@@ -349,26 +500,27 @@ class OptimalPolicy:
         Computed by one look-ahead over the tables (not by interpolating V itself), so it is
         the cost :meth:`next_index` minimises.
         """
-        if not 0 <= index < self.world.n_grid - 1:
-            raise ValueError(
-                f"index must lie in [0, {self.world.n_grid - 2}] (x* is exact); got {index}"
-            )
-        mu_a, sigma_a = np.broadcast_arrays(
-            np.asarray(mu, dtype=np.float64), np.asarray(sigma, dtype=np.float64)
-        )
-        costs = self._action_costs(
-            float(self._grid[index]), index + 1, mu_a.ravel(), sigma_a.ravel()
-        )
-        result: FloatArray = costs.min(axis=1).reshape(mu_a.shape)
+        result: FloatArray = self._next_costs(index, mu, sigma)[1].min(axis=-1)
         return result
 
 
 def solve_optimal(
-    world: World, *, belief: Belief | None = None, resolution: Resolution | None = None
+    world: World,
+    *,
+    belief: Belief | None = None,
+    resolution: Resolution | None = None,
+    reobserve: bool = True,
 ) -> OptimalPolicy:
-    """Solve the dynamic programme for ``world`` from ``belief`` (default the prior)."""
+    """Solve the dynamic programme for ``world`` from ``belief`` (default the prior).
+
+    ``reobserve=False`` forbids looking again where the robot stands after an observation
+    (the reference before that was allowed; its cost is an upper bound of the optimum).
+    """
     return OptimalPolicy(
-        world, world.prior if belief is None else belief, resolution or Resolution()
+        world,
+        world.prior if belief is None else belief,
+        resolution or Resolution(),
+        reobserve=reobserve,
     )
 
 
@@ -396,6 +548,8 @@ class OptimalResult:
     """p pass(x) + (1 - p) detour(x) at the root: knowing w for free (a lower bound)."""
     resolution: Resolution
     """The grid sizes used."""
+    reobserve: bool
+    """Whether a look in place after an observation was allowed (the true optimum) or not."""
     coarse_cost: float | None
     """The same cost at half the resolution (None when not computed)."""
     error_estimate: float | None
@@ -414,6 +568,7 @@ class OptimalResult:
             "feasible_cost": self.feasible_cost,
             "perfect_information_cost": self.perfect_information_cost,
             "resolution": self.resolution.to_dict(),
+            "reobserve": self.reobserve,
             "coarse_cost": self.coarse_cost,
             "error_estimate": self.error_estimate,
         }
@@ -430,6 +585,7 @@ def optimal_plan(
     position: float | None = None,
     resolution: Resolution | None = None,
     estimate_error: bool = True,
+    reobserve: bool = True,
 ) -> OptimalResult:
     """The optimal plan with zero planning time, from ``position`` (default x0) and ``belief``.
 
@@ -439,14 +595,15 @@ def optimal_plan(
     root = world.prior if belief is None else belief
     origin = world.x0 if position is None else float(position)
     res = resolution or Resolution()
-    policy = OptimalPolicy(world, root, res)
+    policy = OptimalPolicy(world, root, res, reobserve=reobserve)
     first, costs = policy.root_costs(origin)
     best = int(np.argmin(costs))
     cost = float(costs[best])
     coarse: float | None = None
     error: float | None = None
     if estimate_error:
-        coarse = float(OptimalPolicy(world, root, res.scaled(0.5)).root_costs(origin)[1].min())
+        half = OptimalPolicy(world, root, res.scaled(0.5), reobserve=reobserve)
+        coarse = float(half.root_costs(origin)[1].min())
         error = abs(cost - coarse) / cost
     p = float(prob_passable(world, root.mu, root.sigma))
     informed = p * float(pass_cost(world, origin)) + (1.0 - p) * float(detour_cost(world, origin))
@@ -462,6 +619,7 @@ def optimal_plan(
         feasible_cost=float(feasible_cost(world, origin, p)),
         perfect_information_cost=informed,
         resolution=res,
+        reobserve=reobserve,
         coarse_cost=coarse,
         error_estimate=error,
     )
@@ -470,6 +628,18 @@ def optimal_plan(
 def optimal_summary(world: World) -> dict[str, object]:
     """What ``python -m pacexec optimal SCENARIO`` prints: :meth:`OptimalResult.to_dict`."""
     return optimal_plan(world).to_dict()
+
+
+@dataclass(frozen=True, slots=True)
+class PolicyMissions:
+    """Seeded Monte Carlo missions of a policy (:func:`simulate_missions`), one entry each."""
+
+    costs: FloatArray
+    """Mission time [s]."""
+    looks: IntArray
+    """Observations made, the last (decisive) one included."""
+    in_place: IntArray
+    """Of those, looks in place: again at the grid point of the previous observation."""
 
 
 def simulate_policy(
@@ -483,13 +653,33 @@ def simulate_policy(
 ) -> FloatArray:
     """Costs [s] of ``n_missions`` simulated missions following ``policy`` from ``position``.
 
+    The costs of :func:`simulate_missions` (same arguments, same random stream).
+    """
+    return simulate_missions(
+        policy, rng, n_missions, position=position, widths=widths, true_outcomes=true_outcomes
+    ).costs
+
+
+def simulate_missions(
+    policy: OptimalPolicy,
+    rng: np.random.Generator,
+    n_missions: int,
+    *,
+    position: float | None = None,
+    widths: ArrayLike | None = None,
+    true_outcomes: bool = False,
+) -> PolicyMissions:
+    """``n_missions`` simulated missions following ``policy`` from ``position``.
+
     Each mission samples the width w from the policy's root belief (or takes it from
     ``widths``, one per mission, for a caller that wants control variates or fixed gates);
     an observation at x returns
     z = w + e with e ~ N(0, s(x)^2) (exact at x*); the robot updates its posterior, classifies
     it (passable if mu1 - k s1 > W, impassable if mu1 + k s1 < W) and pays pass(x) or
-    detour(x) on a decision, else moves to the policy's next point. Costs follow the model:
-    the classification's outcome is paid, and the mean estimates the policy's expected cost.
+    detour(x) on a decision, else moves to the policy's next point: with ``policy.reobserve``
+    that may be the point where it stands (a look in place: no travel, another t_obs and a
+    fresh measurement), else it is strictly ahead. Costs follow the model: the
+    classification's outcome is paid, and the mean estimates the policy's expected cost.
     With ``true_outcomes`` the true width decides instead, as in a simulated mission (model
     page, section 1): a robot that wrongly classified "passable" drives to the gate, finds it
     too narrow and detours from there; that mean is not what the DP minimises.
@@ -506,6 +696,8 @@ def simulate_policy(
         if w.shape != (n_missions,):
             raise ValueError(f"widths must have shape ({n_missions},); got {w.shape}")
     total = np.full(n_missions, (grid[first] - origin) / world.v_max)
+    looks = np.zeros(n_missions, dtype=np.intp)
+    in_place = np.zeros(n_missions, dtype=np.intp)
     index = np.full(n_missions, first, dtype=np.intp)
     mu = np.full(n_missions, policy.belief.mu)
     sigma = np.full(n_missions, policy.belief.sigma)
@@ -516,6 +708,7 @@ def simulate_policy(
         z = w[active] + s * rng.standard_normal(active.size)
         mu1, s1 = posterior(mu[active], sigma[active], z, s)
         total[active] += world.t_obs
+        looks[active] += 1
         passable = mu1 - world.k * s1 > width
         impassable = mu1 + world.k * s1 < width
         total[active[passable]] += pass_cost(world, x[passable])
@@ -532,5 +725,6 @@ def simulate_policy(
             group = current == here
             chosen = policy.next_index(int(here), mu1[group], s1[group])
             total[active[group]] += (grid[chosen] - grid[here]) / world.v_max
+            in_place[active[group]] += chosen == here
             index[active[group]] = chosen
-    return total
+    return PolicyMissions(total, looks, in_place)

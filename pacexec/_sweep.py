@@ -720,9 +720,10 @@ def format_table(points: Sequence[SweepPoint], strategies: Sequence[str]) -> str
 def plot_saving(points: Sequence[SweepPoint], path: Path, *, title: str | None = None) -> Path:
     """Fig. 12: the time saved by parallel over sequential against p, with the reference gap.
 
-    Left: the paired saving (95% CI) and ``sequential - optimal``, the most any scheduler could
-    save over the sequential method. Right: each strategy's mean mission time over the optimal
-    reference. Drawn on a :class:`matplotlib.figure.Figure` (pyplot's state is left alone).
+    Left: the paired saving (95% CI) and ``sequential - optimal`` (the controlled mean), about
+    the most a scheduler could save over the sequential method. Right: each strategy's mean
+    mission time over the optimal reference (:meth:`SweepPoint.ratio_to_optimal`). Drawn on a
+    :class:`matplotlib.figure.Figure` (pyplot's state is left alone).
     """
     from ._plot import _require_matplotlib  # noqa: PLC0415
 
@@ -742,27 +743,31 @@ def plot_saving(points: Sequence[SweepPoint], path: Path, *, title: str | None =
             capsize=3,
             label="saved: sequential − parallel (95% CI)",
         )
-        gap = [pt.mission_time["sequential"].mean - pt.optimal_cost for pt in points]
+        gap = [pt.controlled["sequential"].mean - pt.optimal_cost for pt in points]
         ax_saved.plot(p, gap, "k--", lw=1, label="sequential − optimal (the most to save)")
         ax_saved.axhline(0.0, color="0.5", lw=0.6)
     ax_saved.set(xlabel="initial p_passable", ylabel="time [s]", title="Time saved (Fig. 12)")
     ax_saved.grid(alpha=0.3)
     ax_saved.legend(fontsize=8)
-    for strategy in strategies:
+    styles = ("o-", "s--", "^-", "x:", "d-.")
+    for i, strategy in enumerate(strategies):
         ratios = [pt.ratio_to_optimal(strategy) for pt in points]
         ax_ratio.errorbar(
             p,
             [r.mean for r in ratios],
             yerr=[r.half_width for r in ratios],
-            marker=".",
+            fmt=styles[i % len(styles)],
+            ms=3.5,
+            lw=1.1,
             capsize=2,
+            mfc="none",
             label=strategy,
         )
     ax_ratio.axhline(1.0, color="k", lw=0.8)
     ax_ratio.set(
         xlabel="initial p_passable",
         ylabel="mean mission time / optimal",
-        title="Distance from the limit (1 = optimal, zero planning time)",
+        title="Distance from the limit (1 = optimal plan)",
     )
     ax_ratio.grid(alpha=0.3)
     ax_ratio.legend(fontsize=8)
@@ -871,13 +876,7 @@ def sweep_command(args: argparse.Namespace, out: TextIO) -> int:
         print(f"pacexec sweep: interrupted{hint}", file=sys.stderr)
         raise
     strategies = list(spec.strategies)
-    tasks = len(spec.tasks())
-    print(
-        f"{args.scenario}: {len(spec.p_values)} p values x {spec.samples} worlds, seed "
-        f"{spec.seed}, {tasks} tasks ({done.ran} run, {done.resumed} resumed)",
-        file=out,
-    )
-    print(format_table(done.points, strategies), file=out)
+    # The files first: a reader that closes the pipe early (`| head`) must not cost them.
     if csv_path is not None:
         write_csv(done.points, strategies, csv_path)
     if plot_path is not None:
@@ -886,4 +885,10 @@ def sweep_command(args: argparse.Namespace, out: TextIO) -> int:
             plot_path,
             title=f"{Path(args.scenario).name}: N = {spec.samples} worlds per p, seed {spec.seed}",
         )
+    print(
+        f"{args.scenario}: {len(spec.p_values)} p values x {spec.samples} worlds, seed "
+        f"{spec.seed}, {len(spec.tasks())} tasks ({done.ran} run, {done.resumed} resumed)",
+        file=out,
+    )
+    print(format_table(done.points, strategies), file=out)
     return 1 if any(pt.faults for pt in done.points) else 0

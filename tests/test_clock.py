@@ -25,8 +25,10 @@ from pacexec import DeadlockError, LivelockError, UnsupportedOnVirtualClock
 from pacexec._clock import (
     _REAL_IO,
     DEFAULT_MAX_IDLE_ITERATIONS,
+    WALL_MAX_WAIT,
     Hold,
     VirtualEventLoop,
+    _ShortWaitSelector,
     charge,
     compute,
     hold,
@@ -820,6 +822,22 @@ class TestLivelock:
 
 
 class TestRun:
+    def test_the_wall_loop_waits_in_short_slices_while_a_timer_pends(self) -> None:
+        """A long wait for I/O is cut into slices, so kernel timer slack cannot pile up."""
+        with _ShortWaitSelector() as selector:
+            begin = time.perf_counter()
+            assert selector.select(5.0) == []
+            waited = time.perf_counter() - begin
+        assert waited < 20 * WALL_MAX_WAIT
+
+    def test_run_on_the_wall_clock_uses_the_short_wait_loop(self) -> None:
+        async def main() -> tuple[bool, bool]:
+            loop = asyncio.get_running_loop()
+            selector = loop._selector  # type: ignore[attr-defined]
+            return isinstance(loop, asyncio.SelectorEventLoop), type(selector) is _ShortWaitSelector
+
+        assert run(main(), clock="wall") == (True, True)
+
     def test_run_returns_the_result_on_either_clock(self) -> None:
         """``run`` is ``asyncio.run`` on the virtual clock by default, or on the wall clock."""
 
