@@ -10,18 +10,31 @@ The decision problem
 The robot stands at ``position`` with belief N(mu, sigma^2). It picks a grid point x_j at or
 ahead of it, travels there and observes ((x_j - position) / v_max + t_obs). The classification
 is then passable (cost pass(x_j)), impassable (cost detour(x_j)) or unknown; on unknown the robot
-is at x_j with the posterior and picks again, now strictly ahead: x_j in (x, x*] as for the
-planner's expansions. Observing at x* is exact, so the recursion always ends; choosing x* is
-the feasible plan F. The root may observe where it stands (the planner's root candidates are
-"the grid points at or ahead of the robot"); after an observation a point is never observed
-again. Costs are those of :mod:`pacexec._world`: the robot acts on its classification and pays
-that classification's outcome. A root belief that is already classified (|u| > k) is still
-observed first, as every plan of the model does.
+is at x_j with the posterior and picks again, at x_j itself or ahead (see below). Observing at
+x* is exact, so x* never leaves the state unknown; choosing x* is the feasible plan F. Costs are
+those of :mod:`pacexec._world`: the robot acts on its classification and pays that
+classification's outcome. A root belief that is already classified (|u| > k) is still observed
+first, as every plan of the model does.
+
+Decision on re-observing
+------------------------
+After an unknown outcome at x_i the next observation may be at any x_j with j >= i: looking
+again where the robot stands is allowed. A real mission can do that: the executive starts a new
+planning episode after "unknown", and the planner's root candidates are "the first observation
+points on the grid at or ahead of the robot" (model page, section 2), so the mission may observe
+again in place (the planner's expansions inside one plan look strictly ahead, but a mission
+replans). A second look at x_i costs t_obs and no travel, measures afresh with the same noise
+s(x_i) and adds precision 1/s(x_i)^2; near the impassable edge of the band (u near -k), where
+going on costs the way there and back, it is often the best move. With this the DP's value is
+the optimum over everything a mission can do, so no scheduler can beat it (up to the
+resolution's error). ``reobserve=False`` forbids it (every later look strictly ahead), the
+reference as it was first written; it is kept for comparison and costs 0.03-0.9 % more on the
+default worlds. The root may observe where it stands in both.
 
 The method
 ----------
 After observations the posterior precision P = 1/sigma^2 is the prior precision plus 1/s(x)^2
-of every observed point; it does not depend on the measurements. Write the posterior mean as
+of every look; it does not depend on the measurements. Write the posterior mean as
 u = (mu - W) / sigma: an unknown state has u in [-k, k], and observing at x_l from (P, u) gives
 the new precision P' = P + 1/s_l^2 and, before the measurement, u' ~ N(rho u, rho^2 - 1) with
 rho^2 = P'/P. (This is :func:`~pacexec._world.outcomes` and :func:`~pacexec._world.posterior`
@@ -30,11 +43,17 @@ therefore a function V_j(P, u) of the grid index j of the last observation, the 
 in the fixed band [-k, k] -- a grid in mu could not resolve the band once sigma is small.
 
 - **Precision.** With P_b = 1/sigma_b^2 of the root belief, the precisions reachable at index
-  j are P_b + 1/s_j^2 + (any subset sum of 1/s_i^2, i < j): a DAG over (index, precision),
-  forward-only. Where that set has at most ``n_precision`` members (the first few indices) its
-  members are the nodes and the precision is exact; elsewhere the nodes are ``n_precision``
-  points evenly spaced in log P between the smallest and the largest reachable precision, and
-  V is interpolated linearly in log P. The root's first observation always lands on a node.
+  j are P_b + (sum of m_i/s_i^2 over i <= j) with m_j >= 1 looks at x_j and m_i >= 0 at each
+  earlier point (m_i <= 1 without re-observing: the subset sums). Looks in place make that set
+  unbounded, so the tables reach up to the cap P_b + ``max_looks`` * (sum of 1/s_i^2, i <= j)
+  (``max_looks`` looks at every point so far), and a look in place that would pass the cap is
+  not offered (the policies that stay within it; raising ``max_looks`` from 4 to 16 changes
+  the default worlds' costs by under 1e-5, and the policy's missions meet the cap in under
+  1e-4 of their decisions). A state arriving from behind never passes the cap of its new index.
+  Where the reachable set within the cap has at most ``n_precision`` members (the first index
+  or two) its members are the nodes and the precision is exact; elsewhere the nodes are
+  ``n_precision`` points evenly spaced in log P between P_b + 1/s_j^2 and the cap, and V is
+  interpolated linearly in log P. The root's first observation always lands on a node.
 - **u.** ``n_u`` evenly spaced nodes on [-k, k], linear interpolation.
 - **The predictive integral.** The unknown outcome's expectation is an integral of V_l(P', u')
   over the truncated predictive z in [z_lo, z_hi]. It is taken in probability space,
@@ -42,25 +61,38 @@ in the fixed band [-k, k] -- a grid in mu could not resolve the band once sigma 
   [Phi(a), Phi(b)], so narrow and wide kernels are equally well resolved (the tail side is
   mirrored first so the probabilities keep full relative precision).
 - **Backward induction** over the grid index (x* needs no table; it is exact), vectorised over
-  all (precision, u) nodes and quadrature points of one index at a time. The root is solved
-  exactly at its own belief and position, which may lie between grid points.
+  all (precision, u) nodes and quadrature points of one index at a time: first the best look
+  strictly ahead, from the finished tables of later indices; then the look in place, which
+  maps P to P + 1/s_j^2 at the same index and so reads only higher precisions of the same
+  table. The rows are solved from the highest precision down. A row whose target lies at or
+  beyond the next node needs one evaluation; a row whose target falls inside its own cell of
+  the log grid also reads itself (weight 1 - f), and is solved as the fixed point of
+  V = min(ahead, b + A V) by iteration from V = ahead: the map is monotone and a contraction
+  (the rows of A sum to p_unknown * (1 - f) < 1, as a noisy look classifies with positive
+  probability), and ahead is an upper bound of the fixed point, so the iterates decrease to it
+  geometrically (stopped at 1e-13 relative). The root is solved exactly at its own belief and
+  position, which may lie between grid points.
 
 :class:`OptimalPolicy` holds the tables; its one-step look-ahead (:meth:`OptimalPolicy.
-next_index`) is the DP's policy and :func:`simulate_policy` runs it as seeded Monte Carlo
-missions with sampled widths and measurements.
+next_index`) is the DP's policy, looks in place included, and :func:`simulate_missions` runs it
+as seeded Monte Carlo missions with sampled widths and measurements.
 
 Resolution and accuracy
 -----------------------
-Work is O(n_grid^2 * n_precision * n_u * n_quad). The default :class:`Resolution` (n_u=97,
-n_precision=8, n_quad=24) solves the default 21-point world in 0.1-0.3 s. For p_passable in
-{0.1, 0.25, 0.4, 0.8} it agrees with a solve at 4x every grid to within 2e-5 relative (the
-target is 1e-3); the error is second order in the u spacing and in 1/n_quad, and the precision
-grid contributes under 1e-5. One million seeded Monte Carlo missions of the policy per world
-agree with the DP value within their 99 % confidence intervals (half-width 0.05-0.14 % plain,
-0.01-0.03 % with the true passability as a control variate), and exact recursion on 4- and
-5-point grids agrees to 1e-4 (``benchmarks/optimal_convergence.py``, ``tests/test_optimal.py``).
-:attr:`OptimalResult.error_estimate` is the relative change from a solve at half the
-resolution, a conservative error estimate (about 1e-4 for the default worlds).
+Work is O(n_grid^2 * n_precision * n_u * n_quad) plus the looks in place (small). The default
+:class:`Resolution` (n_u=97, n_precision=8, n_quad=24, max_looks=4) solves the default 21-point
+world in 0.2-0.35 s. For p_passable in {0.1, 0.25, 0.4, 0.8} it agrees with a solve at 4x every
+grid and reach to within 2.2e-5 relative (the target is 1e-3); the error is second order in the
+u spacing and in 1/n_quad, and the precision grid and reach contribute about 1e-5. One million
+seeded Monte Carlo missions of the policy per world agree with the DP value within their 99 %
+confidence intervals (half-width 0.05-0.14 % plain; with the true passability as a control
+variate, 0.01-0.03 %; |z| <= 2.0), and exact recursion agrees to 1e-4 on 3-point grids with
+looks in place and on 4- and 5-point grids strictly ahead (``benchmarks/optimal_convergence.py``,
+``tests/test_optimal.py``). :attr:`OptimalResult.error_estimate` is the relative change from a
+solve at half the resolution (``max_looks`` halved too), a conservative error estimate (about
+1e-5-3e-4 for the default worlds). Worlds with cheap looks (small t_obs against the travel) may
+want many looks in place; there a binding cap shows in ``error_estimate``, and a larger
+``max_looks`` (with a larger ``n_precision``) is needed.
 """
 
 from __future__ import annotations
@@ -108,9 +140,9 @@ _Q_CEIL = 1.0 - 2.0**-53
 #: Relative slack of the precision reach (``Resolution.max_looks``): sums of 1/s^2 that equal
 #: it in exact arithmetic must not fall on different sides in the tables and in the policy.
 _CAP_TOLERANCE = 1e-9
-#: Sweeps of one table row whose look in place reads the row itself (see
-#: :meth:`OptimalPolicy._solve_in_place`); a few dozen suffice.
-_MAX_SWEEPS = 10_000
+#: Steps of the policy iteration of a table row whose look in place reads the row itself
+#: (:func:`_fixed_point`); it settles in a handful.
+_MAX_POLICY_STEPS = 100
 
 
 @dataclass(frozen=True, slots=True)
@@ -167,6 +199,33 @@ def _unique(values: FloatArray) -> FloatArray:
     keep = np.concatenate([[True], np.diff(np.log(ordered)) > 1e-12])
     result: FloatArray = ordered[keep]
     return result
+
+
+def _fixed_point(ahead: FloatArray, constant: FloatArray, matrix: FloatArray) -> FloatArray:
+    """The solution V of V = min(ahead, constant + matrix @ V), by policy iteration.
+
+    ``matrix`` is non-negative with row sums below 1, so the map is monotone and a contraction
+    in the max norm and has one fixed point. Policy iteration starts from "never look in
+    place" (V = ahead, an upper bound), looks in place where that is cheaper under the current
+    V, and solves the linear equations of that choice exactly; each step lowers V, and it
+    stops when the choice repeats (a handful of steps), exact to rounding.
+    """
+    value = ahead
+    chosen = np.zeros(ahead.shape, dtype=bool)
+    slack = 1e-12 * float(np.max(np.abs(ahead)))
+    for _ in range(_MAX_POLICY_STEPS):
+        again = constant + matrix @ value
+        # Keep a choice unless the other is better by more than rounding (no cycling on ties).
+        improved = np.where(chosen, again <= ahead + slack, again < ahead - slack)
+        if np.array_equal(improved, chosen):
+            result: FloatArray = np.minimum(value, again)
+            return result
+        chosen = improved
+        value = ahead.copy()
+        inner = matrix[np.ix_(chosen, chosen)]
+        rhs = constant[chosen] + matrix[np.ix_(chosen, ~chosen)] @ ahead[~chosen]
+        value[chosen] = np.linalg.solve(np.eye(inner.shape[0]) - inner, rhs)
+    raise RuntimeError("policy iteration of a look in place did not settle")  # pragma: no cover
 
 
 def _check_belief(belief: Belief) -> None:
@@ -291,10 +350,7 @@ class OptimalPolicy:
         node reads only rows already final: one evaluation. A row whose target falls short of
         the next node (a log-grid cell wider than the increment) reads itself too, with weight
         1 - f (f the target's interpolation weight on the next node): there V = min(ahead,
-        b + A V) with b and the (n_u, n_u) matrix A fixed, solved by iterating from V = ahead.
-        The map is monotone and a contraction (row sums of A are p_unknown * (1 - f) < 1), and
-        ahead is an upper bound of its fixed point, so the iterates decrease to it; the
-        iteration stops when a sweep changes the row by under 1e-13 relative.
+        b + A V) with b and the (n_u, n_u) matrix A fixed (:func:`_fixed_point`).
         """
         table = self._tables[j]
         precision = np.exp(self._log_precision[j])
@@ -325,16 +381,7 @@ class OptimalPolicy:
                 axis=1
             )
             matrix *= 1.0 - fp
-            current = ahead[row]
-            for _ in range(_MAX_SWEEPS):
-                new = np.minimum(ahead[row], constant + matrix @ current)
-                change = float(np.max(np.abs(new - current)))
-                current = new
-                if change <= 1e-13 * float(np.max(new)):
-                    break
-            else:  # pragma: no cover - the contraction factor is below 1
-                raise RuntimeError(f"the look in place at grid index {j} did not converge")
-            table[row] = current
+            table[row] = _fixed_point(ahead[row], constant, matrix)
 
     # -- evaluation ------------------------------------------------------------------------
 
@@ -653,7 +700,9 @@ def simulate_policy(
 ) -> FloatArray:
     """Costs [s] of ``n_missions`` simulated missions following ``policy`` from ``position``.
 
-    The costs of :func:`simulate_missions` (same arguments, same random stream).
+    The costs of :func:`simulate_missions` (same arguments, same random stream): after an
+    unknown outcome at x_i a mission looks next at x_i again (with ``policy.reobserve``) or
+    ahead, as the policy chooses.
     """
     return simulate_missions(
         policy, rng, n_missions, position=position, widths=widths, true_outcomes=true_outcomes
