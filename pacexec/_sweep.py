@@ -96,6 +96,9 @@ __all__ = [
     "write_csv",
 ]
 
+#: Fewest worlds at one p for which the control variate is used (else the plain mean).
+CONTROL_MIN_SAMPLES = 30
+
 #: Bumped when the meaning of a stored task result changes; a resume with another version refuses.
 RESULTS_FORMAT = 3
 
@@ -441,19 +444,26 @@ class MeanCI:
 
     @classmethod
     def controlled(
-        cls, values: Iterable[float], control: Iterable[float], control_mean: float
+        cls,
+        values: Iterable[float],
+        control: Iterable[float],
+        control_mean: float,
+        *,
+        min_samples: int = CONTROL_MIN_SAMPLES,
     ) -> MeanCI:
         """The mean of ``values`` with a control variate whose expectation is ``control_mean``.
 
         ``values - b (control - control_mean)`` with the least-squares ``b``: the same
         expectation, a far narrower interval when ``control`` explains much of the spread
-        (the residual's Student-t interval, n - 2 degrees of freedom).
+        (the residual's Student-t interval, n - 2 degrees of freedom). Below ``min_samples``
+        values the plain mean is returned: ``b`` estimated from a handful of worlds can move
+        the mean far off while the interval, which ignores the error of ``b``, stays narrow.
         """
         y = np.fromiter(values, dtype=np.float64)
         c = np.fromiter(control, dtype=np.float64)
         n = y.size
         spread = float(np.var(c)) if n else 0.0
-        if n < 3 or spread == 0.0:
+        if n < max(min_samples, 3) or spread == 0.0:
             return cls.of(y)
         b = float(np.mean((c - c.mean()) * (y - y.mean()))) / spread
         adjusted = y - b * (c - control_mean)
@@ -706,7 +716,8 @@ def format_table(points: Sequence[SweepPoint], strategies: Sequence[str]) -> str
         lines.append(line)
     lines += [
         "",
-        "mean mission time / optimal reference ± 95% CI (passability as control variate)",
+        "mean mission time / optimal reference ± 95% CI (passability as control variate from "
+        f"{CONTROL_MIN_SAMPLES} worlds a p on)",
         f"{'p':>5}" + "".join(f" {s:>15}" for s in strategies),
     ]
     for pt in points:

@@ -183,10 +183,16 @@ class TestAggregate:
         control = [1.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]
         values = [30.0 + 50.0 * (1.0 - c) for c in control]  # gate 30 s, detour 80 s
 
-        ci = MeanCI.controlled(values, control, 0.25)
+        ci = MeanCI.controlled(values, control, 0.25, min_samples=3)
 
         assert ci.mean == pytest.approx(30.0 + 50.0 * 0.75)
         assert ci.half_width == pytest.approx(0.0, abs=1e-9)
+
+    def test_a_control_variate_is_not_trusted_on_a_handful_of_worlds(self) -> None:
+        control = [1.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]
+        values = [30.0 + 50.0 * (1.0 - c) for c in control]
+
+        assert MeanCI.controlled(values, control, 0.25) == MeanCI.of(values)
 
     def test_the_saving_is_paired_by_world(self) -> None:
         spec = small_spec(samples=3, p_values=(0.2,), strategies=("parallel", "sequential"))
