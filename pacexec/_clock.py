@@ -477,7 +477,7 @@ def run(
     if clock not in _CLOCKS:
         _discard(main)
         raise ValueError(f"clock must be one of {_CLOCKS}, got {clock!r}")
-    factory: Callable[[], asyncio.AbstractEventLoop] | None = None
+    factory: Callable[[], asyncio.AbstractEventLoop]
     if clock == "virtual":
         factory = functools.partial(
             VirtualEventLoop, start, max_idle_iterations=max_idle_iterations
