@@ -26,10 +26,10 @@ import os
 import sys
 import time
 
-from pacexec._plan import PlanForest
-from pacexec._planner import AnytimePlanner, run_to_exhaustion
-from pacexec._predictor import default_predictor
-from pacexec._world import World
+from pacexec._planning.plan import PlanForest
+from pacexec._planning.planner import AnytimePlanner, run_to_exhaustion
+from pacexec._planning.predictor import default_predictor
+from pacexec._model.world import World
 
 GRIDS = (21, 51, 101, 201)
 KS = (4, 8, 16, 32)

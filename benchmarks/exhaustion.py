@@ -18,11 +18,11 @@ import sys
 
 import numpy as np
 
-from pacexec._optimal import optimal_plan
-from pacexec._plan_reference import simulate_plan
-from pacexec._planner import AnytimePlanner, run_to_exhaustion
-from pacexec._predictor import ImprovementPredictor, UpperBoundPredictor, default_predictor
-from pacexec._world import World
+from pacexec._planning.optimal import optimal_plan
+from pacexec._planning.plan_reference import simulate_plan
+from pacexec._planning.planner import AnytimePlanner, run_to_exhaustion
+from pacexec._planning.predictor import ImprovementPredictor, UpperBoundPredictor, default_predictor
+from pacexec._model.world import World
 
 P_PASSABLE = (0.1, 0.25, 0.4, 0.8)
 KS = (4, 8, 16, 32)

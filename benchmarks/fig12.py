@@ -33,7 +33,7 @@ from pathlib import Path
 from _common import machine
 
 from pacexec import load_scenario
-from pacexec._sweep import (
+from pacexec._edges.sweep import (
     SweepPoint,
     SweepSpec,
     parse_p_range,

@@ -31,8 +31,8 @@ import time
 
 import numpy as np
 
-from pacexec._optimal import OptimalPolicy, Resolution, simulate_missions, solve_optimal
-from pacexec._world import World
+from pacexec._planning.optimal import OptimalPolicy, Resolution, simulate_missions, solve_optimal
+from pacexec._model.world import World
 
 PS = (0.1, 0.25, 0.4, 0.8)
 FACTORS = (0.25, 0.5, 1.0, 2.0, 4.0)

@@ -16,9 +16,9 @@ import sys
 
 import numpy as np
 
-from pacexec._plan_reference import simulate_plan
-from pacexec._planner import AnytimePlanner, run_to_exhaustion
-from pacexec._world import World
+from pacexec._planning.plan_reference import simulate_plan
+from pacexec._planning.planner import AnytimePlanner, run_to_exhaustion
+from pacexec._model.world import World
 
 
 def main(argv: list[str] | None = None) -> int:

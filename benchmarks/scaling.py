@@ -31,7 +31,13 @@ from pathlib import Path
 from _common import machine
 
 from pacexec import load_scenario, run_mission_sync
-from pacexec._sweep import SweepSpec, optimal_costs, parse_p_range, process_pool_runner, run_sweep
+from pacexec._edges.sweep import (
+    SweepSpec,
+    optimal_costs,
+    parse_p_range,
+    process_pool_runner,
+    run_sweep,
+)
 
 ROOT = Path(__file__).resolve().parent.parent
 GRIDS = (21, 51, 101)

@@ -1,0 +1,586 @@
+"""The clock: a virtual-time asyncio event loop, ``run``, and compute-charging.
+
+:class:`VirtualEventLoop` is an ordinary :class:`asyncio.AbstractEventLoop` whose clock is a
+number, not a wall clock: a mission of minutes runs in milliseconds, the same way every time.
+Its rules (``tests/test_clock.py`` states each one as tests):
+
+Autojump
+    Whenever no callback is ready, time jumps at once to the earliest pending timer. The loop
+    never sleeps and never spins. Time starts at ``start`` (0.0 unless given).
+Exact time
+    Time is kept as an integer number of nanoseconds (``time_ns()``); the resolution is
+    **1 ns**. ``call_later(delay)`` (so ``asyncio.sleep``) rounds the *delay* to the nearest
+    nanosecond and adds it to the integer clock, so 100,000 sleeps of 0.01 s end at exactly
+    1000.0. ``call_at(when)`` rounds ``when - time()`` the same way, so ``loop.time() + d``
+    lands on ``time_ns() + round(d * 1e9)`` wherever the float allows it; a float carries about
+    0.24 µs near 1.7e9 s, so prefer delays to absolute times when starting near the epoch.
+    ``time()`` is ``time_ns() / 1e9``, correctly rounded. A deadline in the past counts as
+    now; an infinite one never comes (a task sleeping for ever waits, see deadlock).
+Order
+    Callbacks run in the order they were scheduled (``call_soon`` is FIFO). Each iteration
+    first appends the timers that are due to the ready queue, in (deadline, scheduling order),
+    then runs exactly the callbacks that were ready when it began; callbacks they schedule run
+    in the next iteration. Timers due at the same instant therefore run in the order they were
+    scheduled. Same program, same order, every run.
+Deadlock
+    If nothing is ready, no timer is pending and no outside work is outstanding, nothing can
+    ever wake the waiting tasks: the loop raises :class:`~pacexec.DeadlockError` at once (out
+    of ``run_until_complete``/``run``), naming each task and the lines where it awaits.
+Outside work
+    Work done outside the loop (another thread) that will call back with
+    ``call_soon_threadsafe`` is registered with :meth:`VirtualEventLoop.hold` (or :func:`hold`);
+    ``run_in_executor`` and so ``asyncio.to_thread`` do it for you. While such work is
+    outstanding time stands still: when nothing is ready the loop blocks in real time (on a
+    :class:`threading.Event`, no spinning) until it calls back or is released. Outside work
+    therefore costs **no virtual time**; charge it with :func:`charge` or :func:`compute`.
+Livelock
+    More than ``max_idle_iterations`` loop iterations in a row without time advancing (tasks
+    that only ``sleep(0)`` while waiting for time to pass) raise :class:`~pacexec.LivelockError`.
+Real I/O
+    Sockets, pipes, subprocesses, DNS and signal handlers raise
+    :class:`~pacexec.UnsupportedOnVirtualClock`: run such programs with ``clock="wall"``.
+
+Everything else in asyncio works unchanged (tasks, ``sleep``, ``wait_for``, ``timeout``,
+``TaskGroup``, ``gather``, ``shield``, queues, locks, async generators, executors), because the
+loop is a :class:`asyncio.BaseEventLoop` that replaces only the clock, the timer heap and the
+iteration.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import collections
+import contextvars
+import functools
+import heapq
+import itertools
+import math
+import selectors
+import sys
+import threading
+import time
+from asyncio import format_helpers
+from asyncio.format_helpers import extract_stack
+from collections.abc import Callable, Coroutine
+from types import TracebackType
+from typing import TYPE_CHECKING, Any, Literal, NoReturn, TypeVar, TypeVarTuple
+
+from .._errors import DeadlockError, LivelockError, UnsupportedOnVirtualClock
+
+__all__ = [
+    "DEFAULT_MAX_IDLE_ITERATIONS",
+    "Hold",
+    "VirtualEventLoop",
+    "charge",
+    "compute",
+    "hold",
+    "is_virtual",
+    "run",
+    "wall_event_loop",
+]
+
+T = TypeVar("T")
+_Ts = TypeVarTuple("_Ts")
+
+DEFAULT_MAX_IDLE_ITERATIONS = 1_000_000
+"""Loop iterations in a row at one instant before :class:`~pacexec.LivelockError`."""
+
+_NS = 1_000_000_000
+_CLOCKS = ("virtual", "wall")
+# What needs a selector, a child watcher or a signal: refused on the virtual clock.
+_REAL_IO = (
+    *("add_reader", "remove_reader", "add_writer", "remove_writer"),
+    *("add_signal_handler", "remove_signal_handler", "getaddrinfo", "getnameinfo"),
+    *("create_connection", "create_server", "create_datagram_endpoint", "start_tls"),
+    *("create_unix_connection", "create_unix_server", "connect_accepted_socket", "sendfile"),
+    *("connect_read_pipe", "connect_write_pipe", "subprocess_exec", "subprocess_shell"),
+    *("sock_accept", "sock_connect", "sock_recv", "sock_recv_into", "sock_recvfrom"),
+    *("sock_recvfrom_into", "sock_sendall", "sock_sendfile", "sock_sendto"),
+)
+
+
+def _seconds_to_ns(seconds: float) -> int:
+    """Seconds to integer nanoseconds, exact for any float (whole and fraction apart)."""
+    whole = int(seconds)
+    return whole * _NS + round((seconds - whole) * _NS)
+
+
+class Hold:
+    """Outside work the virtual clock waits for; :meth:`release` it once it has called back.
+
+    Make it in the loop's thread before the work starts (:meth:`VirtualEventLoop.hold` or
+    :func:`hold`); use it as a context manager around the ``await`` of the work's result, or
+    call :meth:`release` (from any thread, as often as you like). A hold on a loop that is not
+    virtual (``loop=None``) does nothing.
+    """
+
+    __slots__ = ("_loop", "_released")
+
+    def __init__(self, loop: VirtualEventLoop | None) -> None:
+        self._loop = loop
+        self._released = loop is None
+        if loop is not None:
+            with loop._hold_lock:
+                loop._holds += 1
+
+    def release(self, _future: object = None) -> None:
+        """Let time move again once no other hold is left; also usable as a done callback."""
+        loop = self._loop
+        if loop is None:
+            return
+        with loop._hold_lock:
+            if self._released:
+                return
+            self._released = True
+            loop._holds -= 1
+        loop._wakeup.set()
+
+    def __enter__(self) -> Hold:
+        return self
+
+    def __exit__(
+        self, _t: type[BaseException] | None, _e: BaseException | None, _tb: TracebackType | None
+    ) -> None:
+        self.release()
+
+
+class _Handle(asyncio.Handle):
+    """``asyncio.Handle`` made without asking ``loop.get_debug()``: the hot path."""
+
+    __slots__ = ()
+    if TYPE_CHECKING:
+        _callback: Any
+        _args: Any
+        _context: contextvars.Context
+        _loop: VirtualEventLoop
+        _source_traceback: Any
+        _repr: str | None
+
+    def __init__(self, callback: Any, args: Any, loop: VirtualEventLoop, context: Any) -> None:
+        self._callback = callback
+        self._args = args
+        self._loop = loop
+        self._context = contextvars.copy_context() if context is None else context
+        self._cancelled = False
+        self._repr = None
+        self._source_traceback = extract_stack(sys._getframe(2)) if loop._debug else None
+
+
+class _Timer(_Handle, asyncio.TimerHandle):
+    """``asyncio.TimerHandle`` likewise, whose ``cancel`` tells the loop in one call."""
+
+    __slots__ = ()
+    if TYPE_CHECKING:
+        _scheduled: bool  # in the heap
+        _when: float
+
+    def __init__(
+        self, when: float, callback: Any, args: Any, loop: VirtualEventLoop, context: Any
+    ) -> None:
+        # _Handle.__init__'s lines, not a call to it, which would cost a tenth of the speed.
+        self._callback = callback
+        self._args = args
+        self._loop = loop
+        self._context = contextvars.copy_context() if context is None else context
+        self._cancelled = False
+        self._repr = None
+        self._source_traceback = extract_stack(sys._getframe(2)) if loop._debug else None
+        self._when = when
+        self._scheduled = False
+
+    def cancel(self) -> None:
+        if not self._cancelled:
+            if self._scheduled:  # still in the heap: skipped when it comes up
+                self._loop._cancelled_timers += 1
+            if self._loop._debug:
+                self._repr = repr(self)
+            self._cancelled = True
+            self._callback = None
+            self._args = None
+
+
+class VirtualEventLoop(asyncio.BaseEventLoop):
+    """An asyncio event loop on a virtual clock; the module docstring gives its rules.
+
+    Use it through :func:`run`, ``asyncio.Runner(loop_factory=VirtualEventLoop)`` or directly
+    (``loop.run_until_complete(...)``, then ``loop.close()``). ``start`` is the first instant in
+    seconds; ``max_idle_iterations`` is the livelock limit.
+    """
+
+    if TYPE_CHECKING:  # BaseEventLoop's private state, which typeshed leaves out
+        _closed: bool
+        _debug: bool
+        _stopping: bool
+        _ready: collections.deque[_Handle]
+
+        def _check_thread(self) -> None: ...
+        def _check_callback(self, callback: object, method: str) -> None: ...
+
+    def __init__(
+        self, start: float = 0.0, *, max_idle_iterations: int = DEFAULT_MAX_IDLE_ITERATIONS
+    ) -> None:
+        super().__init__()
+        self._now = _seconds_to_ns(start)
+        self._timers: list[tuple[int, int, _Timer]] = []  # a heap of (when_ns, seq, timer)
+        self._seq = itertools.count()
+        self._cancelled_timers = 0  # cancelled timers still in the heap
+        self._max_idle = max_idle_iterations
+        self._idle = 0  # iterations since time last moved
+        self._holds = 0  # outside work outstanding
+        self._hold_lock = threading.Lock()
+        self._wakeup = threading.Event()  # set by call_soon_threadsafe and Hold.release
+        if max_idle_iterations < 1:
+            self.close()
+            raise ValueError(f"max_idle_iterations must be at least 1, got {max_idle_iterations}")
+
+    # -- the clock -----------------------------------------------------------------------------
+
+    def time(self) -> float:
+        """Virtual time in seconds: ``time_ns() / 1e9``, correctly rounded."""
+        return self._now / _NS
+
+    def time_ns(self) -> int:
+        """Virtual time in integer nanoseconds."""
+        return self._now
+
+    def call_later(
+        self,
+        delay: float,
+        callback: Callable[[*_Ts], object],
+        *args: *_Ts,
+        context: contextvars.Context | None = None,
+    ) -> asyncio.TimerHandle:
+        if self._closed:
+            raise RuntimeError("Event loop is closed")
+        if self._debug:
+            self._debug_checks(callback, "call_later")
+        try:
+            step = round(delay * 1e9)
+        except OverflowError:  # infinite, or beyond any instant the clock can reach
+            if delay > 0:  # never due: kept out of the heap, so a task sleeping for ever waits
+                return _Timer(math.inf, callback, args, self, context)
+            step = 0
+        when = self._now + step if step > 0 else self._now
+        timer = _Timer(when / _NS, callback, args, self, context)
+        timer._scheduled = True
+        heapq.heappush(self._timers, (when, next(self._seq), timer))
+        return timer
+
+    def call_at(
+        self,
+        when: float,
+        callback: Callable[[*_Ts], object],
+        *args: *_Ts,
+        context: contextvars.Context | None = None,
+    ) -> asyncio.TimerHandle:
+        return self.call_later(when - self._now / _NS, callback, *args, context=context)
+
+    def call_soon(
+        self,
+        callback: Callable[[*_Ts], object],
+        *args: *_Ts,
+        context: contextvars.Context | None = None,
+    ) -> asyncio.Handle:
+        if self._closed:
+            raise RuntimeError("Event loop is closed")
+        if self._debug:
+            self._debug_checks(callback, "call_soon")
+        handle = _Handle(callback, args, self, context)
+        self._ready.append(handle)
+        return handle
+
+    def _debug_checks(self, callback: object, method: str) -> None:
+        self._check_thread()
+        self._check_callback(callback, method)
+
+    def _call_soon(self, callback: Any, args: Any, context: Any) -> asyncio.Handle:
+        handle = _Handle(callback, args, self, context)  # for call_soon_threadsafe
+        self._ready.append(handle)
+        return handle
+
+    # -- the iteration -------------------------------------------------------------------------
+
+    def _run_once(self) -> None:
+        """Run iterations until ``stop()``: ``run_forever``'s own loop, inlined for speed.
+
+        An iteration appends the due timers to the ready callbacks; if none is ready, waits for
+        outside work or jumps to the next timer (or raises); then runs the callbacks that were
+        ready, in order.
+        """
+        ready = self._ready
+        timers = self._timers
+        popleft = ready.popleft
+        self._idle = 0
+        while True:
+            self._idle += 1
+            if timers and timers[0][0] <= self._now:
+                self._pop_due()
+            if not ready and not self._stopping:
+                self._advance()  # a jump sets _idle to 0
+            if self._idle > self._max_idle:
+                raise LivelockError(self._livelock_report())
+            for _ in range(len(ready)):
+                handle = popleft()
+                if handle._cancelled:
+                    continue
+                try:  # Handle._run, inlined
+                    handle._context.run(handle._callback, *handle._args)
+                except (SystemExit, KeyboardInterrupt):
+                    raise
+                except BaseException as exc:
+                    self._callback_failed(handle, exc)
+            handle = None  # type: ignore[assignment]  # no cycle through a raised exception
+            if self._stopping:
+                return
+
+    def _pop_due(self) -> None:
+        timers, ready, now = self._timers, self._ready, self._now
+        while timers and timers[0][0] <= now:
+            timer = heapq.heappop(timers)[2]
+            timer._scheduled = False
+            if timer._cancelled:
+                self._cancelled_timers -= 1
+            else:
+                ready.append(timer)
+
+    def _advance(self) -> None:
+        """Nothing is ready: wait for outside work, else jump to the next timer, else raise."""
+        while self._holds and not self._ready:
+            self._wakeup.wait()
+            self._wakeup.clear()
+        if self._ready:
+            return
+        timers = self._timers
+        if self._cancelled_timers > 100 and 2 * self._cancelled_timers > len(timers):
+            timers[:] = [entry for entry in timers if not entry[2]._cancelled]
+            heapq.heapify(timers)
+            self._cancelled_timers = 0
+        while timers and timers[0][2]._cancelled:
+            heapq.heappop(timers)[2]._scheduled = False
+            self._cancelled_timers -= 1
+        if not timers:
+            raise DeadlockError(self._deadlock_report())
+        self._now = timers[0][0]
+        self._idle = 0
+        self._pop_due()
+
+    def _callback_failed(self, handle: _Handle, exc: BaseException) -> None:
+        source = format_helpers._format_callback_source(handle._callback, handle._args)
+        context = {"message": f"Exception in callback {source}", "exception": exc, "handle": handle}
+        if handle._source_traceback:
+            context["source_traceback"] = handle._source_traceback
+        self.call_exception_handler(context)
+
+    def _write_to_self(self) -> None:
+        self._wakeup.set()
+
+    # -- outside work --------------------------------------------------------------------------
+
+    def hold(self) -> Hold:
+        """Register outside work: time stands still until the returned hold is released."""
+        return Hold(self)
+
+    def run_in_executor(
+        self, executor: Any, func: Callable[[*_Ts], T], *args: *_Ts
+    ) -> asyncio.Future[T]:
+        """``BaseEventLoop.run_in_executor``, holding time still until the job is done."""
+        future = super().run_in_executor(executor, func, *args)
+        future.add_done_callback(self.hold().release)
+        return future
+
+    async def shutdown_default_executor(self, *args: Any, **kwargs: Any) -> None:
+        with self.hold():  # its worker thread calls back with call_soon_threadsafe
+            await super().shutdown_default_executor(*args, **kwargs)
+
+    def close(self) -> None:
+        super().close()
+        self._timers.clear()
+
+    # -- reports -------------------------------------------------------------------------------
+
+    def _deadlock_report(self) -> str:
+        tasks = sorted(asyncio.all_tasks(self), key=lambda task: task.get_name())
+        lines = [f"\n  task {t.get_name()!r} awaits at {_where(t.get_coro())}" for t in tasks]
+        return (
+            f"deadlock at t={self.time()} s: no callback is ready, no timer is pending and no"
+            f" outside work is outstanding, so nothing can wake the {len(tasks)} waiting"
+            f" task(s){''.join(lines)}"
+        )
+
+    def _livelock_report(self) -> str:
+        running = "; ".join(_describe(handle) for handle in itertools.islice(self._ready, 3))
+        return (
+            f"livelock at t={self.time()} s: {self._idle} loop iterations in a row without time"
+            f" advancing, more than max_idle_iterations={self._max_idle}; expected the tasks to"
+            f" wait for a timer, but callbacks keep running at this instant, among them: {running}"
+        )
+
+
+def _where(coro: object) -> str:
+    """Where a chain of coroutines is suspended, outermost first: ``file:line in name``."""
+    places = []
+    while coro is not None:
+        frame = getattr(coro, "cr_frame", None) or getattr(coro, "gi_frame", None)
+        if frame is not None:
+            places.append(f"{frame.f_code.co_filename}:{frame.f_lineno} in {frame.f_code.co_name}")
+        coro = getattr(coro, "cr_await", None) or getattr(coro, "gi_yieldfrom", None)
+    return " -> ".join(places) or "(finished)"
+
+
+def _describe(handle: _Handle) -> str:
+    owner = getattr(handle._callback, "__self__", None)
+    if isinstance(owner, asyncio.Task):
+        return f"task {owner.get_name()!r} at {_where(owner.get_coro())}"
+    return repr(handle)
+
+
+def _refuse(name: str) -> Callable[..., NoReturn]:
+    def refuse(self: VirtualEventLoop, *args: object, **kwargs: object) -> NoReturn:
+        raise UnsupportedOnVirtualClock(
+            f"loop.{name}() does real I/O, which the virtual clock cannot wait for (it has no"
+            " selector and never sleeps); run this program on the wall clock:"
+            " pacexec.run(main, clock='wall')"
+        )
+
+    refuse.__name__ = refuse.__qualname__ = name
+    return refuse
+
+
+for _name in _REAL_IO:
+    setattr(VirtualEventLoop, _name, _refuse(_name))
+
+
+def hold(loop: asyncio.AbstractEventLoop | None = None) -> Hold:
+    """Register outside work with ``loop`` (default: the running loop); no-op on the wall clock."""
+    loop = asyncio.get_running_loop() if loop is None else loop
+    return loop.hold() if isinstance(loop, VirtualEventLoop) else Hold(None)
+
+
+def is_virtual(loop: asyncio.AbstractEventLoop | None = None) -> bool:
+    """Whether ``loop`` (default: the running loop) is a :class:`VirtualEventLoop`."""
+    return isinstance(asyncio.get_running_loop() if loop is None else loop, VirtualEventLoop)
+
+
+def run(
+    main: Coroutine[Any, Any, T],
+    *,
+    clock: Literal["virtual", "wall"] = "virtual",
+    start: float = 0.0,
+    max_idle_iterations: int = DEFAULT_MAX_IDLE_ITERATIONS,
+    debug: bool = False,
+) -> T:
+    """Run ``main`` like :func:`asyncio.run`, on the virtual clock or on asyncio's own loop.
+
+    ``start`` and ``max_idle_iterations`` configure the virtual clock; with ``clock="wall"``
+    they must keep their defaults.
+    """
+    if clock not in _CLOCKS:
+        _discard(main)
+        raise ValueError(f"clock must be one of {_CLOCKS}, got {clock!r}")
+    factory: Callable[[], asyncio.AbstractEventLoop]
+    if clock == "virtual":
+        factory = functools.partial(
+            VirtualEventLoop, start, max_idle_iterations=max_idle_iterations
+        )
+    elif start != 0.0 or max_idle_iterations != DEFAULT_MAX_IDLE_ITERATIONS:
+        _discard(main)
+        raise ValueError(
+            f"start and max_idle_iterations apply to clock='virtual' only, got {start=},"
+            f" {max_idle_iterations=} with clock='wall'"
+        )
+    else:
+        factory = wall_event_loop
+    with asyncio.Runner(debug=debug, loop_factory=factory) as runner:
+        return runner.run(main)
+
+
+#: The longest a wall-clock loop blocks in one wait for I/O when a timer is pending [s].
+WALL_MAX_WAIT = 0.01
+
+
+class _ShortWaitSelector(selectors.DefaultSelector):
+    """The default selector, but it waits at most :data:`WALL_MAX_WAIT` while timers pend.
+
+    Linux lets a blocking ``epoll_wait`` overrun its timeout by up to 0.1 % of it (timer
+    slack), so asyncio's timers fire about 1 ms late per second waited, and on a long mission
+    every later instant is counted from a late one (measured: 40-100 ms behind the virtual
+    clock's instants after 40-110 s). Waiting in short slices keeps each overrun to
+    microseconds; an idle loop with no timer still blocks for as long as it likes.
+    """
+
+    def select(self, timeout: float | None = None) -> list[tuple[selectors.SelectorKey, int]]:
+        if timeout is not None and timeout > WALL_MAX_WAIT:
+            timeout = WALL_MAX_WAIT
+        return super().select(timeout)
+
+
+def wall_event_loop() -> asyncio.AbstractEventLoop:
+    """asyncio's selector event loop on the wall clock, with timers that keep their instants.
+
+    This is what ``run(clock="wall")`` runs on: an ordinary
+    :class:`asyncio.SelectorEventLoop` whose selector waits in slices of at most
+    :data:`WALL_MAX_WAIT` seconds (see :class:`_ShortWaitSelector`).
+    """
+    return asyncio.SelectorEventLoop(_ShortWaitSelector())
+
+
+def _discard(main: object) -> None:
+    """Close a coroutine that will not run, so it warns of nothing."""
+    close = getattr(main, "close", None)
+    if callable(close):
+        close()
+
+
+# -- compute-charging --------------------------------------------------------------------------
+
+
+async def charge(seconds: float) -> None:
+    """This computation costs ``seconds``: the clock advances by them, as in a sleep.
+
+    On the virtual clock time jumps (other tasks run meanwhile, as in any sleep); on the wall
+    clock this sleeps.
+    """
+    await asyncio.sleep(_checked("seconds", seconds))
+
+
+async def compute(
+    fn: Callable[[], T], *, cost: float | None = None, factor: float | None = None
+) -> T:
+    """Run ``fn()`` and charge its time to the clock; give exactly one of ``cost`` and ``factor``.
+
+    ``cost`` (modelled): the call takes ``cost`` seconds of loop time in all. ``factor``
+    (measured): it takes ``factor`` times the CPU time ``fn`` really used, by
+    :func:`time.thread_time` in the thread that ran it (so not deterministic).
+
+    On the virtual clock ``fn`` runs inline, time frozen meanwhile, then the clock advances by
+    the charge. On the wall clock ``fn`` runs in a worker thread, so other tasks keep running,
+    then the call waits out what remains of the charge. If ``fn`` raises, so does this call,
+    uncharged. Cancellation while waiting propagates (a worker thread still runs ``fn`` out).
+    """
+    if (cost is None) == (factor is None):
+        raise TypeError(f"compute() takes exactly one of cost and factor, got {cost=}, {factor=}")
+    scale = _checked("factor", factor) if factor is not None else 0.0
+    fixed = _checked("cost", cost) if cost is not None else 0.0  # seconds
+    loop = asyncio.get_running_loop()
+    if isinstance(loop, VirtualEventLoop):
+        result, cpu = _measured(fn)
+        await asyncio.sleep(fixed + scale * cpu)
+        return result
+    began = loop.time()
+    result, cpu = await asyncio.to_thread(_measured, fn)
+    remaining = fixed + scale * cpu - (loop.time() - began)
+    if remaining > 0:
+        await asyncio.sleep(remaining)
+    return result
+
+
+def _measured(fn: Callable[[], T]) -> tuple[T, float]:
+    began = time.thread_time()  # CPU time of this thread: measuring compute, not telling time
+    result = fn()
+    return result, time.thread_time() - began
+
+
+def _checked(name: str, value: float) -> float:
+    if not 0.0 <= value < math.inf:
+        raise ValueError(f"{name} must be finite and >= 0, got {value!r}")
+    return value

@@ -1,0 +1,307 @@
+"""The command line: ``python -m pacexec SCENARIO`` and its subcommands.
+
+Exit status: 0 on success, 2 on a user's mistake (a bad file or value: one line on stderr that
+names the field, no traceback), 1 otherwise (a mission that ended in a fault: the summary, and
+one line on stderr with its cause; or a bug: a traceback), 130 when interrupted with Ctrl-C
+(after stopping the robot and printing what was done so far).
+
+Subcommands are looked up in :data:`SUBCOMMANDS` by the first argument; anything else is a
+scenario to run. A new subcommand (``sweep``) is one more entry there.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import traceback
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any, NoReturn, TextIO
+
+from .._errors import DataSetError, ScenarioError
+
+__all__ = ["SUBCOMMANDS", "main"]
+
+PROG = "pacexec"
+
+EXIT_OK = 0
+EXIT_FAILURE = 1
+EXIT_USAGE = 2
+EXIT_INTERRUPTED = 130
+
+
+class UsageError(Exception):
+    """A mistake of the user's: printed as one line, exit status 2."""
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse, but a mistake raises UsageError (one line) instead of printing the usage."""
+
+    def error(self, message: str) -> NoReturn:
+        raise UsageError(f"{message} (see {self.prog} --help)")
+
+
+# -- run ----------------------------------------------------------------------------------
+
+_RUN_DESCRIPTION = """\
+Run one simulated mission of SCENARIO (a YAML file, see `pacexec schema`) and print a summary.
+
+other commands:
+  pacexec schema              print the JSON Schema of scenario files
+  pacexec optimal SCENARIO    the optimal plan's expected cost with zero planning time (JSON)
+  pacexec learn --out FILE    learn the improvement predictor's data set
+  pacexec sweep SCENARIO --samples N   every strategy over sampled worlds per p (Fig. 12)
+"""
+
+
+def _run_parser() -> _Parser:
+    parser = _Parser(
+        prog=PROG,
+        description=_RUN_DESCRIPTION,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    parser.add_argument("scenario", metavar="SCENARIO", help="scenario file (YAML)")
+    parser.add_argument(
+        "--strategy",
+        choices=["parallel", "sequential", "oracle", "naive", "all"],
+        help="scheduling strategy, or all of them in turn (default: the scenario's)",
+    )
+    parser.add_argument(
+        "--clock", choices=["virtual", "wall"], help="virtual or wall time (default: scenario's)"
+    )
+    parser.add_argument("--seed", type=int, help="seed of the random numbers (default: scenario's)")
+    parser.add_argument(
+        "--true-width",
+        type=float,
+        metavar="W",
+        help="true gate width [m] (default: the scenario's, or sampled from the prior)",
+    )
+    parser.add_argument("--json", action="store_true", help="print the summary as JSON")
+    parser.add_argument("--trace", metavar="FILE", help="write the trace (JSON lines) to FILE")
+    parser.add_argument(
+        "--plot", metavar="FILE", help="draw the Fig. 11 time-distance chart (needs pacexec[plot])"
+    )
+    return parser
+
+
+def _run(argv: Sequence[str], out: TextIO) -> int:
+    args = _run_parser().parse_args(argv)
+    # Everything a user can get wrong is checked before the first mission starts.
+    from .._executive.executive import STRATEGIES, Mission, MissionResult  # noqa: PLC0415
+    from .scenario import load_scenario  # noqa: PLC0415
+
+    scenario = load_scenario(args.scenario)
+    scenario = scenario.with_overrides(seed=args.seed, true_width=args.true_width)
+    names = list(STRATEGIES) if args.strategy == "all" else [args.strategy or scenario.strategy]
+    clock = args.clock or scenario.clock
+    if args.plot:
+        from .plot import require_pyplot  # noqa: PLC0415
+
+        try:
+            require_pyplot()
+        except ImportError as exc:
+            raise UsageError(f"--plot: {exc}") from None
+    sink = _open_trace(args.trace)
+
+    from .._clock.loop import run  # noqa: PLC0415
+    from .trace import Trace  # noqa: PLC0415
+
+    results: list[MissionResult] = []
+    try:
+        for name in names:
+            trace = None if sink is None else Trace(sink, strategy=name)
+            mission = Mission(scenario, strategy=name, trace=trace)
+            try:
+                results.append(run(mission.run(), clock=clock))
+            except KeyboardInterrupt:
+                results.append(mission.partial())
+                _report(results, args, scenario, out)
+                print(f"{PROG}: interrupted", file=sys.stderr)
+                return EXIT_INTERRUPTED
+    finally:
+        if sink is not None:
+            sink.close()
+    _report(results, args, scenario, out)
+    if args.plot:
+        from .plot import plot_missions  # noqa: PLC0415
+
+        p = scenario.world.p_passable
+        title = f"{Path(args.scenario).name}" + (f" (p_passable {p:g})" if p is not None else "")
+        plot_missions(results, scenario.world, args.plot, title=title)
+    for r in results:
+        if r.outcome != "normal":  # the summary has it too; stderr says it in one line
+            print(f"{PROG}: {r.strategy} mission: {r.outcome}: {r.cause}", file=sys.stderr)
+    return EXIT_OK if all(r.outcome == "normal" for r in results) else EXIT_FAILURE
+
+
+def _open_trace(path: str | None) -> Any:
+    if path is None:
+        return None
+    from .trace import FileSink  # noqa: PLC0415
+
+    try:
+        return FileSink(path)
+    except OSError as exc:
+        raise UsageError(f"--trace: cannot write {path}: {exc.strerror}") from None
+
+
+def _report(results: Sequence[Any], args: argparse.Namespace, scenario: Any, out: TextIO) -> None:
+    if args.json:
+        summaries = [{"scenario": args.scenario, **r.summary()} for r in results]
+        document: Any = summaries if args.strategy == "all" else summaries[0]
+        print(json.dumps(document, indent=2), file=out)
+        return
+    if len(results) == 1 and args.strategy != "all":
+        print(_human(results[0], args.scenario, scenario), file=out)
+    else:
+        print(_table(results, args.scenario, scenario), file=out)
+
+
+def _width_line(result: Any, scenario: Any) -> str:
+    how = "given" if scenario.true_width is not None else "sampled from the prior"
+    world = scenario.world
+    truth = "passable" if result.true_width > world.robot_width else "impassable"
+    return (
+        f"true gate width {result.true_width:.3f} m ({how}; {truth} for a "
+        f"{world.robot_width:g} m robot)"
+    )
+
+
+def _observed(result: Any) -> str:
+    return ", ".join(
+        f"x={o.position:.2f}: z={o.measurement:.3f} -> {o.classification}"
+        for o in result.observations
+    )
+
+
+def _human(result: Any, name: str, scenario: Any) -> str:
+    lines = [
+        f"{name}: strategy {result.strategy}, {result.clock} clock, seed {result.seed}",
+        f"  {_width_line(result, scenario)}",
+        f"  observed   {_observed(result) or 'nothing'}",
+        f"  route      {result.route or '-'}; robot at {result.position:.2f} m",
+        f"  mission    {result.mission_time:.2f} s = motion {result.motion_time:.2f} + "
+        f"observation {result.observation_time:.2f} + idle {result.idle_time:.2f}",
+        f"  planning   {result.planning_time:.2f} s in {result.cycles} cycles, "
+        f"{result.episodes} episode{'s' if result.episodes != 1 else ''}; "
+        f"distance {result.distance:.2f} m",
+    ]
+    if result.outcome != "normal":
+        lines.append(f"  outcome    {result.outcome}: {result.cause}")
+    return "\n".join(lines)
+
+
+def _table(results: Sequence[Any], name: str, scenario: Any) -> str:
+    first = results[0]
+    lines = [
+        f"{name}: {first.clock} clock, seed {first.seed}",
+        f"  {_width_line(first, scenario)}",
+        f"  {'strategy':<11}{'mission':>9}{'planning':>10}{'idle':>8}{'distance':>10}"
+        f"{'cycles':>8}  {'route':<7}observed",
+    ]
+    for r in results:
+        where = ", ".join(f"{o.position:.2f} {o.classification}" for o in r.observations)
+        outcome = "" if r.outcome == "normal" else f"  [{r.outcome}: {r.cause}]"
+        lines.append(
+            f"  {r.strategy:<11}{r.mission_time:>8.2f}s{r.planning_time:>9.2f}s"
+            f"{r.idle_time:>7.2f}s{r.distance:>9.2f}m{r.cycles:>8}  {r.route or '-':<7}"
+            f"{where}{outcome}"
+        )
+    return "\n".join(lines)
+
+
+# -- subcommands ----------------------------------------------------------------------------
+
+
+def _schema(argv: Sequence[str], out: TextIO) -> int:
+    _Parser(
+        prog=f"{PROG} schema", description="Print the JSON Schema of scenario files."
+    ).parse_args(argv)
+    from .scenario import scenario_schema  # noqa: PLC0415
+
+    print(json.dumps(scenario_schema(), indent=2, sort_keys=True), file=out)
+    return EXIT_OK
+
+
+def _optimal(argv: Sequence[str], out: TextIO) -> int:
+    parser = _Parser(
+        prog=f"{PROG} optimal",
+        description="The expected cost of the optimal plan with zero planning time (dynamic "
+        "programming over position x belief), as JSON: the limit no scheduler can beat.",
+    )
+    parser.add_argument("scenario", metavar="SCENARIO", help="scenario file (YAML)")
+    args = parser.parse_args(argv)
+    from .scenario import load_scenario  # noqa: PLC0415
+
+    scenario = load_scenario(args.scenario)
+    from .._planning.optimal import optimal_summary  # noqa: PLC0415
+
+    print(json.dumps(optimal_summary(scenario.world), indent=2), file=out)
+    return EXIT_OK
+
+
+def _learn(argv: Sequence[str], out: TextIO) -> int:
+    parser = _Parser(
+        prog=f"{PROG} learn",
+        description="Learn the improvement predictor's data set (model page §4) by solving "
+        "planning problems over a grid of scenario parameters, and save it to FILE.",
+    )
+    parser.add_argument("--out", metavar="FILE", required=True, help="where to write the data set")
+    parser.add_argument("--quick", action="store_true", help="a small grid (for trying it out)")
+    parser.add_argument(
+        "--workers", type=int, metavar="N", help="processes to use (default: every core)"
+    )
+    args = parser.parse_args(argv)
+    if args.workers is not None and args.workers < 1:
+        raise UsageError(f"--workers: must be at least 1, got {args.workers}")
+    from .._planning.learn import learn_main  # noqa: PLC0415
+
+    return learn_main(Path(args.out), quick=args.quick, workers=args.workers)
+
+
+def _sweep(argv: Sequence[str], out: TextIO) -> int:
+    from .sweep import SWEEP_DESCRIPTION, add_sweep_arguments, sweep_command  # noqa: PLC0415
+
+    parser = _Parser(
+        prog=f"{PROG} sweep",
+        description=SWEEP_DESCRIPTION,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    add_sweep_arguments(parser)
+    return sweep_command(parser.parse_args(argv), out)
+
+
+SUBCOMMANDS: dict[str, Callable[[Sequence[str], TextIO], int]] = {
+    "run": _run,
+    "schema": _schema,
+    "optimal": _optimal,
+    "learn": _learn,
+    "sweep": _sweep,
+}
+"""Subcommand name -> handler(argv after the name, stdout) -> exit status."""
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line with ``argv`` (default: ``sys.argv[1:]``); return the exit status."""
+    args = list(sys.argv[1:] if argv is None else argv)
+    out = sys.stdout
+    handler = SUBCOMMANDS.get(args[0]) if args else None
+    try:
+        if handler is not None:
+            return handler(args[1:], out)
+        return _run(args, out)
+    except SystemExit as exc:  # --help and --version exit through argparse
+        return exc.code if isinstance(exc.code, int) else EXIT_OK
+    except (UsageError, ScenarioError, DataSetError) as exc:
+        print(f"{PROG}: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    except KeyboardInterrupt:
+        print(f"{PROG}: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except BrokenPipeError:  # `pacexec ... | head`
+        return EXIT_FAILURE
+    except Exception:
+        traceback.print_exc()
+        print(f"{PROG}: internal error (the traceback above)", file=sys.stderr)
+        return EXIT_FAILURE

@@ -1,0 +1,109 @@
+"""Charts (the ``plot`` extra): the paper's Fig. 11, a time-distance chart of missions.
+
+matplotlib is imported only when a chart is drawn, so pacexec works without it; drawing then
+raises :class:`PlotExtraMissing` with the command that installs it. Charts are drawn on a
+:class:`matplotlib.figure.Figure` directly, never through pyplot's global state, so an
+application's own figures and backend are left alone.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from .._executive.executive import MissionResult
+    from .._model.world import World
+
+__all__ = ["PlotExtraMissing", "plot_missions", "require_pyplot"]
+
+_INSTALL = "pip install 'pacexec[plot]'"
+
+
+class PlotExtraMissing(ImportError):  # noqa: N818  (it names the situation, like ImportError)
+    """matplotlib is not installed: charts need the ``plot`` extra."""
+
+
+def _require_matplotlib() -> Any:
+    try:
+        import matplotlib  # noqa: PLC0415
+        import matplotlib.figure  # noqa: PLC0415
+    except ImportError as exc:
+        raise PlotExtraMissing(f"charts need the plot extra (matplotlib): {_INSTALL}") from exc
+    return matplotlib
+
+
+def require_pyplot() -> Any:
+    """``matplotlib.pyplot``, or :class:`PlotExtraMissing` saying how to install it."""
+    _require_matplotlib()
+    import matplotlib.pyplot as plt  # noqa: PLC0415
+
+    return plt
+
+
+def plot_missions(
+    results: Sequence[MissionResult],
+    world: World,
+    path: str | Path,
+    *,
+    title: str | None = None,
+) -> Path:
+    """Fig. 11: for each mission, the robot's position against time with each cycle's FSS.
+
+    One panel per mission, side by side. The line is the robot's path (time upwards, position
+    along the corridor to the right; the detour's hallway lies left of ``x0``). Each planner
+    report is a grey strip from the first to the last FSS point at the time it was read, with
+    a dot per point; stars mark observations. Returns the path written.
+    """
+    matplotlib = _require_matplotlib()
+    if not results:
+        raise ValueError("nothing to plot: no missions")
+    fig = matplotlib.figure.Figure(figsize=(4.2 * len(results) + 0.6, 5.0), layout="constrained")
+    axes = fig.subplots(1, len(results), squeeze=False, sharey=True)[0]
+    for ax, result in zip(axes, results, strict=True):
+        _draw_mission(ax, result, world)
+    axes[0].set_ylabel("time [s]")
+    if title:
+        fig.suptitle(title)
+    out = Path(path)
+    fig.savefig(out, dpi=110)
+    return out
+
+
+def _draw_mission(ax: Any, result: MissionResult, world: World) -> None:
+    for x, label, ha in ((world.x0, "x0", "left"), (world.x_star, "x*", "right"),
+                         (world.x_gate, "gate", "left")):  # fmt: skip
+        ax.axvline(x, color="0.75", lw=0.8, ls="--")
+        ax.annotate(
+            f" {label} ", (x, 0.99), xycoords=("data", "axes fraction"), fontsize=7, ha=ha,
+            va="top",
+        )  # fmt: skip
+    strip = max(result.mission_time, 1.0) * 0.006
+    for record in result.cycle_log:
+        if record.fss:
+            lo, hi = min(record.fss), max(record.fss)
+            ax.fill_between([lo, hi], record.time - strip, record.time + strip, color="0.6", lw=0)
+            ax.plot(record.fss, [record.time] * len(record.fss), ".", color="0.35", ms=2.5)
+    times = [t for t, _x in result.path]
+    positions = [x for _t, x in result.path]
+    ax.plot(positions, times, color="tab:blue", lw=1.6, label="robot")
+    for obs in result.observations:
+        ax.plot(obs.position, obs.time, "*", color="tab:red", ms=9)
+        ax.annotate(
+            obs.classification, (obs.position, obs.time), fontsize=7, xytext=(4, -8),
+            textcoords="offset points",
+        )  # fmt: skip
+    # The corridor fills the panel; a detour leaves it to the left, into the hallway.
+    left, right = world.x0 - 0.05 * (world.x_gate - world.x0), world.x_gate + world.l_after
+    ax.set_xlim(left, right + 0.02 * (right - left))
+    if result.route == "detour":
+        ax.annotate(
+            "detour: into the hallway", (left, result.mission_time), fontsize=7,
+            xytext=(4, 0), textcoords="offset points", va="top",
+        )  # fmt: skip
+    ax.set_xlabel("position [m]")
+    ax.set_title(
+        f"{result.strategy}: {result.mission_time:.1f} s, route {result.route or '-'}", fontsize=9
+    )
+    ax.grid(alpha=0.25)

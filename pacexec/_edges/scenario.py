@@ -1,0 +1,373 @@
+"""Scenario files: YAML documents validated by pydantic models, errors that name the field.
+
+A scenario is a world (the model page's parameters, :class:`~pacexec.World`, with its defaults
+and units), the true gate width of the simulated mission (or ``null``: sample it from the prior
+with the seed), the seed, and settings of the planner, the executive and the default strategy
+and clock. Every key is optional; unknown keys are errors. ``python -m pacexec schema`` prints
+the JSON Schema.
+
+Every problem becomes a :class:`~pacexec.ScenarioError` whose ``field`` is the dotted path of
+the offending key (``world.v_max``) or empty for the whole document (YAML syntax errors say the
+line and column; an empty or missing file says so), with a one-line message that says what was
+expected. Everything is checked before a mission starts:
+
+- YAML syntax, duplicate keys, an empty document, a document that is not a mapping;
+- unknown keys, at every level;
+- types, strictly: ``v_max: yes`` (a YAML boolean) or ``seed: "3"`` (a string) are wrong types,
+  not numbers; an integer is a fine float; ``1e-4`` is a number, as in YAML 1.2;
+- ranges: speeds, lengths, widths and times positive (or non-negative) and finite,
+  probabilities in their intervals, counts at least 1;
+- consistency: ``x0 < x_star <= x_gate``; ``mu0`` or ``p_passable``, not both; a fault that
+  hangs needs ``executive.call_timeout``;
+- limits that keep a mission finite: no drive, observation, first planning cycle, deadline or
+  injected delay may last longer than :data:`MAX_SECONDS`;
+- ``planner.data`` (by :func:`load_scenario` and :func:`parse_scenario`): the file must be a
+  learned data set made for the scenario's ``n_grid`` and ``n_bins``.
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+from typing import Any, Literal, Self
+
+import numpy as np
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic_core import PydanticCustomError
+
+from .._errors import DataSetError, ScenarioError
+from .._robot.faults import FaultPlan
+from .._model.world import World
+
+__all__ = [
+    "MAX_SECONDS",
+    "ExecutiveSettings",
+    "PlannerSettings",
+    "Scenario",
+    "load_scenario",
+    "parse_scenario",
+    "scenario_schema",
+]
+
+StrategyName = Literal["parallel", "sequential", "oracle", "naive"]
+
+MAX_SECONDS = 1e9
+"""The longest any one thing of a mission may last [s], about 32 years: a longer drive,
+observation, planning cycle, deadline or delay is a mistake in the scenario."""
+
+#: The limit of a measured planner's slowdown factor.
+MAX_FACTOR = 1e6
+
+
+class PlannerSettings(BaseModel):
+    """How the anytime planner charges its compute time."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
+
+    timing: Literal["modelled", "measured", "none"] = Field(
+        default="modelled",
+        description="modelled: tau per evaluation (deterministic); measured: CPU time x factor; "
+        "none: planning takes no time",
+    )
+    factor: float = Field(
+        default=1.0, gt=0.0, le=MAX_FACTOR, description="slowdown factor of measured timing"
+    )
+    data: str | None = Field(
+        default=None,
+        description="learned data set of the improvement predictor (a file made by `pacexec "
+        "learn`, relative to the working directory); null: the one shipped with pacexec",
+    )
+    min_reach: float = Field(
+        default=1e-6,
+        ge=0.0,
+        lt=1.0,
+        description="open nodes reached with a lower probability are pruned",
+    )
+
+
+class ExecutiveSettings(BaseModel):
+    """How the executive talks to the robot."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
+
+    call_timeout: float | None = Field(
+        default=5.0,
+        gt=0.0,
+        le=MAX_SECONDS,
+        description="deadline of each robot call [s] (arrival and observing get their expected "
+        "duration on top); null: no deadline",
+    )
+    max_episodes: int = Field(default=1000, ge=1, description="planning episodes before giving up")
+    observe_retries: int = Field(
+        default=2,
+        ge=0,
+        le=100,
+        description="observations tried again at the same place after one failed or timed out",
+    )
+    observe_fallback: Literal["feasible", "stop"] = Field(
+        default="feasible",
+        description="when every try failed before x*: feasible: drive to x* and observe there "
+        "(the feasible plan); stop: stop the robot (a fault)",
+    )
+
+
+class Scenario(BaseModel):
+    """One simulated mission: the world, the truth, the seed, and how to run it."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
+
+    description: str = Field(default="", description="what the scenario shows")
+    world: World = Field(
+        default_factory=lambda: World.model_validate({}),
+        description="the gate world (model page §1)",
+    )
+    true_width: float | None = Field(
+        default=None,
+        gt=0.0,
+        description="true gate width [m]; null: sampled from the prior with the seed",
+    )
+    seed: int = Field(default=0, ge=0, description="seed of the mission's random numbers")
+    strategy: StrategyName = Field(default="parallel", description="default strategy of the CLI")
+    clock: Literal["virtual", "wall"] = Field(
+        default="virtual", description="default clock of the CLI"
+    )
+    planner: PlannerSettings = Field(default_factory=PlannerSettings)
+    executive: ExecutiveSettings = Field(default_factory=ExecutiveSettings)
+    faults: FaultPlan = Field(
+        default_factory=FaultPlan,
+        description="faults to inject into the simulated robot and its observer (see FaultPlan)",
+    )
+
+    @model_validator(mode="after")
+    def _check_limits(self) -> Self:
+        problems = _limit_problems(self)
+        if problems:
+            field, problem = problems[0]
+            # The field travels in the error's context: _scenario_error names it.
+            raise PydanticCustomError(_LIMIT, problem, {"field": field})
+        return self
+
+    def with_overrides(self, **changes: Any) -> Scenario:
+        """This scenario with top-level ``changes``, validated again (ScenarioError if bad)."""
+        document = self.model_dump(mode="python", exclude_unset=False)
+        document.update({k: v for k, v in changes.items() if v is not None})
+        return _validate(document, source=None)
+
+    def with_p_passable(self, p: float) -> Scenario:
+        """This scenario with the prior given by ``p_passable = p`` (any ``mu0`` dropped)."""
+        world = self.world.model_dump()
+        world.update(p_passable=p, mu0=None)
+        return self.with_overrides(world=world)
+
+    def random_streams(self, seed: int | None = None) -> tuple[float, bool, np.random.Generator]:
+        """The mission's true width, whether it was sampled, and the noise generator.
+
+        Two independent streams are spawned from ``seed`` (default: the scenario's): one draws
+        the width from the prior when the scenario gives none, the other the observation noise,
+        so giving the width does not change the noise a seed produces.
+        """
+        width_seq, noise_seq = np.random.SeedSequence(self.seed if seed is None else seed).spawn(2)
+        noise = np.random.default_rng(noise_seq)
+        if self.true_width is not None:
+            return self.true_width, False, noise
+        prior = self.world.prior
+        width = float(np.random.default_rng(width_seq).normal(prior.mu, prior.sigma))
+        return width, True, noise
+
+    @classmethod
+    def from_yaml(cls, text: str, *, source: str | None = None) -> Self:
+        """Parse and validate a YAML document."""
+        scenario = parse_scenario(text, source=source)
+        assert isinstance(scenario, cls)
+        return scenario
+
+
+_LIMIT = "scenario_limit"
+
+
+def _limit_problems(scenario: Scenario) -> list[tuple[str, str]]:
+    """(field, problem) of every limit a validated scenario breaks; see :data:`MAX_SECONDS`."""
+    world = scenario.world
+    problems: list[tuple[str, str]] = []
+    limit = f"expected at most {MAX_SECONDS:g} s"
+    # The longest drive of a mission: to the gate, back to x0 and through the hallway, with
+    # the way beyond the gate on top.
+    path = 2.0 * (world.x_gate - world.x0) + world.l_detour + world.l_after
+    drive = path / world.v_max
+    if not drive <= MAX_SECONDS:
+        problems.append(
+            (
+                "world",
+                f"a drive of {path:.3g} m at v_max {world.v_max:g} m/s takes {drive:.3g} s; "
+                f"{limit} (shorter distances or a higher v_max)",
+            )
+        )
+    if not world.t_obs <= MAX_SECONDS:
+        problems.append(("world.t_obs", f"{limit}, got {world.t_obs!r}"))
+    cycle = world.tau * world.n_bins * world.n_grid
+    if not cycle <= MAX_SECONDS:
+        problems.append(
+            (
+                "world.tau",
+                f"the first planning cycle would take tau x n_bins x n_grid = "
+                f"{cycle:.3g} s; {limit}",
+            )
+        )
+    timeout = scenario.executive.call_timeout
+    for i, rule in enumerate(scenario.faults.rules):
+        if not rule.delay <= MAX_SECONDS:
+            problems.append((f"faults.rules.{i}.delay", f"{limit}, got {rule.delay!r}"))
+        if rule.effect == "hang" and timeout is None:
+            problems.append(
+                (
+                    f"faults.rules.{i}.effect",
+                    "a call that hangs needs a deadline; give executive.call_timeout (it is null)",
+                )
+            )
+    return problems
+
+
+def scenario_schema() -> dict[str, Any]:
+    """The JSON Schema of a scenario document."""
+    return Scenario.model_json_schema()
+
+
+# -- YAML ----------------------------------------------------------------------------------
+
+
+class _Loader(yaml.SafeLoader):
+    """A safe loader that refuses duplicate keys (PyYAML silently keeps the last one)."""
+
+
+def _mapping_without_duplicates(loader: _Loader, node: yaml.MappingNode) -> dict[Any, Any]:
+    seen: set[Any] = set()
+    for key_node, _value in node.value:
+        key = loader.construct_object(key_node, deep=True)
+        if key in seen:
+            raise yaml.constructor.ConstructorError(
+                None, None, f"duplicate key {key!r}", key_node.start_mark
+            )
+        seen.add(key)
+    return loader.construct_mapping(node, deep=True)
+
+
+_Loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _mapping_without_duplicates)
+# YAML 1.1 reads 1e-4 (an exponent without a dot) as a string; YAML 1.2 and people read a number.
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"),
+    list("-+0123456789"),
+)
+
+
+def parse_scenario(text: str, *, source: str | None = None) -> Scenario:
+    """Parse and validate a YAML scenario document; ScenarioError names what is wrong."""
+    try:
+        document = yaml.load(text, Loader=_Loader)  # a SafeLoader subclass
+    except yaml.MarkedYAMLError as exc:
+        mark = exc.problem_mark or exc.context_mark
+        where = f"line {mark.line + 1}, column {mark.column + 1}: " if mark else ""
+        problem = exc.problem or exc.context or "invalid YAML"
+        raise ScenarioError("", f"{where}{problem}", source=source) from None
+    except yaml.reader.ReaderError as exc:
+        what = f"#x{exc.character:04x}" if isinstance(exc.character, int) else repr(exc.character)
+        problem = f"character {exc.position + 1}: unacceptable character {what}: {exc.reason}"
+        raise ScenarioError("", problem, source=source) from None
+    except yaml.YAMLError as exc:
+        raise ScenarioError("", f"invalid YAML: {exc}", source=source) from None
+    if document is None:
+        raise ScenarioError(
+            "", "the document is empty; expected a mapping such as 'world: {...}'", source=source
+        )
+    if not isinstance(document, dict):
+        raise ScenarioError(
+            "", f"expected a mapping at the top level, got {type(document).__name__}", source=source
+        )
+    scenario = _validate(document, source=source, strict=True)
+    _check_data(scenario, source)
+    return scenario
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """Read and validate a scenario file."""
+    source = str(path)
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ScenarioError("", "no such file", source=source) from None
+    except IsADirectoryError:
+        raise ScenarioError("", "is a directory, expected a YAML file", source=source) from None
+    except UnicodeDecodeError as exc:
+        raise ScenarioError("", f"not UTF-8 text ({exc.reason})", source=source) from None
+    except OSError as exc:
+        raise ScenarioError("", f"cannot read: {exc.strerror}", source=source) from None
+    return parse_scenario(text, source=source)
+
+
+def _validate(document: dict[str, Any], *, source: str | None, strict: bool = False) -> Scenario:
+    """Validate; ``strict`` for documents a person wrote (no "3" for 3, no yes for 1.0)."""
+    try:
+        return Scenario.model_validate(document, strict=strict)
+    except ValidationError as exc:
+        raise _scenario_error(exc, source) from None
+
+
+#: The world parameters a learned data set must share with the scenario that uses it.
+DATA_PARAMETERS = ("n_grid", "n_bins")
+
+
+def _check_data(scenario: Scenario, source: str | None) -> None:
+    """``planner.data`` must be a readable data set learned for the scenario's parameters."""
+    path = scenario.planner.data
+    if path is None:
+        return
+    from .._planning.predictor import DataSet  # noqa: PLC0415 (heavy: scipy)
+
+    try:
+        data = DataSet.load(path)
+    except DataSetError as exc:
+        raise ScenarioError("planner.data", str(exc), source=source) from None
+    world = scenario.world.model_dump()
+    differ = [k for k in DATA_PARAMETERS if data.params.get(k) != world[k]]
+    if differ:
+        learned = ", ".join(f"{k}={data.params.get(k)!r}" for k in differ)
+        wanted = ", ".join(f"{k}={world[k]!r}" for k in differ)
+        raise ScenarioError(
+            "planner.data",
+            f"{path} was learned with {learned}, but the scenario's world has {wanted}; "
+            "expected a data set learned for the scenario's parameters (or null: the shipped one)",
+            source=source,
+        )
+
+
+def _scenario_error(exc: ValidationError, source: str | None) -> ScenarioError:
+    """The first error of ``exc`` as a one-line ScenarioError (the count of the others)."""
+    errors = exc.errors(include_url=False)
+    first = errors[0]
+    path = ".".join(str(part) for part in first["loc"])
+    kind = first["type"]
+    if kind == _LIMIT:
+        path = str(first.get("ctx", {}).get("field", path))
+    if kind == "extra_forbidden":
+        model = _model_at(first["loc"][:-1])
+        known = ", ".join(model.model_fields) if model is not None else ""
+        problem = "unknown key" + (f"; expected one of {known}" if known else "")
+    else:
+        problem = str(first["msg"]).removeprefix("Value error, ")
+        if kind not in {"value_error", "missing", _LIMIT} and "input" in first:
+            problem += f", got {first['input']!r}"
+    if len(errors) > 1:
+        problem += f" (and {len(errors) - 1} more problem{'s' if len(errors) > 2 else ''})"
+    return ScenarioError(path, problem, source=source)
+
+
+def _model_at(loc: tuple[int | str, ...]) -> type[BaseModel] | None:
+    model: type[BaseModel] = Scenario
+    for part in loc:
+        info = model.model_fields.get(str(part))
+        annotation = info.annotation if info is not None else None
+        if not (isinstance(annotation, type) and issubclass(annotation, BaseModel)):
+            return None
+        model = annotation
+    return model

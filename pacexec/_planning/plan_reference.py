@@ -1,0 +1,299 @@
+"""A plain recursive evaluator of plan trees: the slow oracle for :mod:`pacexec._plan`.
+
+Written independently of the vectorised code: Python floats, loops and :func:`math.erfc`, in
+measurement units (z) rather than the vectorised code's standardised margins, one (bin, action)
+at a time. It follows the model page (section 2) and the choices listed in
+:mod:`pacexec._plan` (ties keep x*, then the nearest point; bins that carry no probability sit
+at their midpoint; reach below ``min_reach`` closes a node).
+
+- :func:`reference_candidate_costs` builds the greedy plan tree of one candidate first
+  observation point and returns its C_temp after 0, 1, ..., ``depth`` refinement steps.
+- :func:`reference_plan_cost` evaluates an exported :class:`~pacexec._plan.Plan` from its
+  structure alone (observation points and bin order), recomputing every probability and belief.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .plan import Plan, PlanObservation
+from .._model.world import World
+
+__all__ = ["reference_candidate_costs", "reference_plan_cost", "simulate_plan"]
+
+FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.intp]
+
+_SQRT2 = math.sqrt(2.0)
+
+
+def _cdf(x: float) -> float:
+    return 0.5 * math.erfc(-x / _SQRT2)
+
+
+def _pdf(x: float) -> float:
+    return math.exp(-0.5 * x * x) / math.sqrt(2.0 * math.pi)
+
+
+def _cdf_diff(a: float, b: float) -> float:
+    """Phi(b) - Phi(a) for a <= b, taken on the side of the tail that keeps precision."""
+    if a + b > 0.0:
+        return max(_cdf(-a) - _cdf(-b), 0.0)
+    return max(_cdf(b) - _cdf(a), 0.0)
+
+
+@dataclass(frozen=True)
+class _Observed:
+    p_pass: float
+    p_imp: float
+    p_unknown: float
+    s_post: float
+    weights: list[float]
+    means: list[float]  # posterior means at the bins' conditional means of z
+    z_lo: float
+    z_hi: float
+
+
+class _Model:
+    def __init__(self, world: World) -> None:
+        self.w = world
+        self.grid = [float(v) for v in world.grid]
+        self.n = len(self.grid)
+
+    def noise(self, x: float) -> float:
+        dist = self.w.x_star - x
+        return self.w.vision_a * dist**self.w.vision_n if dist > 0 else 0.0
+
+    def pass_(self, x: float) -> float:
+        return (self.w.x_gate - x + self.w.l_after) / self.w.v_max
+
+    def detour(self, x: float) -> float:
+        return (x - self.w.x0 + self.w.l_detour) / self.w.v_max
+
+    def feasible(self, x: float, p: float) -> float:
+        xs = self.w.x_star
+        return (
+            (xs - x) / self.w.v_max
+            + self.w.t_obs
+            + p * self.pass_(xs)
+            + (1.0 - p) * self.detour(xs)
+        )
+
+    def p_of(self, mu: float, sigma: float) -> float:
+        return _cdf((mu - self.w.robot_width) / sigma)
+
+    def observe(self, x: float, mu: float, sigma: float) -> _Observed:
+        """Observing at x < x* from N(mu, sigma^2): outcomes and the K bins of 'unknown'."""
+        w, k, kb = self.w.robot_width, self.w.k, self.w.n_bins
+        s = self.noise(x)
+        var_post = 1.0 / (1.0 / sigma**2 + 1.0 / s**2)
+        s_post = math.sqrt(var_post)
+        z_hi = s**2 * ((w + k * s_post) / var_post - mu / sigma**2)
+        z_lo = s**2 * ((w - k * s_post) / var_post - mu / sigma**2)
+        pred = math.sqrt(sigma**2 + s**2)
+        lo, hi = (z_lo - mu) / pred, (z_hi - mu) / pred
+        p_imp = _cdf(lo)
+        p_pass = _cdf(-hi)
+        masses: list[float] = []
+        means: list[float] = []
+        width = (z_hi - z_lo) / kb
+        for j in range(kb):
+            za, zb = z_lo + j * width, z_lo + (j + 1) * width
+            a, b = (za - mu) / pred, (zb - mu) / pred
+            mass = _cdf_diff(a, b)
+            if mass > 1e-300:
+                z_bar = mu + pred * (_pdf(a) - _pdf(b)) / mass
+                z_bar = min(max(z_bar, za), zb)
+            else:
+                z_bar = 0.5 * (za + zb)
+            masses.append(mass)
+            means.append(var_post * (mu / sigma**2 + z_bar / s**2))
+        p_unknown = sum(masses)
+        weights = [m / p_unknown for m in masses] if p_unknown > 0 else [1.0 / kb] * kb
+        return _Observed(p_pass, p_imp, p_unknown, s_post, weights, means, z_lo, z_hi)
+
+    def open_cost(self, x: float, ob: _Observed) -> float:
+        """F of the open node left by observation ``ob`` at x, through its K bins."""
+        p_bar = sum(
+            wj * self.p_of(m, ob.s_post) for wj, m in zip(ob.weights, ob.means, strict=True)
+        )
+        if ob.p_unknown <= 0.0:
+            p_bar = 0.5
+        return self.feasible(x, min(max(p_bar, 0.0), 1.0))
+
+    def step_cost(self, x_from: float, x_to: float, ob: _Observed, unknown_cost: float) -> float:
+        return (
+            (x_to - x_from) / self.w.v_max
+            + self.w.t_obs
+            + ob.p_pass * self.pass_(x_to)
+            + ob.p_imp * self.detour(x_to)
+            + ob.p_unknown * unknown_cost
+        )
+
+
+def reference_candidate_costs(  # noqa: PLR0917 (a plain function, on purpose)
+    world: World,
+    origin: float,
+    mu: float,
+    sigma: float,
+    first_index: int,
+    depth: int,
+    *,
+    min_reach: float = 1e-6,
+) -> list[float]:
+    """C_temp of candidate ``first_index`` after 0, 1, ..., ``depth`` refinement steps.
+
+    The candidate observes first at grid point ``first_index`` from N(mu, sigma^2) with the
+    robot at ``origin``; each step expands every open node reached with probability at least
+    ``min_reach``, each bin state taking the cheapest next point (F for the child) for good.
+    """
+    model = _Model(world)
+    x1 = model.grid[first_index]
+    if first_index == model.n - 1:
+        p = model.p_of(mu, sigma)
+        c = (x1 - origin) / world.v_max + world.t_obs + p * model.pass_(x1)
+        return [c + (1.0 - p) * model.detour(x1)] * (depth + 1)
+
+    def node_costs(i: int, mu: float, sigma: float, ob: _Observed, reach: float) -> list[float]:
+        """Cost of the open node (observation ob at grid i from N(mu, sigma^2)) per depth."""
+        x = model.grid[i]
+        f = model.open_cost(x, ob)
+        out = [f] * (depth + 1)
+        if reach < min_reach:
+            return out
+        # expansion: per bin, the best next point; then per depth the children's costs
+        per_bin: list[tuple[float, list[float]]] = []
+        for wj, m in zip(ob.weights, ob.means, strict=True):
+            f_star = model.feasible(x, model.p_of(m, ob.s_post))
+            best, best_a, best_ob = f_star, -1, None
+            for a in range(i + 1, model.n - 1):
+                ob2 = model.observe(model.grid[a], m, ob.s_post)
+                c = model.step_cost(x, model.grid[a], ob2, model.open_cost(model.grid[a], ob2))
+                if c < best:
+                    best, best_a, best_ob = c, a, ob2
+            if best_ob is None:
+                per_bin.append((wj, [f_star] * depth))
+                continue
+            child = node_costs(best_a, m, ob.s_post, best_ob, reach * wj * best_ob.p_unknown)
+            xa = model.grid[best_a]
+            per_bin.append((wj, [model.step_cost(x, xa, best_ob, cc) for cc in child[:depth]]))
+        for level in range(1, depth + 1):
+            out[level] = sum(wj * costs[level - 1] for wj, costs in per_bin)
+        return out
+
+    ob = model.observe(x1, mu, sigma)
+    costs = node_costs(first_index, mu, sigma, ob, ob.p_unknown)
+    return [model.step_cost(origin, x1, ob, c) for c in costs]
+
+
+def reference_plan_cost(world: World, plan: Plan) -> float:
+    """Expected cost of ``plan`` recomputed from its structure (points and bin order) alone.
+
+    Beliefs and probabilities stored in the plan are ignored: the root belief is the plan
+    root's, and every later belief follows from the observation points by the model.
+    """
+    model = _Model(world)
+
+    def cost(node: PlanObservation, x_from: float, mu: float, sigma: float) -> float:
+        x = node.x
+        if node.unknown is None:  # x*: exact
+            p = model.p_of(mu, sigma)
+            return (
+                (x - x_from) / world.v_max
+                + world.t_obs
+                + p * model.pass_(x)
+                + (1.0 - p) * model.detour(x)
+            )
+        ob = model.observe(x, mu, sigma)
+        if node.unknown.bins is None:
+            unknown = model.open_cost(x, ob)
+        else:
+            unknown = sum(
+                wj * cost(b.next, x, m, ob.s_post)
+                for wj, m, b in zip(ob.weights, ob.means, node.unknown.bins, strict=True)
+            )
+        return model.step_cost(x_from, x, ob, unknown)
+
+    return cost(plan.root, plan.origin, plan.root.belief.mu, plan.root.belief.sigma)
+
+
+def simulate_plan(
+    world: World,
+    plan: Plan,
+    rng: np.random.Generator,
+    n_missions: int,
+    *,
+    truth_at_gate: bool = False,
+) -> FloatArray:
+    """Costs [s] of ``n_missions`` seeded Monte Carlo missions that follow ``plan``.
+
+    Semantics: the width w is drawn from the plan root's belief; an observation at x < x*
+    returns z = w + e, e ~ N(0, s(x)^2), and the robot keeps the **true** posterior (exact
+    Bayes over all its measurements) and classifies by it (mu1 - k s1 > W passable,
+    mu1 + k s1 < W impassable). Passable pays pass(x), impassable detour(x). Unknown: at an
+    open node the robot goes to x* and measures exactly (pass(x*) if w > W, else detour(x*));
+    at an expanded node it follows the bin of the plan's unknown interval [z_lo, z_hi] that z
+    falls in (clamped to the first or last bin when the true classification is unknown but z
+    lies outside the plan's interval). At x* the measurement is exact.
+
+    With ``truth_at_gate`` the true width decides at the gate: a robot that believed
+    "passable" while w <= W finds out there and detours from the gate
+    ((x_gate - x)/v + detour(x_gate)); a wrong "impassable" still detours.
+    """
+    w_true = rng.normal(plan.root.belief.mu, plan.root.belief.sigma, n_missions)
+    mu = np.full(n_missions, plan.root.belief.mu)
+    var = np.full(n_missions, plan.root.belief.sigma**2)
+    total = np.zeros(n_missions)
+    v, width, k = world.v_max, world.robot_width, world.k
+    pass_star = (world.x_gate - world.x_star + world.l_after) / v
+    det_star = (world.x_star - world.x0 + world.l_detour) / v
+    gate_detour = (world.x_gate - world.x0 + world.l_detour) / v
+
+    def pay_pass(idx: IntArray, x: float) -> None:
+        cost = np.full(idx.size, (world.x_gate - x + world.l_after) / v)
+        if truth_at_gate:
+            wrong = w_true[idx] <= width
+            cost[wrong] = (world.x_gate - x) / v + gate_detour
+        total[idx] += cost
+
+    def exact(idx: IntArray) -> None:
+        total[idx] += np.where(w_true[idx] > width, pass_star, det_star)
+
+    def visit(node: PlanObservation, idx: IntArray, x_from: float) -> None:
+        if idx.size == 0:
+            return
+        x = node.x
+        total[idx] += (x - x_from) / v + world.t_obs
+        dist = world.x_star - x
+        s = world.vision_a * dist**world.vision_n if dist > 0 else 0.0
+        if s == 0.0 or node.unknown is None:
+            exact(idx)
+            return
+        z = w_true[idx] + s * rng.standard_normal(idx.size)
+        var1 = 1.0 / (1.0 / var[idx] + 1.0 / s**2)
+        mu1 = var1 * (mu[idx] / var[idx] + z / s**2)
+        mu[idx], var[idx] = mu1, var1
+        s1 = np.sqrt(var1)
+        passable = mu1 - k * s1 > width
+        impassable = mu1 + k * s1 < width
+        pay_pass(idx[passable], x)
+        total[idx[impassable]] += (x - world.x0 + world.l_detour) / v
+        unknown = ~(passable | impassable)
+        rest, z_rest = idx[unknown], z[unknown]
+        un = node.unknown
+        if un.bins is None:
+            total[rest] += (world.x_star - x) / v + world.t_obs
+            exact(rest)
+            return
+        kb = len(un.bins)
+        j = np.floor((z_rest - un.z_lo) / (un.z_hi - un.z_lo) * kb).astype(np.intp)
+        np.clip(j, 0, kb - 1, out=j)
+        for b, pb in enumerate(un.bins):
+            visit(pb.next, rest[j == b], x)
+
+    visit(plan.root, np.arange(n_missions), plan.origin)
+    return total

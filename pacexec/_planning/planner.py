@@ -1,0 +1,322 @@
+"""The anytime refinement planner of the model page, section 3, as an async iterator.
+
+:class:`AnytimePlanner` makes :class:`AnytimeEpisode` objects (the :class:`~pacexec._report.
+Planner` and :class:`~pacexec._report.PlanningEpisode` protocols). Each ``__anext__`` runs one
+candidate-reducing cycle, charges its compute time to the running loop's clock through
+:func:`pacexec._clock.compute`, and returns an immutable :class:`~pacexec._report.CycleReport`:
+
+- **cycle 0** evaluates every candidate first observation point (the grid points at or ahead of
+  the robot): C_temp, the incumbent FP*, dC, C_new and the FSS. It costs K evaluations per
+  candidate.
+- **cycle n >= 1** is one refinement step: every expandable open node of every FSS candidate is
+  expanded, then C_temp, FP*, dC, C_new and the FSS are recomputed. It costs
+  K x |grid in (x, x*]| evaluations per expanded node at x.
+
+The report with ``exhausted=True`` (no open node left in any FSS candidate, in particular an
+empty FSS) is the last one: the next ``__anext__`` raises :class:`StopAsyncIteration`.
+
+Choices made where the model page leaves room:
+
+- Costs count from the episode's origin, the robot position given to
+  :meth:`AnytimePlanner.episode`; :meth:`AnytimeEpisode.robot_moved` changes no cost.
+- FP* is the candidate with the lowest C_temp (with its open nodes assigned F every candidate
+  is a fully specified plan, and C_temp never rises, so this is the best plan found so far);
+  it starts as the root's feasible plan (x*) and changes only to a strictly cheaper candidate.
+  Should the robot pass FP*'s first point (the executive never lets it), FP* is re-chosen
+  among the candidates still ahead.
+- The FSS only ever shrinks: a candidate leaves it when C_new >= C_FP* or when the robot has
+  passed its point (further than 1e-9 m), and never returns within the episode.
+- p* and the report's other argmins break ties towards the smaller x.
+- ``timing``: "modelled" charges tau x evaluations (deterministic); "measured" charges
+  ``factor`` x the CPU time the cycle really used; "none" charges nothing (an oracle). In every
+  mode ``c_exp_next`` is the modelled prediction tau x evaluations of the next step, and
+  ``cycle_time`` is what the cycle charged.
+- dC of a candidate is sum over its expandable open nodes of reach x clip(prediction, 0, dC_ub).
+"""
+
+from __future__ import annotations
+
+import asyncio
+import math
+from collections.abc import AsyncIterator, Callable
+from dataclasses import dataclass
+from typing import Literal, TypeVar
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .._clock.loop import compute, run
+from .plan import GRID_TOLERANCE, Plan, PlanForest
+from .predictor import ImprovementPredictor, default_predictor
+from .report import CycleReport
+from .._model.world import Belief, World
+
+__all__ = ["AnytimeEpisode", "AnytimePlanner", "CandidateState", "Timing", "run_to_exhaustion"]
+
+T = TypeVar("T")
+FloatArray = NDArray[np.float64]
+BoolArray = NDArray[np.bool_]
+
+Timing = Literal["modelled", "measured", "none"]
+_TIMINGS = ("modelled", "measured", "none")
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class CandidateState:
+    """One candidate of an episode at the end of the last cycle (for inspection and tests)."""
+
+    x: float
+    """First observation point [m]."""
+    c_temp: float
+    """C_temp [s from the origin]."""
+    dc: float
+    """Predicted improvement (0 outside the FSS)."""
+    c_new: float
+    """C_temp - dC (``inf`` outside the FSS)."""
+    depth: int
+    """Refinement steps applied to this candidate."""
+    open_nodes: int
+    """Expandable open nodes left."""
+    in_fss: bool
+    """Whether the candidate is in the FSS."""
+
+
+class AnytimePlanner:
+    """The anytime refinement planner (model page, section 3).
+
+    ``predictor`` defaults to the shipped learned one (:func:`~pacexec._predictor.
+    default_predictor`); ``timing`` and ``factor`` say how cycles are charged (see the module
+    docstring); open nodes reached with probability below ``min_reach`` count as closed.
+    """
+
+    def __init__(
+        self,
+        world: World,
+        predictor: ImprovementPredictor | None = None,
+        *,
+        timing: Timing = "modelled",
+        factor: float = 1.0,
+        min_reach: float = 1e-6,
+    ) -> None:
+        if timing not in _TIMINGS:
+            raise ValueError(f"timing must be one of {_TIMINGS}; got {timing!r}")
+        if not (math.isfinite(factor) and factor >= 0.0):
+            raise ValueError(f"factor must be a finite number >= 0; got {factor!r}")
+        if not 0.0 <= min_reach < 1.0:
+            raise ValueError(f"min_reach must lie in [0, 1); got {min_reach!r}")
+        self.world = world
+        self.predictor: ImprovementPredictor = (
+            default_predictor() if predictor is None else predictor
+        )
+        self.timing: Timing = timing
+        self.factor = float(factor)
+        self.min_reach = float(min_reach)
+
+    def episode(self, position: float, belief: Belief, *, number: int = 1) -> AnytimeEpisode:
+        """Start an episode for a robot at ``position`` holding ``belief`` about the gate."""
+        return AnytimeEpisode(self, float(position), belief, number)
+
+    def __repr__(self) -> str:
+        return (
+            f"AnytimePlanner(timing={self.timing!r}, factor={self.factor}, "
+            f"min_reach={self.min_reach}, predictor={type(self.predictor).__name__})"
+        )
+
+
+class AnytimeEpisode:
+    """One planning episode of :class:`AnytimePlanner`: an async iterator of cycle reports.
+
+    Call :meth:`robot_moved` whenever the robot has moved; :meth:`incumbent` gives FP*'s plan
+    tree between cycles.
+    """
+
+    def __init__(self, planner: AnytimePlanner, origin: float, belief: Belief, number: int):
+        world = planner.world
+        if not world.x0 - GRID_TOLERANCE <= origin <= world.x_star + GRID_TOLERANCE:
+            raise ValueError(
+                f"position must lie on [x0, x*] = [{world.x0}, {world.x_star}]; got {origin}"
+            )
+        self._planner = planner
+        self._world = world
+        self.origin = origin
+        self.belief = belief
+        self.number = number
+        self._position = origin
+        self._forest: PlanForest | None = None
+        self._cycle = 0
+        self._done = False
+        self._alive: BoolArray = np.empty(0, dtype=bool)  # not passed by the robot
+        self._fss: BoolArray = np.empty(0, dtype=bool)
+        self._dc: FloatArray = np.empty(0)
+        self._incumbent = -1
+        self._c_fp = math.inf
+
+    # -- the protocol ----------------------------------------------------------------------
+
+    def __aiter__(self) -> AsyncIterator[CycleReport]:
+        return self
+
+    async def __anext__(self) -> CycleReport:
+        if self._done:
+            raise StopAsyncIteration
+        world = self._world
+        if self._forest is None:
+            n_candidates = int(np.count_nonzero(world.grid >= self.origin - GRID_TOLERANCE))
+            evaluations = world.n_bins * max(n_candidates, 1)
+            work: Callable[[], None] = self._initial
+        else:
+            expand = self._fss & self._alive
+            evaluations = self._forest.evaluations(expand)
+
+            def work() -> None:
+                self._refine(expand)
+
+        charged = await self._charge(work, world.tau * evaluations)
+        report = self._finish(charged)
+        self._cycle += 1
+        if report.exhausted:
+            self._done = True
+        return report
+
+    def robot_moved(self, position: float) -> None:
+        """The robot is now at ``position``; candidates behind it are never offered again."""
+        self._position = float(position)
+        if self._forest is not None:
+            self._alive &= self._forest.cand_x >= self._position - GRID_TOLERANCE
+
+    async def aclose(self) -> None:
+        """Abandon the episode: iteration stops."""
+        self._done = True
+
+    # -- results between cycles --------------------------------------------------------------
+
+    def incumbent(self) -> Plan:
+        """FP*'s full plan tree and its cost (C_FP*, from the origin); after cycle 0."""
+        if self._forest is None:
+            raise RuntimeError("the episode has not run its first cycle yet")
+        return self._forest.plan(self._incumbent)
+
+    def candidates(self) -> tuple[CandidateState, ...]:
+        """Every candidate of the episode (dropped ones too), ascending in x; after cycle 0."""
+        forest = self._forest
+        if forest is None:
+            raise RuntimeError("the episode has not run its first cycle yet")
+        counts = forest.open_counts()
+        return tuple(
+            CandidateState(
+                x=float(forest.cand_x[c]),
+                c_temp=float(forest.c_temp[c]),
+                dc=float(self._dc[c]) if self._fss[c] else 0.0,
+                c_new=float(forest.c_temp[c] - self._dc[c]) if self._fss[c] else math.inf,
+                depth=int(forest.depth[c]),
+                open_nodes=int(counts[c]),
+                in_fss=bool(self._fss[c]),
+            )
+            for c in range(forest.n_candidates)
+        )
+
+    @property
+    def forest(self) -> PlanForest | None:
+        """The candidates' plan trees (None before cycle 0); read it between cycles only."""
+        return self._forest
+
+    # -- the cycle -----------------------------------------------------------------------
+
+    async def _charge(self, work: Callable[[], None], cost: float) -> float:
+        """Run ``work`` and charge the clock per the planner's timing; returns the charge."""
+        planner = self._planner
+        if planner.timing == "modelled":
+            await compute(work, cost=cost)
+            return cost
+        if planner.timing == "none":
+            await compute(work, cost=0.0)
+            return 0.0
+        loop = asyncio.get_running_loop()
+        began = loop.time()
+        await compute(work, factor=planner.factor)
+        return loop.time() - began
+
+    def _initial(self) -> None:
+        planner = self._planner
+        forest = PlanForest(self._world, self.origin, self.belief, min_reach=planner.min_reach)
+        n = forest.n_candidates
+        self._alive = forest.cand_x >= self._position - GRID_TOLERANCE
+        self._fss = np.ones(n, dtype=bool)
+        self._incumbent = n - 1  # x*: the root's feasible plan
+        self._c_fp = float(forest.c_temp[-1])
+        self._dc = self._predict(forest, self._fss)
+        self._forest = forest
+
+    def _refine(self, expand: BoolArray) -> None:
+        assert self._forest is not None
+        self._forest.expand(expand)
+        self._dc = self._predict(self._forest, expand)
+
+    def _predict(self, forest: PlanForest, chosen: BoolArray) -> FloatArray:
+        cand, reach, dc_ub, sigma2, p = forest.frontier(chosen)
+        if not cand.size:
+            return np.zeros(forest.n_candidates)
+        pred = np.asarray(self._planner.predictor.predict(dc_ub, sigma2, p), dtype=np.float64)
+        pred = np.clip(np.nan_to_num(pred), 0.0, np.maximum(dc_ub, 0.0))
+        dc = np.bincount(cand, weights=reach * pred, minlength=forest.n_candidates)
+        return np.asarray(dc, dtype=np.float64)
+
+    def _finish(self, charged: float) -> CycleReport:
+        forest = self._forest
+        assert forest is not None
+        self._alive &= forest.cand_x >= self._position - GRID_TOLERANCE
+        alive = self._alive
+        c_temp = forest.c_temp
+        # the incumbent
+        live = np.flatnonzero(alive)
+        best = int(live[np.argmin(c_temp[live])])
+        if not alive[self._incumbent] or c_temp[best] < c_temp[self._incumbent]:
+            self._incumbent = best
+        self._c_fp = float(c_temp[self._incumbent])
+        # the FSS
+        c_new = c_temp - self._dc
+        self._fss &= alive & (c_new < self._c_fp)
+        fss = np.flatnonzero(self._fss)
+        counts = forest.open_counts()
+        if fss.size:
+            star = int(fss[np.argmin(c_new[fss])])
+            p_star: float | None = float(forest.cand_x[star])
+            min_c_new = float(c_new[star])
+        else:
+            p_star, min_c_new = None, math.inf
+        exhausted = not bool(np.any(counts[fss] > 0))
+        return CycleReport(
+            episode=self.number,
+            cycle=self._cycle,
+            origin=self.origin,
+            fss=tuple(float(x) for x in forest.cand_x[fss]),
+            p_star=p_star,
+            min_c_new=min_c_new,
+            c_fp_star=self._c_fp,
+            fp_star_first=float(forest.cand_x[self._incumbent]),
+            c_exp_next=self._world.tau * forest.evaluations(self._fss),
+            cycle_time=charged,
+            exhausted=exhausted,
+        )
+
+    def __repr__(self) -> str:
+        return (
+            f"AnytimeEpisode(number={self.number}, origin={self.origin}, cycle={self._cycle}, "
+            f"done={self._done})"
+        )
+
+
+def run_to_exhaustion(
+    planner: AnytimePlanner,
+    position: float,
+    belief: Belief,
+    *,
+    clock: Literal["virtual", "wall"] = "virtual",
+) -> tuple[list[CycleReport], AnytimeEpisode]:
+    """Run one episode's cycles until exhausted (no commitment, the robot standing still)."""
+
+    async def main() -> tuple[list[CycleReport], AnytimeEpisode]:
+        ep = planner.episode(position, belief)
+        return [r async for r in ep], ep
+
+    return run(main(), clock=clock)
