@@ -37,7 +37,7 @@ import async_solipsism
 import looptime
 import numpy as np
 
-from pacexec._clock.loop import VirtualEventLoop
+from pacexec._clock import VirtualEventLoop
 
 EVENTS = 100_000
 

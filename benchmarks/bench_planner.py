@@ -5,11 +5,11 @@ Usage: ``.venv/bin/python benchmarks/bench_planner.py [--quick]``
 What is measured, on one core (the process is pinned to one CPU where the OS allows it), with
 :func:`time.perf_counter`:
 
-- **kernel**: a :class:`~pacexec._plan.PlanForest` for the default scenario (p_passable 0.4)
+- **kernel**: a :class:`~pacexec._planning.PlanForest` for the default scenario (p_passable 0.4)
   from x0, every candidate refined step by step until no open node is left (capped at 3 steps
   for grids of 101 points and more); evaluations / wall time of the expansions. Best of
   ``repeats`` runs.
-- **episode**: one :class:`~pacexec._planner.AnytimePlanner` episode from x0 run to exhaustion
+- **episode**: one :class:`~pacexec.AnytimePlanner` episode from x0 run to exhaustion
   (no commitment, ``timing="none"``, shipped learned predictor, virtual clock): its wall time,
   including the predictor and the bookkeeping, and its evaluations / that time. Best of
   ``repeats`` runs.
@@ -26,10 +26,14 @@ import os
 import sys
 import time
 
-from pacexec._planning.plan import PlanForest
-from pacexec._planning.planner import AnytimePlanner, run_to_exhaustion
-from pacexec._planning.predictor import default_predictor
-from pacexec._model.world import World
+from pacexec._model import World
+from pacexec._planning import (
+    AnytimePlanner,
+    PlanForest,
+    PlannerSettings,
+    default_predictor,
+    run_to_exhaustion,
+)
 
 GRIDS = (21, 51, 101, 201)
 KS = (4, 8, 16, 32)
@@ -37,8 +41,8 @@ TARGET_RATE = 1_000_000.0
 TARGET_EPISODE = 0.5
 
 
-def kernel(world: World, max_steps: int) -> tuple[int, float]:
-    forest = PlanForest(world, world.x0, world.prior, archive=False)
+def kernel(world: World, settings: PlannerSettings, max_steps: int) -> tuple[int, float]:
+    forest = PlanForest(world, world.x0, world.prior, settings=settings, archive=False)
     evaluations, elapsed = 0, 0.0
     for _ in range(max_steps):
         if forest.open_counts().sum() == 0:
@@ -50,13 +54,14 @@ def kernel(world: World, max_steps: int) -> tuple[int, float]:
     return evaluations, elapsed
 
 
-def episode(world: World) -> tuple[int, int, float]:
-    planner = AnytimePlanner(world, default_predictor(), timing="none")
+def episode(world: World, settings: PlannerSettings) -> tuple[int, int, float]:
+    settings = settings.model_copy(update={"timing": "none"})
+    planner = AnytimePlanner(world, default_predictor(), settings=settings)
     began = time.perf_counter()
     reports, _ = run_to_exhaustion(planner, world.x0, world.prior)
     elapsed = time.perf_counter() - began
-    evaluations = round(sum(r.c_exp_next for r in reports[:-1]) / world.tau)
-    evaluations += world.n_bins * world.n_grid  # cycle 0
+    evaluations = round(sum(r.c_exp_next for r in reports[:-1]) / settings.tau)
+    evaluations += settings.n_bins * settings.n_grid  # cycle 0
     return len(reports), evaluations, elapsed
 
 
@@ -77,16 +82,17 @@ def main(argv: list[str] | None = None) -> int:
     results: dict[tuple[int, int], tuple[float, float]] = {}
     for n in grids:
         for k in KS:
-            world = World(p_passable=0.4, n_grid=n, n_bins=k)
+            world = World(p_passable=0.4)
+            settings = PlannerSettings(n_grid=n, n_bins=k)
             repeats = args.repeats if n * k <= 51 * 16 else 1
             steps = 100 if n < 101 else 3
             best_rate, ev = 0.0, 0
             for _ in range(repeats):
-                ev, dt = kernel(world, steps)
+                ev, dt = kernel(world, settings, steps)
                 best_rate = max(best_rate, ev / dt if dt > 0 else float("inf"))
             best_ep, cycles, ep_ev = float("inf"), 0, 0
             for _ in range(repeats):
-                cycles, ep_ev, dt = episode(world)
+                cycles, ep_ev, dt = episode(world, settings)
                 best_ep = min(best_ep, dt)
             results[(n, k)] = (best_rate, best_ep)
             print(

@@ -6,9 +6,9 @@ For the default world with p_passable 0.1, 0.25, 0.4, 0.8 and K = 4, 8, 16, 32 b
 planning episode from x0 is refined until it is exhausted, with the shipped learned predictor
 ("learned") and with the admissible predictor dC = dC_ub ("bound": no candidate that could
 still win is dropped). Printed: the exhausted C_FP*, its gap above the optimal plan's expected
-cost (:func:`pacexec._optimal.optimal_plan`, continuous beliefs, zero planning time), and a
-seeded Monte Carlo estimate of what the exhausted plan really costs when executed
-(:func:`pacexec._plan_reference.simulate_plan`), as a Markdown table.
+cost (:func:`pacexec.optimal_plan`, continuous beliefs, zero planning time), and a seeded
+Monte Carlo estimate of what the exhausted plan really costs when executed
+(:func:`pacexec._planning.plan_reference.simulate_plan`), as a Markdown table.
 """
 
 from __future__ import annotations
@@ -18,11 +18,17 @@ import sys
 
 import numpy as np
 
+from pacexec._model import World
+from pacexec._planning import (
+    AnytimePlanner,
+    ImprovementPredictor,
+    PlannerSettings,
+    UpperBoundPredictor,
+    default_predictor,
+    run_to_exhaustion,
+)
 from pacexec._planning.optimal import optimal_plan
 from pacexec._planning.plan_reference import simulate_plan
-from pacexec._planning.planner import AnytimePlanner, run_to_exhaustion
-from pacexec._planning.predictor import ImprovementPredictor, UpperBoundPredictor, default_predictor
-from pacexec._model.world import World
 
 P_PASSABLE = (0.1, 0.25, 0.4, 0.8)
 KS = (4, 8, 16, 32)
@@ -43,10 +49,11 @@ def main(argv: list[str] | None = None) -> int:
     print("|---|---|---|---|---|---|---|---|---|---|")
     for p in P_PASSABLE:
         opt = optimal_plan(World(p_passable=p), estimate_error=False)
+        world = World(p_passable=p)
         for k in KS:
-            world = World(p_passable=p, n_bins=k)
+            settings = PlannerSettings(n_bins=k, timing="none")
             for name, predictor in predictors.items():
-                planner = AnytimePlanner(world, predictor, timing="none")
+                planner = AnytimePlanner(world, predictor, settings=settings)
                 reports, episode = run_to_exhaustion(planner, world.x0, world.prior)
                 last = reports[-1]
                 plan = episode.incumbent()

@@ -77,7 +77,7 @@ class Run:
 def run(name: str, label: str, tau: float | None) -> Run:
     scenario = load_scenario(ROOT / "scenarios" / f"{name}.yaml")
     if tau is not None:
-        scenario = scenario.with_overrides(world={**scenario.world.model_dump(), "tau": tau})
+        scenario = scenario.with_overrides(planner={**scenario.planner.model_dump(), "tau": tau})
     sink = MemorySink()
     parallel = run_mission_sync(scenario, strategy="parallel", clock="virtual", trace=Trace(sink))
     sequential = run_mission_sync(scenario, strategy="sequential", clock="virtual")
@@ -209,7 +209,7 @@ def write_csv(runs: list[Run], path: Path) -> None:
                 values = [
                     " ".join(f"{x:g}" for x in e["fss"]) if k == "fss" else e[k] for k in fields
                 ]
-                writer.writerow([r.label, r.p, r.scenario.world.tau, *values])
+                writer.writerow([r.label, r.p, r.scenario.planner.tau, *values])
 
 
 def checks(row: list[Run]) -> list[tuple[str, bool, str]]:

@@ -1,4 +1,4 @@
-"""Accuracy of the optimal reference (:mod:`pacexec._optimal`): convergence and Monte Carlo.
+"""Accuracy of the optimal reference (:mod:`pacexec._planning.optimal`): convergence, Monte Carlo.
 
 Usage: ``.venv/bin/python benchmarks/optimal_convergence.py [--quick]``
 
@@ -7,16 +7,17 @@ For the default world with p_passable in {0.1, 0.25, 0.4, 0.8}:
 0. **Looking again in place**: the optimal cost when a look after an "unknown" outcome may be
    at the same grid point (the default, what a mission's new planning episode may do) and when
    it must be strictly ahead (``reobserve=False``, the reference before that fix).
-1. **Joint refinement**: the optimal cost at the default :class:`~pacexec._optimal.Resolution`
-   scaled by 1/4, 1/2, 1, 2, 4 (every grid at once), with the relative change from the previous
-   row and from the finest, the first observation point and the solve's wall time.
+1. **Joint refinement**: the optimal cost at the default
+   :class:`~pacexec._planning.optimal.Resolution` scaled by 1/4, 1/2, 1, 2, 4 (every grid at
+   once), with the relative change from the previous row and from the finest, the first
+   observation point and the solve's wall time.
 2. **One grid at a time** (p_passable 0.1, the slowest to converge): each of n_u, n_precision,
    n_quad and the precision reach max_looks at 1/4 .. 1 of the 2x resolution, the others held
    at 2x; relative to 4x.
 3. **Monte Carlo**: seeded missions of the default-resolution policy
-   (:func:`~pacexec._optimal.simulate_missions`): the mean with its 99 % half-width, plain and
-   with the true passability as a control variate, z = (MC - DP) / standard error, and how
-   often the policy looks again in place.
+   (:func:`~pacexec._planning.optimal.simulation.simulate_missions`): the mean with its 99 %
+   half-width, plain and with the true passability as a control variate, z = (MC - DP) /
+   standard error, and how often the policy looks again in place.
 
 Exits 1 when the default resolution is not within 0.1 % of the finest or a Monte Carlo mean
 misses the DP value by more than its 99 % half-width (plain estimate).
@@ -31,8 +32,9 @@ import time
 
 import numpy as np
 
-from pacexec._planning.optimal import OptimalPolicy, Resolution, simulate_missions, solve_optimal
 from pacexec._model.world import World
+from pacexec._planning.optimal import OptimalPolicy, Resolution, solve_optimal
+from pacexec._planning.optimal.simulation import simulate_missions
 
 PS = (0.1, 0.25, 0.4, 0.8)
 FACTORS = (0.25, 0.5, 1.0, 2.0, 4.0)
@@ -44,7 +46,7 @@ def root_cost(policy: OptimalPolicy) -> tuple[float, float]:
     """(cost, first observation) from x0."""
     first, costs = policy.root_costs()
     best = int(np.argmin(costs))
-    return float(costs[best]), float(policy.world.grid[first + best])
+    return float(costs[best]), float(policy.grid[first + best])
 
 
 def in_place() -> None:

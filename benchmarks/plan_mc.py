@@ -4,7 +4,7 @@ Usage: ``.venv/bin/python benchmarks/plan_mc.py [--missions N]``
 
 For the default world with p_passable 0.1, 0.25, 0.4, 0.8, one planning episode from x0 is
 refined to exhaustion (shipped learned predictor); its incumbent plan is then simulated with
-:func:`pacexec._plan_reference.simulate_plan` twice, with the same seed: "acting" pays the
+:func:`pacexec._planning.plan_reference.simulate_plan` twice, with the same seed: "acting" pays the
 classification's outcome (the model page's costs, which the planner's claim uses) and "truth at
 gate" lets the true width decide at the gate (a wrong "passable" detours from the gate).
 """
@@ -16,9 +16,9 @@ import sys
 
 import numpy as np
 
+from pacexec._model import World
+from pacexec._planning import AnytimePlanner, PlannerSettings, run_to_exhaustion
 from pacexec._planning.plan_reference import simulate_plan
-from pacexec._planning.planner import AnytimePlanner, run_to_exhaustion
-from pacexec._model.world import World
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -29,7 +29,8 @@ def main(argv: list[str] | None = None) -> int:
     print("|---|---|---|---|---|---|")
     for p in (0.1, 0.25, 0.4, 0.8):
         world = World(p_passable=p)
-        _, episode = run_to_exhaustion(AnytimePlanner(world, timing="none"), 0.0, world.prior)
+        planner = AnytimePlanner(world, settings=PlannerSettings(timing="none"))
+        _, episode = run_to_exhaustion(planner, 0.0, world.prior)
         plan = episode.incumbent()
         cells = []
         for truth in (False, True):

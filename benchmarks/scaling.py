@@ -64,7 +64,7 @@ def mission_wall(n_grid: int, n_bins: int, strategy: str, seeds: int) -> tuple[f
     """(mean wall seconds of one mission over the seeds, best of 3; mission time, cycles)."""
     base = load_scenario(ROOT / "scenarios" / "default.yaml")
     scenario = base.with_overrides(
-        world={**base.world.model_dump(), "n_grid": n_grid, "n_bins": n_bins}
+        planner={**base.planner.model_dump(), "n_grid": n_grid, "n_bins": n_bins}
     )
     passes = []
     for _ in range(3):

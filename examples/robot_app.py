@@ -43,8 +43,9 @@ WORLD = pacexec.World(
     t_obs=0.05,
     vision_a=1.0,
     p_passable=0.4,
-    tau=0.0003,
 )
+#: Its planner: a small tau, so that planning stays a share of the mission in this fast world.
+PLANNER = pacexec.PlannerSettings(tau=0.0003)
 
 MAX_CYCLES = 3
 """The most planning cycles :func:`patient` lets an episode run."""
@@ -98,9 +99,8 @@ async def application(budget: float, period: float, seed: int = 0) -> Report:
     rng = np.random.default_rng(seed)
     robot = pacexec.SimulatedRobot(WORLD, true_width=0.9, rng=rng)
     sink = pacexec.MemorySink()
-    executive = pacexec.Executive(
-        WORLD, robot, pacexec.AnytimePlanner(WORLD), STRATEGY, trace=pacexec.Trace(sink)
-    )
+    planner = pacexec.AnytimePlanner(WORLD, settings=PLANNER)
+    executive = pacexec.Executive(WORLD, robot, planner, STRATEGY, trace=pacexec.Trace(sink))
     samples: list[tuple[float, float]] = []
     async with asyncio.TaskGroup() as group:
         mission = group.create_task(executive.run(), name="mission")

@@ -47,8 +47,9 @@ WORLD = pacexec.World(
     t_obs=0.05,
     vision_a=1.0,
     p_passable=0.4,
-    tau=0.0003,
 )
+#: Its planner: a small tau, so that planning stays a share of the mission in this fast world.
+PLANNER = pacexec.PlannerSettings(tau=0.0003)
 
 
 # -- the robot server (the robot's side of the link) ---------------------------------------
@@ -264,7 +265,7 @@ async def mission(drop_after: int | None) -> int:
     server = RobotServer(WORLD, true_width=0.9, seed=0, drop_after=drop_after)
     async with server, await TcpRobot.connect("127.0.0.1", server.port) as robot:
         print(f"client: connected to the robot server on 127.0.0.1:{server.port}")
-        planner = pacexec.AnytimePlanner(WORLD)
+        planner = pacexec.AnytimePlanner(WORLD, settings=PLANNER)
         trace = pacexec.Trace(PrintedTrace())
         executive = pacexec.Executive(WORLD, robot, planner, trace=trace, call_timeout=1.0)
         result = await executive.run()

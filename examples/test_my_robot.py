@@ -17,7 +17,7 @@ import asyncio
 
 import numpy as np
 import pytest
-from robot_app import MAX_CYCLES, STRATEGY, WORLD, application, patient
+from robot_app import MAX_CYCLES, PLANNER, STRATEGY, WORLD, application, patient
 
 import pacexec
 from pacexec.testing import ScriptedPlanner, cycle_report
@@ -96,7 +96,7 @@ class TestApplication:
     async def test_a_camera_that_fails_twice_is_tried_again(self) -> None:
         plan = pacexec.FaultPlan(rules=(pacexec.FaultRule(call="observe", nth=1, times=2),))
         flaky = pacexec.FaultyRobot(robot(), plan)
-        planner = pacexec.AnytimePlanner(WORLD)
+        planner = pacexec.AnytimePlanner(WORLD, settings=PLANNER)
 
         result = await pacexec.Executive(WORLD, flaky, planner, STRATEGY).run()
 

@@ -5,6 +5,37 @@ cycle by cycle while the robot keeps moving in ways every remaining candidate ag
 the robot commits when more thinking costs more than it gains. Planner and motion run as asyncio
 tasks; :class:`VirtualEventLoop` runs a mission in virtual time, deterministically.
 
+Users import from ``pacexec``; every module whose name starts with an underscore is private.
+The public names, by layer (each layer imports only from those above it in this list):
+
+Clock (``pacexec._clock``; the low-level names also in :mod:`pacexec.lowlevel`)
+    :func:`run`, :class:`VirtualEventLoop`, :func:`compute`, :func:`charge`, :func:`hold`,
+    :class:`Hold`, :func:`is_virtual`
+Model (``pacexec._model``)
+    :class:`World`, :class:`Belief`, :data:`Classification`
+Planning (``pacexec._planning``)
+    :class:`AnytimePlanner`, :class:`PlannerSettings`, :class:`KnnPredictor`,
+    :class:`DataSet`, :func:`default_predictor`, :func:`optimal_plan`, :class:`OptimalResult`;
+    the protocols :class:`Planner`, :class:`PlanningEpisode` and their :class:`CycleReport`
+Robot (``pacexec._robot``)
+    the protocol :class:`Robot`, :class:`SimulatedRobot`, :class:`FaultyRobot`,
+    :class:`FaultPlan`, :class:`FaultRule`
+Executive (``pacexec._executive``)
+    :class:`Executive`, :class:`Strategy`, :data:`STRATEGIES`, :func:`get_strategy`; the
+    criteria :class:`Consistency`, :class:`Commitment`, :func:`assess`, :class:`CycleView`,
+    :class:`Verdict`, :func:`paper_commitment`, :func:`sequential_commitment`,
+    :func:`free_commitment`, :func:`towards_target_min`, :func:`stand_still`,
+    :func:`towards_p_star`; the results :class:`MissionResult`, :class:`Observation`,
+    :class:`CycleRecord`; the :class:`EventSink` protocol its events go to
+Edges (``pacexec._edges``)
+    :class:`Scenario`, :func:`load_scenario`, :func:`parse_scenario`, :func:`scenario_schema`,
+    :class:`ExecutiveSettings`, :class:`Mission`, :func:`run_mission`,
+    :func:`run_mission_sync`, :class:`Trace` (an event sink) with :class:`TraceSink`,
+    :class:`FileSink`, :class:`MemorySink`, :func:`read_trace`; the CLI
+    (``python -m pacexec``)
+Errors (``pacexec._errors``, below every layer)
+    :class:`PacexecError` and its subclasses
+
 Embedding pacexec in an asyncio program takes three pieces:
 
 - a motion controller: a class with the five coroutines of :class:`Robot` (``position``,
@@ -15,22 +46,37 @@ Embedding pacexec in an asyncio program takes three pieces:
 - the :class:`MissionResult` it returns (``outcome``, ``cause``, times, observations) and the
   :class:`Trace` of its events, JSON lines in a :class:`TraceSink`.
 
-The ``examples/`` folder shows each: a robot behind a TCP connection, an application with a
-telemetry task and a watchdog, a user's pytest tests on the virtual clock. :mod:`pacexec.testing`
-has the pytest marker and a scripted planner; :class:`FaultyRobot` injects faults.
-
-Users import from ``pacexec``; every module whose name starts with an underscore is private.
+The ``examples/`` folder shows each; :mod:`pacexec.testing` has the pytest marker and a
+scripted planner.
 """
 
 from __future__ import annotations
 
-from ._clock.loop import Hold as Hold
-from ._clock.loop import VirtualEventLoop as VirtualEventLoop
-from ._clock.loop import charge as charge
-from ._clock.loop import compute as compute
-from ._clock.loop import hold as hold
-from ._clock.loop import is_virtual as is_virtual
-from ._clock.loop import run as run
+# Clock
+from ._clock import Hold as Hold
+from ._clock import VirtualEventLoop as VirtualEventLoop
+from ._clock import charge as charge
+from ._clock import compute as compute
+from ._clock import hold as hold
+from ._clock import is_virtual as is_virtual
+from ._clock import run as run
+
+# Edges
+from ._edges.mission import Mission as Mission
+from ._edges.mission import run_mission as run_mission
+from ._edges.mission import run_mission_sync as run_mission_sync
+from ._edges.scenario import ExecutiveSettings as ExecutiveSettings
+from ._edges.scenario import Scenario as Scenario
+from ._edges.scenario import load_scenario as load_scenario
+from ._edges.scenario import parse_scenario as parse_scenario
+from ._edges.scenario import scenario_schema as scenario_schema
+from ._edges.trace import FileSink as FileSink
+from ._edges.trace import MemorySink as MemorySink
+from ._edges.trace import Trace as Trace
+from ._edges.trace import TraceSink as TraceSink
+from ._edges.trace import read_trace as read_trace
+
+# Errors
 from ._errors import ClockError as ClockError
 from ._errors import DataSetError as DataSetError
 from ._errors import DeadlockError as DeadlockError
@@ -43,57 +89,53 @@ from ._errors import PacexecError as PacexecError
 from ._errors import PlannerError as PlannerError
 from ._errors import ScenarioError as ScenarioError
 from ._errors import UnsupportedOnVirtualClock as UnsupportedOnVirtualClock
-from ._executive.executive import STRATEGIES as STRATEGIES
-from ._executive.executive import Classification as Classification
-from ._executive.executive import Commitment as Commitment
-from ._executive.executive import Consistency as Consistency
-from ._executive.executive import CycleRecord as CycleRecord
-from ._executive.executive import CycleView as CycleView
-from ._executive.executive import Executive as Executive
-from ._executive.executive import Mission as Mission
-from ._executive.executive import MissionResult as MissionResult
-from ._executive.executive import Observation as Observation
-from ._executive.executive import Strategy as Strategy
-from ._executive.executive import Verdict as Verdict
-from ._executive.executive import assess as assess
-from ._executive.executive import free_commitment as free_commitment
-from ._executive.executive import get_strategy as get_strategy
-from ._executive.executive import paper_commitment as paper_commitment
-from ._executive.executive import run_mission as run_mission
-from ._executive.executive import run_mission_sync as run_mission_sync
-from ._executive.executive import sequential_commitment as sequential_commitment
-from ._executive.executive import stand_still as stand_still
-from ._executive.executive import towards_p_star as towards_p_star
-from ._executive.executive import towards_target_min as towards_target_min
-from ._robot.faults import FaultPlan as FaultPlan
-from ._robot.faults import FaultRule as FaultRule
-from ._robot.faults import FaultyRobot as FaultyRobot
-from ._robot.simulated import Robot as Robot
-from ._robot.simulated import SimulatedRobot as SimulatedRobot
+
+# Executive
+from ._executive import STRATEGIES as STRATEGIES
+from ._executive import Commitment as Commitment
+from ._executive import Consistency as Consistency
+from ._executive import CycleRecord as CycleRecord
+from ._executive import CycleView as CycleView
+from ._executive import EventSink as EventSink
+from ._executive import Executive as Executive
+from ._executive import MissionResult as MissionResult
+from ._executive import Observation as Observation
+from ._executive import Strategy as Strategy
+from ._executive import Verdict as Verdict
+from ._executive import assess as assess
+from ._executive import free_commitment as free_commitment
+from ._executive import get_strategy as get_strategy
+from ._executive import paper_commitment as paper_commitment
+from ._executive import sequential_commitment as sequential_commitment
+from ._executive import stand_still as stand_still
+from ._executive import towards_p_star as towards_p_star
+from ._executive import towards_target_min as towards_target_min
+
+# Model
+from ._model import Belief as Belief
+from ._model import Classification as Classification
+from ._model import World as World
+
+# Planning
+from ._planning import AnytimePlanner as AnytimePlanner
+from ._planning import CycleReport as CycleReport
+from ._planning import DataSet as DataSet
+from ._planning import KnnPredictor as KnnPredictor
+from ._planning import Planner as Planner
+from ._planning import PlannerSettings as PlannerSettings
+from ._planning import PlanningEpisode as PlanningEpisode
+from ._planning import default_predictor as default_predictor
 from ._planning.optimal import OptimalResult as OptimalResult
 from ._planning.optimal import optimal_plan as optimal_plan
-from ._planning.planner import AnytimePlanner as AnytimePlanner
-from ._planning.predictor import DataSet as DataSet
-from ._planning.predictor import KnnPredictor as KnnPredictor
-from ._planning.predictor import default_predictor as default_predictor
-from ._planning.report import CycleReport as CycleReport
-from ._planning.report import Planner as Planner
-from ._planning.report import PlanningEpisode as PlanningEpisode
-from ._edges.scenario import ExecutiveSettings as ExecutiveSettings
-from ._edges.scenario import PlannerSettings as PlannerSettings
-from ._edges.scenario import Scenario as Scenario
-from ._edges.scenario import load_scenario as load_scenario
-from ._edges.scenario import parse_scenario as parse_scenario
-from ._edges.scenario import scenario_schema as scenario_schema
-from ._edges.trace import FileSink as FileSink
-from ._edges.trace import MemorySink as MemorySink
-from ._edges.trace import Trace as Trace
-from ._edges.trace import TraceSink as TraceSink
-from ._edges.trace import read_trace as read_trace
-from ._model.world import Belief as Belief
-from ._model.world import World as World
 
-__version__ = "0.1.0"
+# Robot
+from ._robot import FaultPlan as FaultPlan
+from ._robot import FaultRule as FaultRule
+from ._robot import FaultyRobot as FaultyRobot
+from ._robot import Robot as Robot
+from ._robot import SimulatedRobot as SimulatedRobot
+
+__version__ = "0.2.0"
 
 __all__ = [
     "STRATEGIES",
@@ -109,6 +151,7 @@ __all__ = [
     "DataSet",
     "DataSetError",
     "DeadlockError",
+    "EventSink",
     "Executive",
     "ExecutiveSettings",
     "FaultPlan",

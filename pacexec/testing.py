@@ -69,8 +69,8 @@ from collections.abc import Iterator
 
 import pytest
 
-from ._clock.loop import VirtualEventLoop
-from ._planning.scripted import ScriptedEpisode, ScriptedPlanner, cycle_report
+from ._clock import VirtualEventLoop
+from ._planning import ScriptedEpisode, ScriptedPlanner, cycle_report
 
 __all__ = ["MARKER", "ScriptedEpisode", "ScriptedPlanner", "cycle_report", "virtual_loop"]
 

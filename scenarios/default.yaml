@@ -18,13 +18,13 @@ world:
   vision_a: 0.01    # vision noise s(x) = a (x* - x)^n [m]
   vision_n: 2.0
   k: 2.0            # confidence multiplier of the classification
-  n_grid: 21        # candidate observation points on [x0, x*]
-  n_bins: 8         # bins K of an expanded unknown state
-  tau: 0.05         # modelled compute time of one (bin x action) evaluation [s]; chosen
-                    # so that planning is a visible share of the sequential mission
 true_width: null    # null: sampled from the prior with the seed
 seed: 0
 strategy: parallel
 clock: virtual
 planner:
+  n_grid: 21        # candidate observation points on [x0, x*]
+  n_bins: 8         # bins K of an expanded unknown state
+  tau: 0.05         # modelled compute time of one (bin x action) evaluation [s]; chosen
+                    # so that planning is a visible share of the sequential mission
   timing: modelled  # deterministic: tau per evaluation

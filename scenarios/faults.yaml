@@ -9,9 +9,10 @@
 description: the default mission with a camera that fails twice and a late motion command
 world:
   p_passable: 0.4
-  tau: 0.05
 true_width: 0.9
 seed: 0
+planner:
+  tau: 0.05
 executive:
   call_timeout: 5.0      # deadline of each robot call [s]
   observe_retries: 2     # observations tried again after a failure

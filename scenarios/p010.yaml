@@ -4,5 +4,6 @@
 description: Fig. 11, initial p_passable 0.1
 world:
   p_passable: 0.1
-  tau: 0.05
 seed: 0
+planner:
+  tau: 0.05

@@ -3,5 +3,6 @@
 description: Fig. 11, initial p_passable 0.25
 world:
   p_passable: 0.25
-  tau: 0.05
 seed: 0
+planner:
+  tau: 0.05

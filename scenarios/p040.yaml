@@ -5,5 +5,6 @@
 description: Fig. 11, initial p_passable 0.4
 world:
   p_passable: 0.4
-  tau: 0.05
 seed: 0
+planner:
+  tau: 0.05

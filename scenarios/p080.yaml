@@ -6,5 +6,6 @@
 description: initial p_passable 0.8, the FSS is at x* at once
 world:
   p_passable: 0.8
-  tau: 0.05
 seed: 0
+planner:
+  tau: 0.05

@@ -13,6 +13,7 @@ world:
   t_obs: 0.1
   vision_a: 1.0
   p_passable: 0.4
-  tau: 0.0003
 true_width: 0.9
 seed: 0
+planner:
+  tau: 0.0003

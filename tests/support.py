@@ -3,10 +3,13 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import Any
 
-from pacexec import CycleReport, World
-from pacexec.testing import cycle_report
+import pytest
+
+from pacexec import CycleReport, MissionResult, SimulatedRobot, World
+from pacexec.testing import ScriptedPlanner, cycle_report
 
 WORLD = World()
 """The default world (v_max 0.5 m/s, t_obs 2 s, x* 10, gate 10.5, l_after 5, l_detour 30)."""
@@ -45,3 +48,56 @@ def report(
 def E(event: str, **fields: Any) -> dict[str, Any]:  # noqa: N802  (reads like a trace line)
     """One expected trace event."""
     return {"event": event, **fields}
+
+
+@dataclass
+class Flight:
+    """What one scripted mission left behind."""
+
+    result: MissionResult
+    events: list[dict[str, Any]]
+    planner: ScriptedPlanner
+    robot: SimulatedRobot
+
+
+def check_invariants(flight: Flight, world: World, strategy: str) -> None:
+    """What must hold for every mission of a consistent strategy."""
+    result, events, robot = flight.result, flight.events, flight.robot
+    assert result.outcome == "normal"
+    # The robot never passes target_min while planning goes on.
+    previous: dict[str, Any] | None = None
+    for event in events:
+        if event["event"] == "episode":
+            previous = None
+        elif event["event"] in ("cycle", "commit") and previous is not None:
+            assert event["x"] <= previous["target_min"] + 1e-9
+        if event["event"] == "cycle":
+            previous = event
+    # Sequential does not move while it plans.
+    if strategy == "sequential":
+        assert result.idle_time == pytest.approx(result.planning_time, abs=1e-9)
+    # The mission ends at the destination, by the route it took.
+    expected = world.x_gate + world.l_after if result.route == "gate" else world.x0 - world.l_detour
+    assert result.position == pytest.approx(expected, abs=1e-9)
+    if result.route == "gate":
+        assert robot._true_width > world.robot_width
+    # The times add up, and the executive's books agree with the robot's own.
+    total = result.motion_time + result.observation_time + result.idle_time
+    assert result.mission_time == pytest.approx(total, abs=1e-9)
+    assert result.motion_time == pytest.approx(robot.moving_time, abs=1e-9)
+    assert result.distance == pytest.approx(robot.distance, abs=1e-9)
+    assert result.observation_time == pytest.approx(world.t_obs * len(result.observations))
+    assert events[-1]["event"] == "end"
+
+
+DECISION_KEYS = ("event", "episode", "cycle", "case", "fss", "p_star", "fp_star_first")
+
+
+def decisions(events: list[dict[str, Any]]) -> list[tuple[Any, ...]]:
+    """What was decided, in order, without the instants and positions (which jitter on a wall)."""
+    kinds = {"cycle", "commit", "observation", "route", "blocked"}
+    return [
+        (*(e.get(k) for k in DECISION_KEYS), e.get("classification"), e.get("route"))
+        for e in events
+        if e["event"] in kinds
+    ]

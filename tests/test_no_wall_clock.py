@@ -45,7 +45,7 @@ CONVERTERS = {"time.localtime": 0, "time.gmtime": 0, "time.ctime": 0, "time.asct
 CONVERTERS["time.strftime"] = 1
 
 ALLOWED = {
-    ("pacexec._clock", "time.thread_time"): (
+    ("pacexec._clock.compute", "time.thread_time"): (
         "compute(fn, factor=k) charges k times the CPU time fn used in the thread that ran it:"
         " measuring compute, not telling time"
     ),
@@ -156,8 +156,10 @@ class TestThePackage:
             assert name in {finding.name for finding in found}, (module, name)
 
     def test_the_walk_covers_the_whole_package(self) -> None:
-        """The walk sees the package, its clock and its plugin."""
-        assert {"pacexec", "pacexec._clock", "pacexec.testing"} <= set(package_modules())
+        """The walk sees the package, its clock and its plugin, and the modules inside layers."""
+        modules = set(package_modules())
+        assert {"pacexec", "pacexec._clock", "pacexec._clock.loop", "pacexec.testing"} <= modules
+        assert {"pacexec._model.world", "pacexec._planning.plan", "pacexec._edges.cli"} <= modules
 
 
 class TestTheChecker:

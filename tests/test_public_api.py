@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import ast
 import asyncio
+import importlib
 import inspect
 import itertools
 import math
@@ -36,14 +37,42 @@ INIT = ast.parse((PACKAGE / "__init__.py").read_text(encoding="utf-8"))
 PROTOCOLS = ("Robot", "Planner", "PlanningEpisode", "TraceSink", "Consistency", "Commitment")
 
 
-def reexports() -> list[tuple[str, str, str]]:
-    """(module, name, alias) of every ``from ._x import name as alias`` in ``__init__.py``."""
+def reexports(tree: ast.Module = INIT) -> list[tuple[str, str, str]]:
+    """(module, name, alias) of every ``from ._x import name as alias`` in ``__init__.py``
+    (``module`` relative to the package: ``_clock``, ``_edges.mission``)."""
     return [
         (node.module or "", alias.name, alias.asname or alias.name)
-        for node in INIT.body
+        for node in tree.body
         if isinstance(node, ast.ImportFrom) and node.level == 1
         for alias in node.names
     ]
+
+
+def private_module(module: str) -> types.ModuleType:
+    """The private module or layer package ``module`` (relative to pacexec) the root imports."""
+    return importlib.import_module(f"pacexec.{module}")
+
+
+def public_names(private: types.ModuleType) -> set[str]:
+    """What a private module offers its importers: its ``__all__``, or for a layer package
+    without one the names its ``__init__`` re-exports explicitly (``from .x import N as N``)."""
+    if hasattr(private, "__all__"):
+        return set(private.__all__)
+    assert private.__file__ is not None
+    assert Path(private.__file__).name == "__init__.py", f"{private.__name__} has no __all__"
+    tree = ast.parse(Path(private.__file__).read_text(encoding="utf-8"))
+    return {alias for _, name, alias in reexports(tree) if name == alias}
+
+
+def home(private: types.ModuleType, name: str) -> types.ModuleType:
+    """The module that defines ``name``, following a layer package's re-exports."""
+    if private.__file__ is None or Path(private.__file__).name != "__init__.py":
+        return private
+    tree = ast.parse(Path(private.__file__).read_text(encoding="utf-8"))
+    for module, imported, alias in reexports(tree):
+        if alias == name:
+            return home(importlib.import_module(f"{private.__name__}.{module}"), imported)
+    return private
 
 
 def attribute_docstring(module: types.ModuleType, name: str) -> str | None:
@@ -89,15 +118,21 @@ class TestAll:
         for module, name, alias in imported:
             assert module.startswith("_"), module
             assert name == alias, f"{module}.{name} is renamed {alias}"
-            private = getattr(pacexec, module)
-            assert name in private.__all__, f"{name} is not in {module}.__all__"
+            private = private_module(module)
+            assert name in public_names(private), f"{name} is not public in {module}"
             assert getattr(private, name) is getattr(pacexec, name)
 
     def test_classes_and_functions_are_defined_where_they_are_imported_from(self) -> None:
+        """In the module the root imports them from, or (a layer package) in one of its own."""
         for module, name, _ in reexports():
             obj = getattr(pacexec, name)
             if inspect.isclass(obj) or inspect.isfunction(obj):
-                assert obj.__module__ == f"pacexec.{module}", (name, obj.__module__)
+                where = f"pacexec.{module}"
+                assert obj.__module__ == where or obj.__module__.startswith(f"{where}."), (
+                    name,
+                    obj.__module__,
+                )
+                assert obj.__module__ == home(private_module(module), name).__name__, name
 
     def test_every_public_attribute_is_listed(self) -> None:
         public = {
@@ -123,7 +158,7 @@ class TestAll:
         undocumented = [
             name
             for module, name, _ in reexports()
-            if not documented(getattr(pacexec, name), getattr(pacexec, module), name)
+            if not documented(getattr(pacexec, name), home(private_module(module), name), name)
         ]
 
         assert undocumented == []
@@ -169,7 +204,7 @@ class TestTestingModule:
             assert documented(obj, home, name), name
 
     def test_the_scripted_planner_comes_from_a_private_module(self) -> None:
-        assert pacexec.testing.ScriptedPlanner.__module__ == "pacexec._scripted"
+        assert pacexec.testing.ScriptedPlanner.__module__ == "pacexec._planning.scripted"
         assert isinstance(pacexec.testing.ScriptedPlanner([]), pacexec.Planner)
 
 

@@ -6,7 +6,7 @@ import asyncio
 
 import pytest
 
-from pacexec._clock.loop import VirtualEventLoop
+from pacexec._clock import VirtualEventLoop
 
 pytest_plugins = ["pytester"]
 
@@ -34,7 +34,7 @@ class TestMarker:
             """
             import asyncio
             import pytest
-            from pacexec._clock.loop import VirtualEventLoop
+            from pacexec._clock import VirtualEventLoop
 
             @pytest.mark.virtual_clock
             async def test_an_hour() -> None:

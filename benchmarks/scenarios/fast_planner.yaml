@@ -3,6 +3,6 @@
 # Used by benchmarks/RESULTS.md for the sensitivity of Fig. 12 to the planner's speed:
 #   python -m pacexec sweep benchmarks/scenarios/fast_planner.yaml --samples 500
 description: the default world with tau 0.005 (a planner ten times faster)
-world:
-  tau: 0.005
 seed: 0
+planner:
+  tau: 0.005

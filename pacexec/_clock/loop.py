@@ -1,4 +1,4 @@
-"""The clock: a virtual-time asyncio event loop, ``run``, and compute-charging.
+"""The virtual-time asyncio event loop (``run`` is in :mod:`.run`, charging in :mod:`.compute`).
 
 :class:`VirtualEventLoop` is an ordinary :class:`asyncio.AbstractEventLoop` whose clock is a
 number, not a wall clock: a mission of minutes runs in milliseconds, the same way every time.
@@ -51,33 +51,20 @@ from __future__ import annotations
 import asyncio
 import collections
 import contextvars
-import functools
 import heapq
 import itertools
 import math
-import selectors
 import sys
 import threading
-import time
 from asyncio import format_helpers
 from asyncio.format_helpers import extract_stack
-from collections.abc import Callable, Coroutine
+from collections.abc import Callable
 from types import TracebackType
-from typing import TYPE_CHECKING, Any, Literal, NoReturn, TypeVar, TypeVarTuple
+from typing import TYPE_CHECKING, Any, NoReturn, TypeVar, TypeVarTuple
 
 from .._errors import DeadlockError, LivelockError, UnsupportedOnVirtualClock
 
-__all__ = [
-    "DEFAULT_MAX_IDLE_ITERATIONS",
-    "Hold",
-    "VirtualEventLoop",
-    "charge",
-    "compute",
-    "hold",
-    "is_virtual",
-    "run",
-    "wall_event_loop",
-]
+__all__ = ["DEFAULT_MAX_IDLE_ITERATIONS", "Hold", "VirtualEventLoop", "hold", "is_virtual"]
 
 T = TypeVar("T")
 _Ts = TypeVarTuple("_Ts")
@@ -86,7 +73,6 @@ DEFAULT_MAX_IDLE_ITERATIONS = 1_000_000
 """Loop iterations in a row at one instant before :class:`~pacexec.LivelockError`."""
 
 _NS = 1_000_000_000
-_CLOCKS = ("virtual", "wall")
 # What needs a selector, a child watcher or a signal: refused on the virtual clock.
 _REAL_IO = (
     *("add_reader", "remove_reader", "add_writer", "remove_writer"),
@@ -459,128 +445,3 @@ def hold(loop: asyncio.AbstractEventLoop | None = None) -> Hold:
 def is_virtual(loop: asyncio.AbstractEventLoop | None = None) -> bool:
     """Whether ``loop`` (default: the running loop) is a :class:`VirtualEventLoop`."""
     return isinstance(asyncio.get_running_loop() if loop is None else loop, VirtualEventLoop)
-
-
-def run(
-    main: Coroutine[Any, Any, T],
-    *,
-    clock: Literal["virtual", "wall"] = "virtual",
-    start: float = 0.0,
-    max_idle_iterations: int = DEFAULT_MAX_IDLE_ITERATIONS,
-    debug: bool = False,
-) -> T:
-    """Run ``main`` like :func:`asyncio.run`, on the virtual clock or on asyncio's own loop.
-
-    ``start`` and ``max_idle_iterations`` configure the virtual clock; with ``clock="wall"``
-    they must keep their defaults.
-    """
-    if clock not in _CLOCKS:
-        _discard(main)
-        raise ValueError(f"clock must be one of {_CLOCKS}, got {clock!r}")
-    factory: Callable[[], asyncio.AbstractEventLoop]
-    if clock == "virtual":
-        factory = functools.partial(
-            VirtualEventLoop, start, max_idle_iterations=max_idle_iterations
-        )
-    elif start != 0.0 or max_idle_iterations != DEFAULT_MAX_IDLE_ITERATIONS:
-        _discard(main)
-        raise ValueError(
-            f"start and max_idle_iterations apply to clock='virtual' only, got {start=},"
-            f" {max_idle_iterations=} with clock='wall'"
-        )
-    else:
-        factory = wall_event_loop
-    with asyncio.Runner(debug=debug, loop_factory=factory) as runner:
-        return runner.run(main)
-
-
-#: The longest a wall-clock loop blocks in one wait for I/O when a timer is pending [s].
-WALL_MAX_WAIT = 0.01
-
-
-class _ShortWaitSelector(selectors.DefaultSelector):
-    """The default selector, but it waits at most :data:`WALL_MAX_WAIT` while timers pend.
-
-    Linux lets a blocking ``epoll_wait`` overrun its timeout by up to 0.1 % of it (timer
-    slack), so asyncio's timers fire about 1 ms late per second waited, and on a long mission
-    every later instant is counted from a late one (measured: 40-100 ms behind the virtual
-    clock's instants after 40-110 s). Waiting in short slices keeps each overrun to
-    microseconds; an idle loop with no timer still blocks for as long as it likes.
-    """
-
-    def select(self, timeout: float | None = None) -> list[tuple[selectors.SelectorKey, int]]:
-        if timeout is not None and timeout > WALL_MAX_WAIT:
-            timeout = WALL_MAX_WAIT
-        return super().select(timeout)
-
-
-def wall_event_loop() -> asyncio.AbstractEventLoop:
-    """asyncio's selector event loop on the wall clock, with timers that keep their instants.
-
-    This is what ``run(clock="wall")`` runs on: an ordinary
-    :class:`asyncio.SelectorEventLoop` whose selector waits in slices of at most
-    :data:`WALL_MAX_WAIT` seconds (see :class:`_ShortWaitSelector`).
-    """
-    return asyncio.SelectorEventLoop(_ShortWaitSelector())
-
-
-def _discard(main: object) -> None:
-    """Close a coroutine that will not run, so it warns of nothing."""
-    close = getattr(main, "close", None)
-    if callable(close):
-        close()
-
-
-# -- compute-charging --------------------------------------------------------------------------
-
-
-async def charge(seconds: float) -> None:
-    """This computation costs ``seconds``: the clock advances by them, as in a sleep.
-
-    On the virtual clock time jumps (other tasks run meanwhile, as in any sleep); on the wall
-    clock this sleeps.
-    """
-    await asyncio.sleep(_checked("seconds", seconds))
-
-
-async def compute(
-    fn: Callable[[], T], *, cost: float | None = None, factor: float | None = None
-) -> T:
-    """Run ``fn()`` and charge its time to the clock; give exactly one of ``cost`` and ``factor``.
-
-    ``cost`` (modelled): the call takes ``cost`` seconds of loop time in all. ``factor``
-    (measured): it takes ``factor`` times the CPU time ``fn`` really used, by
-    :func:`time.thread_time` in the thread that ran it (so not deterministic).
-
-    On the virtual clock ``fn`` runs inline, time frozen meanwhile, then the clock advances by
-    the charge. On the wall clock ``fn`` runs in a worker thread, so other tasks keep running,
-    then the call waits out what remains of the charge. If ``fn`` raises, so does this call,
-    uncharged. Cancellation while waiting propagates (a worker thread still runs ``fn`` out).
-    """
-    if (cost is None) == (factor is None):
-        raise TypeError(f"compute() takes exactly one of cost and factor, got {cost=}, {factor=}")
-    scale = _checked("factor", factor) if factor is not None else 0.0
-    fixed = _checked("cost", cost) if cost is not None else 0.0  # seconds
-    loop = asyncio.get_running_loop()
-    if isinstance(loop, VirtualEventLoop):
-        result, cpu = _measured(fn)
-        await asyncio.sleep(fixed + scale * cpu)
-        return result
-    began = loop.time()
-    result, cpu = await asyncio.to_thread(_measured, fn)
-    remaining = fixed + scale * cpu - (loop.time() - began)
-    if remaining > 0:
-        await asyncio.sleep(remaining)
-    return result
-
-
-def _measured(fn: Callable[[], T]) -> tuple[T, float]:
-    began = time.thread_time()  # CPU time of this thread: measuring compute, not telling time
-    result = fn()
-    return result, time.thread_time() - began
-
-
-def _checked(name: str, value: float) -> float:
-    if not 0.0 <= value < math.inf:
-        raise ValueError(f"{name} must be finite and >= 0, got {value!r}")
-    return value

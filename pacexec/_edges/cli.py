@@ -20,6 +20,7 @@ from pathlib import Path
 from typing import Any, NoReturn, TextIO
 
 from .._errors import DataSetError, ScenarioError
+from .._executive import STRATEGY_NAMES
 
 __all__ = ["SUBCOMMANDS", "main"]
 
@@ -64,7 +65,7 @@ def _run_parser() -> _Parser:
     parser.add_argument("scenario", metavar="SCENARIO", help="scenario file (YAML)")
     parser.add_argument(
         "--strategy",
-        choices=["parallel", "sequential", "oracle", "naive", "all"],
+        choices=[*STRATEGY_NAMES, "all"],
         help="scheduling strategy, or all of them in turn (default: the scenario's)",
     )
     parser.add_argument(
@@ -88,7 +89,8 @@ def _run_parser() -> _Parser:
 def _run(argv: Sequence[str], out: TextIO) -> int:
     args = _run_parser().parse_args(argv)
     # Everything a user can get wrong is checked before the first mission starts.
-    from .._executive.executive import STRATEGIES, Mission, MissionResult  # noqa: PLC0415
+    from .._executive import STRATEGIES, MissionResult  # noqa: PLC0415
+    from .mission import Mission  # noqa: PLC0415
     from .scenario import load_scenario  # noqa: PLC0415
 
     scenario = load_scenario(args.scenario)
@@ -104,7 +106,7 @@ def _run(argv: Sequence[str], out: TextIO) -> int:
             raise UsageError(f"--plot: {exc}") from None
     sink = _open_trace(args.trace)
 
-    from .._clock.loop import run  # noqa: PLC0415
+    from .._clock import run  # noqa: PLC0415
     from .trace import Trace  # noqa: PLC0415
 
     results: list[MissionResult] = []
@@ -235,9 +237,9 @@ def _optimal(argv: Sequence[str], out: TextIO) -> int:
     from .scenario import load_scenario  # noqa: PLC0415
 
     scenario = load_scenario(args.scenario)
-    from .._planning.optimal import optimal_summary  # noqa: PLC0415
+    from .optimal_summary import optimal_summary  # noqa: PLC0415
 
-    print(json.dumps(optimal_summary(scenario.world), indent=2), file=out)
+    print(json.dumps(optimal_summary(scenario.world, scenario.planner), indent=2), file=out)
     return EXIT_OK
 
 

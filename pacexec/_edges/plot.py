@@ -13,10 +13,10 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
-    from .._executive.executive import MissionResult
+    from .._executive import MissionResult
     from .._model.world import World
 
-__all__ = ["PlotExtraMissing", "plot_missions", "require_pyplot"]
+__all__ = ["PlotExtraMissing", "plot_missions", "require_matplotlib", "require_pyplot"]
 
 _INSTALL = "pip install 'pacexec[plot]'"
 
@@ -25,7 +25,12 @@ class PlotExtraMissing(ImportError):  # noqa: N818  (it names the situation, lik
     """matplotlib is not installed: charts need the ``plot`` extra."""
 
 
-def _require_matplotlib() -> Any:
+def require_matplotlib() -> Any:
+    """``matplotlib`` with its ``figure`` module loaded, or :class:`PlotExtraMissing`.
+
+    Every chart draws on a :class:`matplotlib.figure.Figure` of its own, so this is all a
+    chart needs; a command calls it before its work to fail early with the install hint.
+    """
     try:
         import matplotlib  # noqa: PLC0415
         import matplotlib.figure  # noqa: PLC0415
@@ -36,7 +41,7 @@ def _require_matplotlib() -> Any:
 
 def require_pyplot() -> Any:
     """``matplotlib.pyplot``, or :class:`PlotExtraMissing` saying how to install it."""
-    _require_matplotlib()
+    require_matplotlib()
     import matplotlib.pyplot as plt  # noqa: PLC0415
 
     return plt
@@ -56,7 +61,7 @@ def plot_missions(
     report is a grey strip from the first to the last FSS point at the time it was read, with
     a dot per point; stars mark observations. Returns the path written.
     """
-    matplotlib = _require_matplotlib()
+    matplotlib = require_matplotlib()
     if not results:
         raise ValueError("nothing to plot: no missions")
     fig = matplotlib.figure.Figure(figsize=(4.2 * len(results) + 0.6, 5.0), layout="constrained")

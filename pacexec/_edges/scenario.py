@@ -37,8 +37,10 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 from pydantic_core import PydanticCustomError
 
 from .._errors import DataSetError, ScenarioError
+from .._executive import Fallback, StrategyName
+from .._model.world import MAX_SECONDS, World
+from .._planning.settings import PlannerSettings
 from .._robot.faults import FaultPlan
-from .._model.world import World
 
 __all__ = [
     "MAX_SECONDS",
@@ -49,41 +51,6 @@ __all__ = [
     "parse_scenario",
     "scenario_schema",
 ]
-
-StrategyName = Literal["parallel", "sequential", "oracle", "naive"]
-
-MAX_SECONDS = 1e9
-"""The longest any one thing of a mission may last [s], about 32 years: a longer drive,
-observation, planning cycle, deadline or delay is a mistake in the scenario."""
-
-#: The limit of a measured planner's slowdown factor.
-MAX_FACTOR = 1e6
-
-
-class PlannerSettings(BaseModel):
-    """How the anytime planner charges its compute time."""
-
-    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
-
-    timing: Literal["modelled", "measured", "none"] = Field(
-        default="modelled",
-        description="modelled: tau per evaluation (deterministic); measured: CPU time x factor; "
-        "none: planning takes no time",
-    )
-    factor: float = Field(
-        default=1.0, gt=0.0, le=MAX_FACTOR, description="slowdown factor of measured timing"
-    )
-    data: str | None = Field(
-        default=None,
-        description="learned data set of the improvement predictor (a file made by `pacexec "
-        "learn`, relative to the working directory); null: the one shipped with pacexec",
-    )
-    min_reach: float = Field(
-        default=1e-6,
-        ge=0.0,
-        lt=1.0,
-        description="open nodes reached with a lower probability are pruned",
-    )
 
 
 class ExecutiveSettings(BaseModel):
@@ -105,7 +72,7 @@ class ExecutiveSettings(BaseModel):
         le=100,
         description="observations tried again at the same place after one failed or timed out",
     )
-    observe_fallback: Literal["feasible", "stop"] = Field(
+    observe_fallback: Fallback = Field(
         default="feasible",
         description="when every try failed before x*: feasible: drive to x* and observe there "
         "(the feasible plan); stop: stop the robot (a fault)",
@@ -205,15 +172,10 @@ def _limit_problems(scenario: Scenario) -> list[tuple[str, str]]:
         )
     if not world.t_obs <= MAX_SECONDS:
         problems.append(("world.t_obs", f"{limit}, got {world.t_obs!r}"))
-    cycle = world.tau * world.n_bins * world.n_grid
-    if not cycle <= MAX_SECONDS:
-        problems.append(
-            (
-                "world.tau",
-                f"the first planning cycle would take tau x n_bins x n_grid = "
-                f"{cycle:.3g} s; {limit}",
-            )
-        )
+    try:
+        scenario.planner.check(world)
+    except ValueError as exc:
+        problems.append(("planner.n_grid", str(exc)))
     timeout = scenario.executive.call_timeout
     for i, rule in enumerate(scenario.faults.rules):
         if not rule.delay <= MAX_SECONDS:
@@ -313,7 +275,7 @@ def _validate(document: dict[str, Any], *, source: str | None, strict: bool = Fa
         raise _scenario_error(exc, source) from None
 
 
-#: The world parameters a learned data set must share with the scenario that uses it.
+#: The planner settings a learned data set must share with the scenario that uses it.
 DATA_PARAMETERS = ("n_grid", "n_bins")
 
 
@@ -328,14 +290,14 @@ def _check_data(scenario: Scenario, source: str | None) -> None:
         data = DataSet.load(path)
     except DataSetError as exc:
         raise ScenarioError("planner.data", str(exc), source=source) from None
-    world = scenario.world.model_dump()
-    differ = [k for k in DATA_PARAMETERS if data.params.get(k) != world[k]]
+    planner = scenario.planner.model_dump()
+    differ = [k for k in DATA_PARAMETERS if data.params.get(k) != planner[k]]
     if differ:
         learned = ", ".join(f"{k}={data.params.get(k)!r}" for k in differ)
-        wanted = ", ".join(f"{k}={world[k]!r}" for k in differ)
+        wanted = ", ".join(f"{k}={planner[k]!r}" for k in differ)
         raise ScenarioError(
             "planner.data",
-            f"{path} was learned with {learned}, but the scenario's world has {wanted}; "
+            f"{path} was learned with {learned}, but the scenario's planner has {wanted}; "
             "expected a data set learned for the scenario's parameters (or null: the shipped one)",
             source=source,
         )

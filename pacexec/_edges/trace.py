@@ -2,15 +2,20 @@
 
 pacexec never touches structlog's global configuration (an application embedding pacexec keeps
 its own logging as it is): each :class:`Trace` wraps its own sink with its own processors
-through :func:`structlog.wrap_logger`.
+through :func:`structlog.wrap_logger`. The executive sees a trace only as an event sink (an
+object with ``event(name, **fields)``); the rest is structlog's usual chain, one job a step:
 
-Each line is one JSON object with sorted keys and compact separators. Every event carries
-``t``, the mission time [s] read from the running loop (on the virtual clock two runs with the
-same inputs therefore give the same bytes: there is no wall-clock timestamp, PID or host name).
-Floats are written with at most :data:`FLOAT_DIGITS` significant digits, so that
-``3.5000000000000004`` is written ``3.5``; non-finite floats (``min_c_new`` of an empty FSS is
-``inf``) become ``null``. Each line is written whole and flushed at once, so a trace cut short by
-an interrupted run is still valid JSON lines.
+1. :class:`MissionTime` adds ``t``, the mission time [s] read from the running loop (on the
+   virtual clock two runs with the same inputs therefore give the same bytes: there is no
+   wall-clock timestamp, PID or host name);
+2. :class:`RoundFloats` writes floats with at most :data:`FLOAT_DIGITS` significant digits, so
+   that ``3.5000000000000004`` is written ``3.5``, and non-finite floats (``min_c_new`` of an
+   empty FSS is ``inf``) as ``null``;
+3. structlog's :class:`~structlog.processors.JSONRenderer` renders one JSON object with sorted
+   keys and compact separators.
+
+Each line is written whole and flushed at once, so a trace cut short by an interrupted run is
+still valid JSON lines.
 """
 
 from __future__ import annotations
@@ -25,7 +30,16 @@ from typing import IO, Any, Protocol, Self
 import structlog
 from structlog.typing import EventDict, Processor, WrappedLogger
 
-__all__ = ["FLOAT_DIGITS", "FileSink", "MemorySink", "Trace", "TraceSink", "read_trace"]
+__all__ = [
+    "FLOAT_DIGITS",
+    "FileSink",
+    "MemorySink",
+    "MissionTime",
+    "RoundFloats",
+    "Trace",
+    "TraceSink",
+    "read_trace",
+]
 
 #: Significant digits of the floats in a trace.
 FLOAT_DIGITS = 10
@@ -98,31 +112,70 @@ class _SinkLogger:
     info = debug = warning = error = critical = msg
 
 
-def _normalise(value: Any) -> Any:
-    if isinstance(value, bool) or value is None or isinstance(value, int | str):
+class MissionTime:
+    """Processor: stamps ``t`` from ``clock`` on every event that does not bring its own.
+
+    structlog's ``TimeStamper`` for the mission's clock: the running loop's time, not the
+    wall's, so a virtual run is reproducible. Without a clock it passes events on unchanged.
+    """
+
+    __slots__ = ("clock",)
+
+    def __init__(self, clock: Callable[[], float] | None) -> None:
+        self.clock = clock
+
+    def __call__(self, _logger: WrappedLogger, _method: str, event_dict: EventDict) -> EventDict:
+        if "t" not in event_dict and self.clock is not None:
+            event_dict["t"] = self.clock()
+        return event_dict
+
+
+class RoundFloats:
+    """Processor: every float, however deeply nested, to ``digits`` significant digits.
+
+    Rounding hides the last bits of float arithmetic (``3.5000000000000004`` becomes ``3.5``)
+    that would make traces differ between numerically equal runs. Non-finite floats become
+    None (JSON has no infinity), ``-0.0`` becomes ``0.0``, numpy scalars become Python numbers
+    (so they are rounded too), tuples become lists and mapping keys strings. Anything else is
+    left to the renderer (which writes it as ``str``).
+    """
+
+    __slots__ = ("digits",)
+
+    def __init__(self, digits: int = FLOAT_DIGITS) -> None:
+        self.digits = digits
+
+    def __call__(self, _logger: WrappedLogger, _method: str, event_dict: EventDict) -> EventDict:
+        return {str(key): self._value(value) for key, value in event_dict.items()}
+
+    def _value(self, value: Any) -> Any:
+        if isinstance(value, bool) or value is None or isinstance(value, int | str):
+            return value
+        if isinstance(value, float):
+            if not math.isfinite(value):
+                return None
+            rounded = float(f"{value:.{self.digits}g}")
+            return 0.0 if rounded == 0.0 else rounded  # no "-0.0"
+        if isinstance(value, Mapping):
+            return {str(k): self._value(v) for k, v in value.items()}
+        if isinstance(value, list | tuple):
+            return [self._value(v) for v in value]
+        if hasattr(value, "item"):  # numpy scalars
+            return self._value(value.item())
         return value
-    if isinstance(value, float):
-        if not math.isfinite(value):
-            return None
-        rounded = float(f"{value:.{FLOAT_DIGITS}g}")
-        return 0.0 if rounded == 0.0 else rounded  # no "-0.0"
-    if isinstance(value, Mapping):
-        return {str(k): _normalise(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [_normalise(v) for v in value]
-    if hasattr(value, "item"):  # numpy scalars
-        return _normalise(value.item())
-    return str(value)
 
 
-def _render(_logger: WrappedLogger, _method: str, event_dict: EventDict) -> str:
-    return json.dumps(
-        _normalise(event_dict), sort_keys=True, separators=(",", ":"), allow_nan=False
-    )
+#: One compact JSON object a line, keys sorted; ``str`` for what JSON has no type for.
+_RENDER_JSON = structlog.processors.JSONRenderer(
+    sort_keys=True, separators=(",", ":"), allow_nan=False, default=str
+)
 
 
 class Trace:
-    """A structured trace of one or more missions.
+    """A structured trace of one or more missions: an event sink of the executive.
+
+    It has the one method of :class:`~pacexec.EventSink` (:meth:`event`), so the executive
+    needs to know nothing else of it; :meth:`with_clock` is how it learns the mission time.
 
     ``clock`` gives the time stamped on each event as ``t`` unless the event brings its own;
     the executive sets it to the mission time of the running loop (:meth:`with_clock`).
@@ -139,7 +192,7 @@ class Trace:
         self.sink = sink
         self._clock = clock
         self._context = dict(context)
-        processors: list[Processor] = [self._stamp, _render]
+        processors: list[Processor] = [MissionTime(clock), RoundFloats(), _RENDER_JSON]
         self._log: Any = structlog.wrap_logger(
             _SinkLogger(sink),
             processors=processors,
@@ -161,14 +214,13 @@ class Trace:
         """A trace to the same sink stamping ``t`` from ``clock``."""
         return Trace(self.sink, clock=clock, **self._context)
 
-    def event(self, name: str, **fields: Any) -> None:
-        """Write one event ``name`` with ``fields`` (and ``t``, and the bound context)."""
-        self._log.info(name, **fields)
+    def event(self, name: str, /, **fields: Any) -> None:
+        """Write one event ``name`` with ``fields`` (and ``t``, and the bound context).
 
-    def _stamp(self, _logger: WrappedLogger, _method: str, event_dict: EventDict) -> EventDict:
-        if "t" not in event_dict and self._clock is not None:
-            event_dict["t"] = self._clock()
-        return event_dict
+        The executive's event sink method: ``name`` is positional-only, so any field name
+        (even ``name``) may be a field.
+        """
+        self._log.info(name, **fields)
 
 
 def read_trace(path: str | Path) -> list[dict[str, Any]]:

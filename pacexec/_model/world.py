@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Self
+from typing import Any, Self
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -35,12 +35,20 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 from scipy.special import ndtr, ndtri
 
 __all__ = [
+    "MAX_SECONDS",
+    "POSITION_TOLERANCE",
     "Belief",
     "Outcomes",
     "World",
+    "check_belief",
+    "check_on_corridor",
+    "check_vision_on_grid",
     "detour_cost",
+    "detour_destination",
     "feasible_cost",
+    "gate_destination",
     "improvement_upper_bound",
+    "look_cost",
     "outcomes",
     "pass_cost",
     "posterior",
@@ -52,6 +60,17 @@ FloatArray = NDArray[np.float64]
 
 #: The prior probability of a passable gate when a scenario gives neither mu0 nor p_passable.
 DEFAULT_P_PASSABLE = 0.4
+
+MAX_SECONDS = 1e9
+"""The longest any one thing of a mission may last [s], about 32 years: a longer drive,
+observation, planning cycle, deadline or delay is a mistake in the scenario."""
+
+#: The planner settings that the world held before 0.2 (see PlannerSettings).
+MOVED_TO_PLANNER = ("n_grid", "n_bins", "tau")
+
+#: Positions closer than this [m] are the same point: robots arrive exactly, floats do not, and
+#: grid points computed by ``linspace`` may miss a position given in a scenario by an ulp.
+POSITION_TOLERANCE = 1e-9
 
 #: Bounds of the vision noise before x* [m]: finer is "exact" in all but name, coarser is blind.
 MIN_VISION_SIGMA = 1e-9
@@ -85,11 +104,19 @@ class World(BaseModel):
     vision_a: float = Field(0.01, gt=0.0, description="vision noise coefficient a [m^(1-n)]")
     vision_n: float = Field(2.0, ge=0.0, description="vision noise exponent n")
     k: float = Field(2.0, gt=0.0, description="confidence multiplier of the classification")
-    n_grid: int = Field(21, ge=2, le=10_001, description="candidate observation points on [x0, x*]")
-    n_bins: int = Field(8, ge=1, le=1024, description="bins K of an expanded unknown state")
-    tau: float = Field(
-        0.001, ge=0.0, description="modelled compute time of one (bin x action) evaluation [s]"
-    )
+
+    @model_validator(mode="before")
+    @classmethod
+    def _refuse_planner_settings(cls, data: Any) -> Any:
+        # Before 0.2 the world held the planner's settings; say where they went.
+        if isinstance(data, dict):
+            for name in MOVED_TO_PLANNER:
+                if name in data:
+                    raise ValueError(
+                        f"{name} is a planner setting now: give it as planner.{name} in a "
+                        f"scenario, or PlannerSettings({name}=...) in Python"
+                    )
+        return data
 
     @model_validator(mode="after")
     def _check_consistency(self) -> Self:
@@ -101,21 +128,7 @@ class World(BaseModel):
             )
         if self.mu0 is not None and self.p_passable is not None:
             raise ValueError("give mu0 or p_passable, not both")
-        # Only x* measures exactly (the model page); the planner divides by the noise of every
-        # other grid point, so it must be a number a float can square, near and far.
-        # (In logarithms: a huge exponent must not overflow while we check it.)
-        step = (self.x_star - self.x0) / (self.n_grid - 1)
-        log_a = math.log10(self.vision_a)
-        log_near = log_a + self.vision_n * math.log10(step)
-        log_far = log_a + self.vision_n * math.log10(self.x_star - self.x0)
-        low, high = math.log10(MIN_VISION_SIGMA), math.log10(MAX_VISION_SIGMA)
-        if not (low <= min(log_near, log_far) and max(log_near, log_far) <= high):
-            raise ValueError(
-                f"vision noise s(x) = vision_a * (x_star - x)^vision_n must lie within "
-                f"[{MIN_VISION_SIGMA:g}, {MAX_VISION_SIGMA:g}] m on the grid before x_star; "
-                f"got 10^{log_near:.3g} m one grid step before x_star and 10^{log_far:.3g} m "
-                f"at x0"
-            )
+        check_vision_on_grid(self, None)
         return self
 
     # -- derived quantities ----------------------------------------------------------------
@@ -133,11 +146,6 @@ class World(BaseModel):
         """The prior belief N(mu0, sigma0^2) about the gate width."""
         return Belief(self.prior_mean, self.sigma0)
 
-    @property
-    def grid(self) -> FloatArray:
-        """Candidate observation points, evenly spaced on [x0, x*], x* included."""
-        return np.linspace(self.x0, self.x_star, self.n_grid)
-
 
 @dataclass(frozen=True, slots=True)
 class Belief:
@@ -145,6 +153,41 @@ class Belief:
 
     mu: float
     sigma: float
+
+
+def check_vision_on_grid(world: World, n_grid: int | None) -> None:
+    """Raise ValueError unless the vision noise is a usable number on an ``n_grid`` grid.
+
+    Only x* measures exactly (the model page); a planner divides by the noise of every other
+    grid point, so it must be a number a float can square, at x0 and one grid step before x*
+    (``n_grid`` None: at x0 only). The check works in logarithms, so a huge exponent cannot
+    overflow while it is checked.
+    """
+    log_a = math.log10(world.vision_a)
+    span = world.x_star - world.x0
+    distances = [span] if n_grid is None else [span, span / (n_grid - 1)]
+    logs = [log_a + world.vision_n * math.log10(d) for d in distances]
+    low, high = math.log10(MIN_VISION_SIGMA), math.log10(MAX_VISION_SIGMA)
+    if low <= min(logs) and max(logs) <= high:
+        return
+    near = "" if n_grid is None else f"10^{logs[-1]:.3g} m one grid step before x_star and "
+    raise ValueError(
+        f"vision noise s(x) = vision_a * (x_star - x)^vision_n must lie within "
+        f"[{MIN_VISION_SIGMA:g}, {MAX_VISION_SIGMA:g}] m on the grid before x_star; "
+        f"got {near}10^{logs[0]:.3g} m at x0"
+    )
+
+
+def check_on_corridor(world: World, x: float, name: str = "position") -> None:
+    """Raise ValueError unless ``x`` lies on [x0, x*] (within :data:`POSITION_TOLERANCE`)."""
+    if not world.x0 - POSITION_TOLERANCE <= x <= world.x_star + POSITION_TOLERANCE:
+        raise ValueError(f"{name} must lie on [x0, x*] = [{world.x0}, {world.x_star}]; got {x}")
+
+
+def check_belief(belief: Belief) -> None:
+    """Raise ValueError unless ``belief`` has a finite mean and a finite positive sigma."""
+    if not (math.isfinite(belief.mu) and math.isfinite(belief.sigma) and belief.sigma > 0.0):
+        raise ValueError(f"the belief needs a finite mu and a positive sigma; got {belief}")
 
 
 def vision_sigma(world: World, x: ArrayLike) -> FloatArray:
@@ -239,16 +282,30 @@ def detour_cost(world: World, x: ArrayLike) -> FloatArray:
     return (np.asarray(x, dtype=np.float64) - world.x0 + world.l_detour) / world.v_max
 
 
+def look_cost(
+    world: World, x_from: ArrayLike, x: ArrayLike, p_pass: ArrayLike, p_imp: ArrayLike
+) -> FloatArray:
+    """Drive from ``x_from`` to ``x``, observe, and act on a classified outcome.
+
+    (x - x_from)/v_max + t_obs + p_pass pass(x) + p_imp detour(x): the cost of one look, the
+    rule every plan and the optimal reference share. The unknown outcome (probability
+    1 - p_pass - p_imp) is not included: what it costs is the caller's plan.
+    """
+    x_a = np.asarray(x, dtype=np.float64)
+    travel = (x_a - np.asarray(x_from, dtype=np.float64)) / world.v_max
+    return np.asarray(
+        travel
+        + world.t_obs
+        + np.asarray(p_pass, dtype=np.float64) * pass_cost(world, x_a)
+        + np.asarray(p_imp, dtype=np.float64) * detour_cost(world, x_a),
+        dtype=np.float64,
+    )
+
+
 def feasible_cost(world: World, x: ArrayLike, p: ArrayLike) -> FloatArray:
     """F(x, b): move to x*, observe exactly, then pass (probability ``p = p(b)``) or detour."""
     p_a = np.asarray(p, dtype=np.float64)
-    travel = (world.x_star - np.asarray(x, dtype=np.float64)) / world.v_max
-    return (
-        travel
-        + world.t_obs
-        + p_a * pass_cost(world, world.x_star)
-        + (1.0 - p_a) * detour_cost(world, world.x_star)
-    )
+    return look_cost(world, x, world.x_star, p_a, 1.0 - p_a)
 
 
 def improvement_upper_bound(world: World, x: ArrayLike, p: ArrayLike) -> FloatArray:
@@ -256,3 +313,13 @@ def improvement_upper_bound(world: World, x: ArrayLike, p: ArrayLike) -> FloatAr
     p_a = np.asarray(p, dtype=np.float64)
     informed = p_a * pass_cost(world, x) + (1.0 - p_a) * detour_cost(world, x)
     return feasible_cost(world, x, p_a) - informed
+
+
+def gate_destination(world: World) -> float:
+    """Line coordinate of the destination reached through the gate [m]."""
+    return world.x_gate + world.l_after
+
+
+def detour_destination(world: World) -> float:
+    """Line coordinate of the destination reached through the hallway [m]."""
+    return world.x0 - world.l_detour

@@ -53,13 +53,18 @@ from numpy.typing import NDArray
 from scipy.special import ndtr
 
 from .._model.world import (
+    POSITION_TOLERANCE,
     Belief,
     World,
+    check_belief,
+    check_on_corridor,
     detour_cost,
+    look_cost,
     pass_cost,
     prob_passable,
     vision_sigma,
 )
+from .settings import PlannerSettings
 
 __all__ = [
     "ExpansionRecord",
@@ -78,8 +83,6 @@ BoolArray = NDArray[np.bool_]
 _INV_SQRT_2PI = 1.0 / math.sqrt(2.0 * math.pi)
 #: Bin probabilities at or below this count as empty (their conditional mean is the midpoint).
 _TINY = 1e-300
-#: Positions within this distance [m] of a grid point count as being on it.
-GRID_TOLERANCE = 1e-9
 #: Target number of float64 elements per chunk of the expansion kernel (cache-sized blocks).
 _CHUNK_ELEMENTS = 1 << 15
 
@@ -160,9 +163,9 @@ class _Tables:
     width: float
 
     @classmethod
-    def of(cls, world: World) -> _Tables:
-        x = world.grid
-        k_bins = world.n_bins
+    def of(cls, world: World, settings: PlannerSettings) -> _Tables:
+        x = settings.grid(world)
+        k_bins = settings.n_bins
         edges = np.linspace(-world.k, world.k, k_bins + 1)
         pass_star = float(pass_cost(world, world.x_star))
         det_star = float(detour_cost(world, world.x_star))
@@ -177,7 +180,7 @@ class _Tables:
             y_edges=edges,
             y_mid=0.5 * (edges[1:] + edges[:-1]),
             half_dy=world.k / k_bins,
-            n=world.n_grid,
+            n=settings.n_grid,
             k_bins=k_bins,
             inv_v=1.0 / world.v_max,
             t_obs=world.t_obs,
@@ -193,9 +196,9 @@ class _Tables:
         )
 
 
-def expansion_evaluations(world: World, index: IntArray) -> int:
+def expansion_evaluations(settings: PlannerSettings, index: IntArray) -> int:
     """(bin x action) evaluations of expanding open nodes at grid indices ``index``."""
-    return int(world.n_bins * np.sum(world.n_grid - 1 - np.asarray(index, dtype=np.intp)))
+    return int(settings.n_bins * np.sum(settings.n_grid - 1 - np.asarray(index, dtype=np.intp)))
 
 
 # -- the kernel ----------------------------------------------------------------------------
@@ -389,7 +392,7 @@ class _Archive:
 class PlanForest:
     """The plan trees of every candidate first observation point of one episode.
 
-    Candidates are the grid points at or ahead of ``origin`` (within :data:`GRID_TOLERANCE`);
+    Candidates are the grid points at or ahead of ``origin`` (within :data:`POSITION_TOLERANCE`);
     candidate ``c`` observes first at ``x[c]``. The last candidate is always x*, whose plan is
     the root's feasible plan (no open node). :attr:`c_temp` holds every candidate's current
     C_temp counted from ``origin``; :meth:`expand` refines the chosen candidates by one step.
@@ -401,24 +404,21 @@ class PlanForest:
         origin: float,
         belief: Belief,
         *,
-        min_reach: float = 1e-6,
+        settings: PlannerSettings | None = None,
         archive: bool = True,
     ) -> None:
-        if not (math.isfinite(belief.mu) and math.isfinite(belief.sigma) and belief.sigma > 0):
-            raise ValueError(f"the belief needs a finite mu and a positive sigma; got {belief}")
-        if not world.x0 - GRID_TOLERANCE <= origin <= world.x_star + GRID_TOLERANCE:
-            raise ValueError(
-                f"origin must lie on [x0, x*] = [{world.x0}, {world.x_star}]; got {origin}"
-            )
-        if not 0.0 <= min_reach < 1.0:
-            raise ValueError(f"min_reach must lie in [0, 1); got {min_reach}")
+        settings = PlannerSettings() if settings is None else settings
+        check_belief(belief)
+        check_on_corridor(world, origin, "origin")
+        settings.check(world)
         self.world = world
+        self.settings = settings
         self.origin = float(origin)
         self.belief = belief
-        self.min_reach = float(min_reach)
-        self._t = _Tables.of(world)
+        self.min_reach = settings.min_reach
+        self._t = _Tables.of(world, settings)
         t = self._t
-        first = int(np.searchsorted(t.x, self.origin - GRID_TOLERANCE, side="left"))
+        first = int(np.searchsorted(t.x, self.origin - POSITION_TOLERANCE, side="left"))
         first = min(first, t.n - 1)
         #: Grid index of each candidate's first observation point.
         self.cand_index: IntArray = np.arange(first, t.n, dtype=np.intp)
@@ -446,13 +446,8 @@ class PlanForest:
         p_bar = _safe_ratio(spb, split.p_unknown)
         f_node = t.child_base[noisy] + p_bar * t.dpd
         c_temp = np.empty(n_cand)
-        c_temp[:-1] = (
-            (t.x[noisy] - self.origin) * t.inv_v
-            + t.t_obs
-            + split.p_pass * t.pass_[noisy]
-            + split.p_imp * t.detour[noisy]
-            + split.p_unknown * f_node
-        )
+        look = look_cost(world, self.origin, t.x[noisy], split.p_pass, split.p_imp)
+        c_temp[:-1] = look + split.p_unknown * f_node
         c_temp[-1] = self.f_root
         #: C_temp of each candidate [s from origin].
         self.c_temp: FloatArray = c_temp

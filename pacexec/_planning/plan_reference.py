@@ -20,8 +20,10 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from .plan import Plan, PlanObservation
+from .._model.classification import classify_arrays
 from .._model.world import World
+from .plan import Plan, PlanObservation
+from .settings import PlannerSettings
 
 __all__ = ["reference_candidate_costs", "reference_plan_cost", "simulate_plan"]
 
@@ -59,9 +61,10 @@ class _Observed:
 
 
 class _Model:
-    def __init__(self, world: World) -> None:
+    def __init__(self, world: World, settings: PlannerSettings | None) -> None:
         self.w = world
-        self.grid = [float(v) for v in world.grid]
+        self.settings = PlannerSettings() if settings is None else settings
+        self.grid = [float(v) for v in self.settings.grid(world)]
         self.n = len(self.grid)
 
     def noise(self, x: float) -> float:
@@ -88,7 +91,7 @@ class _Model:
 
     def observe(self, x: float, mu: float, sigma: float) -> _Observed:
         """Observing at x < x* from N(mu, sigma^2): outcomes and the K bins of 'unknown'."""
-        w, k, kb = self.w.robot_width, self.w.k, self.w.n_bins
+        w, k, kb = self.w.robot_width, self.w.k, self.settings.n_bins
         s = self.noise(x)
         var_post = 1.0 / (1.0 / sigma**2 + 1.0 / s**2)
         s_post = math.sqrt(var_post)
@@ -143,15 +146,17 @@ def reference_candidate_costs(  # noqa: PLR0917 (a plain function, on purpose)
     first_index: int,
     depth: int,
     *,
-    min_reach: float = 1e-6,
+    settings: PlannerSettings | None = None,
 ) -> list[float]:
     """C_temp of candidate ``first_index`` after 0, 1, ..., ``depth`` refinement steps.
 
     The candidate observes first at grid point ``first_index`` from N(mu, sigma^2) with the
     robot at ``origin``; each step expands every open node reached with probability at least
-    ``min_reach``, each bin state taking the cheapest next point (F for the child) for good.
+    ``settings.min_reach``, each bin state taking the cheapest next point (F for the child) for
+    good.
     """
-    model = _Model(world)
+    model = _Model(world, settings)
+    min_reach = model.settings.min_reach
     x1 = model.grid[first_index]
     if first_index == model.n - 1:
         p = model.p_of(mu, sigma)
@@ -190,13 +195,13 @@ def reference_candidate_costs(  # noqa: PLR0917 (a plain function, on purpose)
     return [model.step_cost(origin, x1, ob, c) for c in costs]
 
 
-def reference_plan_cost(world: World, plan: Plan) -> float:
+def reference_plan_cost(world: World, plan: Plan, settings: PlannerSettings | None = None) -> float:
     """Expected cost of ``plan`` recomputed from its structure (points and bin order) alone.
 
     Beliefs and probabilities stored in the plan are ignored: the root belief is the plan
     root's, and every later belief follows from the observation points by the model.
     """
-    model = _Model(world)
+    model = _Model(world, settings)
 
     def cost(node: PlanObservation, x_from: float, mu: float, sigma: float) -> float:
         x = node.x
@@ -233,9 +238,10 @@ def simulate_plan(
 
     Semantics: the width w is drawn from the plan root's belief; an observation at x < x*
     returns z = w + e, e ~ N(0, s(x)^2), and the robot keeps the **true** posterior (exact
-    Bayes over all its measurements) and classifies by it (mu1 - k s1 > W passable,
-    mu1 + k s1 < W impassable). Passable pays pass(x), impassable detour(x). Unknown: at an
-    open node the robot goes to x* and measures exactly (pass(x*) if w > W, else detour(x*));
+    Bayes over all its measurements) and classifies by it as the executive does
+    (:func:`~pacexec._model.classification.classify_arrays`). Passable pays pass(x),
+    impassable detour(x). Unknown: at an open node the robot goes to x* and measures exactly
+    (pass(x*) if w > W, else detour(x*));
     at an expanded node it follows the bin of the plan's unknown interval [z_lo, z_hi] that z
     falls in (clamped to the first or last bin when the true classification is unknown but z
     lies outside the plan's interval). At x* the measurement is exact.
@@ -248,7 +254,7 @@ def simulate_plan(
     mu = np.full(n_missions, plan.root.belief.mu)
     var = np.full(n_missions, plan.root.belief.sigma**2)
     total = np.zeros(n_missions)
-    v, width, k = world.v_max, world.robot_width, world.k
+    v, width = world.v_max, world.robot_width
     pass_star = (world.x_gate - world.x_star + world.l_after) / v
     det_star = (world.x_star - world.x0 + world.l_detour) / v
     gate_detour = (world.x_gate - world.x0 + world.l_detour) / v
@@ -277,9 +283,7 @@ def simulate_plan(
         var1 = 1.0 / (1.0 / var[idx] + 1.0 / s**2)
         mu1 = var1 * (mu[idx] / var[idx] + z / s**2)
         mu[idx], var[idx] = mu1, var1
-        s1 = np.sqrt(var1)
-        passable = mu1 - k * s1 > width
-        impassable = mu1 + k * s1 < width
+        passable, impassable = classify_arrays(world, mu1, np.sqrt(var1))
         pay_pass(idx[passable], x)
         total[idx[impassable]] += (x - world.x0 + world.l_detour) / v
         unknown = ~(passable | impassable)

@@ -45,20 +45,18 @@ from typing import Literal, TypeVar
 import numpy as np
 from numpy.typing import NDArray
 
-from .._clock.loop import compute, run
-from .plan import GRID_TOLERANCE, Plan, PlanForest
+from .._clock import compute, run
+from .._model.world import POSITION_TOLERANCE, Belief, World, check_on_corridor
+from .plan import Plan, PlanForest
 from .predictor import ImprovementPredictor, default_predictor
 from .report import CycleReport
-from .._model.world import Belief, World
+from .settings import PlannerSettings, Timing
 
 __all__ = ["AnytimeEpisode", "AnytimePlanner", "CandidateState", "Timing", "run_to_exhaustion"]
 
 T = TypeVar("T")
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
-
-Timing = Literal["modelled", "measured", "none"]
-_TIMINGS = ("modelled", "measured", "none")
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -84,9 +82,10 @@ class CandidateState:
 class AnytimePlanner:
     """The anytime refinement planner (model page, section 3).
 
-    ``predictor`` defaults to the shipped learned one (:func:`~pacexec._predictor.
-    default_predictor`); ``timing`` and ``factor`` say how cycles are charged (see the module
-    docstring); open nodes reached with probability below ``min_reach`` count as closed.
+    ``predictor`` defaults to the shipped learned one (:func:`~pacexec._planning.predictor.
+    default_predictor`); ``settings`` (:class:`~pacexec.PlannerSettings`, the model page's
+    defaults if None) give the grid, the bins K, tau and how cycles are charged (see the module
+    docstring); open nodes reached with probability below ``settings.min_reach`` are closed.
     """
 
     def __init__(
@@ -94,23 +93,19 @@ class AnytimePlanner:
         world: World,
         predictor: ImprovementPredictor | None = None,
         *,
-        timing: Timing = "modelled",
-        factor: float = 1.0,
-        min_reach: float = 1e-6,
+        settings: PlannerSettings | None = None,
     ) -> None:
-        if timing not in _TIMINGS:
-            raise ValueError(f"timing must be one of {_TIMINGS}; got {timing!r}")
-        if not (math.isfinite(factor) and factor >= 0.0):
-            raise ValueError(f"factor must be a finite number >= 0; got {factor!r}")
-        if not 0.0 <= min_reach < 1.0:
-            raise ValueError(f"min_reach must lie in [0, 1); got {min_reach!r}")
+        settings = PlannerSettings() if settings is None else settings
+        settings.check(world)
         self.world = world
+        self.settings = settings
         self.predictor: ImprovementPredictor = (
             default_predictor() if predictor is None else predictor
         )
-        self.timing: Timing = timing
-        self.factor = float(factor)
-        self.min_reach = float(min_reach)
+
+    @property
+    def timing(self) -> Timing:
+        return self.settings.timing
 
     def episode(self, position: float, belief: Belief, *, number: int = 1) -> AnytimeEpisode:
         """Start an episode for a robot at ``position`` holding ``belief`` about the gate."""
@@ -118,8 +113,7 @@ class AnytimePlanner:
 
     def __repr__(self) -> str:
         return (
-            f"AnytimePlanner(timing={self.timing!r}, factor={self.factor}, "
-            f"min_reach={self.min_reach}, predictor={type(self.predictor).__name__})"
+            f"AnytimePlanner(settings={self.settings!r}, predictor={type(self.predictor).__name__})"
         )
 
 
@@ -132,10 +126,7 @@ class AnytimeEpisode:
 
     def __init__(self, planner: AnytimePlanner, origin: float, belief: Belief, number: int):
         world = planner.world
-        if not world.x0 - GRID_TOLERANCE <= origin <= world.x_star + GRID_TOLERANCE:
-            raise ValueError(
-                f"position must lie on [x0, x*] = [{world.x0}, {world.x_star}]; got {origin}"
-            )
+        check_on_corridor(world, origin)
         self._planner = planner
         self._world = world
         self.origin = origin
@@ -159,10 +150,11 @@ class AnytimeEpisode:
     async def __anext__(self) -> CycleReport:
         if self._done:
             raise StopAsyncIteration
-        world = self._world
+        settings = self._planner.settings
         if self._forest is None:
-            n_candidates = int(np.count_nonzero(world.grid >= self.origin - GRID_TOLERANCE))
-            evaluations = world.n_bins * max(n_candidates, 1)
+            grid = settings.grid(self._world)
+            n_candidates = int(np.count_nonzero(grid >= self.origin - POSITION_TOLERANCE))
+            evaluations = settings.n_bins * max(n_candidates, 1)
             work: Callable[[], None] = self._initial
         else:
             expand = self._fss & self._alive
@@ -171,7 +163,7 @@ class AnytimeEpisode:
             def work() -> None:
                 self._refine(expand)
 
-        charged = await self._charge(work, world.tau * evaluations)
+        charged = await self._charge(work, settings.tau * evaluations)
         report = self._finish(charged)
         self._cycle += 1
         if report.exhausted:
@@ -182,7 +174,7 @@ class AnytimeEpisode:
         """The robot is now at ``position``; candidates behind it are never offered again."""
         self._position = float(position)
         if self._forest is not None:
-            self._alive &= self._forest.cand_x >= self._position - GRID_TOLERANCE
+            self._alive &= self._forest.cand_x >= self._position - POSITION_TOLERANCE
 
     async def aclose(self) -> None:
         """Abandon the episode: iteration stops."""
@@ -224,23 +216,23 @@ class AnytimeEpisode:
 
     async def _charge(self, work: Callable[[], None], cost: float) -> float:
         """Run ``work`` and charge the clock per the planner's timing; returns the charge."""
-        planner = self._planner
-        if planner.timing == "modelled":
+        settings = self._planner.settings
+        if settings.timing == "modelled":
             await compute(work, cost=cost)
             return cost
-        if planner.timing == "none":
+        if settings.timing == "none":
             await compute(work, cost=0.0)
             return 0.0
         loop = asyncio.get_running_loop()
         began = loop.time()
-        await compute(work, factor=planner.factor)
+        await compute(work, factor=settings.factor)
         return loop.time() - began
 
     def _initial(self) -> None:
         planner = self._planner
-        forest = PlanForest(self._world, self.origin, self.belief, min_reach=planner.min_reach)
+        forest = PlanForest(self._world, self.origin, self.belief, settings=planner.settings)
         n = forest.n_candidates
-        self._alive = forest.cand_x >= self._position - GRID_TOLERANCE
+        self._alive = forest.cand_x >= self._position - POSITION_TOLERANCE
         self._fss = np.ones(n, dtype=bool)
         self._incumbent = n - 1  # x*: the root's feasible plan
         self._c_fp = float(forest.c_temp[-1])
@@ -264,7 +256,7 @@ class AnytimeEpisode:
     def _finish(self, charged: float) -> CycleReport:
         forest = self._forest
         assert forest is not None
-        self._alive &= forest.cand_x >= self._position - GRID_TOLERANCE
+        self._alive &= forest.cand_x >= self._position - POSITION_TOLERANCE
         alive = self._alive
         c_temp = forest.c_temp
         # the incumbent
@@ -294,7 +286,7 @@ class AnytimeEpisode:
             min_c_new=min_c_new,
             c_fp_star=self._c_fp,
             fp_star_first=float(forest.cand_x[self._incumbent]),
-            c_exp_next=self._world.tau * forest.evaluations(self._fss),
+            c_exp_next=self._planner.settings.tau * forest.evaluations(self._fss),
             cycle_time=charged,
             exhausted=exhausted,
         )

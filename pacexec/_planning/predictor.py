@@ -33,6 +33,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.spatial import cKDTree
 
 from .._errors import DataSetError
+from .learn_grid import DEFAULT_GRID
 
 __all__ = [
     "DEFAULT_DATASET",
@@ -252,6 +253,4 @@ def shipped_dataset_path() -> Path:
 @lru_cache(maxsize=1)
 def default_predictor() -> KnnPredictor:
     """The predictor over the shipped data set (loaded once, checked against the defaults)."""
-    from .learn import DEFAULT_GRID  # noqa: PLC0415 (the learner imports this module)
-
     return KnnPredictor(DataSet.load(shipped_dataset_path(), expected=DEFAULT_GRID.to_dict()))

@@ -11,8 +11,8 @@ import math
 from collections.abc import AsyncIterator, Sequence
 from dataclasses import dataclass, field
 
-from .report import CycleReport, PlanningEpisode
 from .._model.world import Belief
+from .report import CycleReport, PlanningEpisode
 
 __all__ = ["ScriptedEpisode", "ScriptedPlanner", "cycle_report"]
 

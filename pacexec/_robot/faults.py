@@ -51,7 +51,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 from .._errors import InjectedFault
-from .simulated import Robot
+from .protocol import Robot
 
 __all__ = ["CallName", "Effect", "FaultPlan", "FaultRule", "FaultyRobot", "Injection"]
 

@@ -22,19 +22,18 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from pacexec import DeadlockError, LivelockError, UnsupportedOnVirtualClock
-from pacexec._clock.loop import (
-    _REAL_IO,
+from pacexec._clock import (
     DEFAULT_MAX_IDLE_ITERATIONS,
-    WALL_MAX_WAIT,
     Hold,
     VirtualEventLoop,
-    _ShortWaitSelector,
     charge,
     compute,
     hold,
     is_virtual,
     run,
 )
+from pacexec._clock.loop import _REAL_IO
+from pacexec._clock.run import WALL_MAX_WAIT, _ShortWaitSelector
 
 T = TypeVar("T")
 Log = list[tuple[float, str]]

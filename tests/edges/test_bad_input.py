@@ -28,7 +28,7 @@ CASES = [
     # YAML itself
     pytest.param("seed: 1\nworld: [\n", "line 3, column 1: expected the node content, but "
                  "found '<stream end>'", id="yaml-syntax"),
-    pytest.param("world:\n  v_max: 0.5\n   tau: 1\n", "line 3, column 7: mapping values are "
+    pytest.param("planner:\n  n_bins: 4\n   tau: 1\n", "line 3, column 7: mapping values are "
                  "not allowed here", id="yaml-indentation"),
     pytest.param("seed: 1\nseed: 2\n", "line 2, column 1: duplicate key 'seed'", id="duplicate"),
     pytest.param("seed: 1\x00\n", "character 8: unacceptable character #x0000: special "
@@ -47,11 +47,23 @@ CASES = [
                  "true_width, seed, strategy, clock, planner, executive, faults", id="top-key"),
     pytest.param("world: {speed: 1}\n", "world.speed: unknown key; expected one of x0, x_star, "
                  "x_gate, l_after, l_detour, v_max, t_obs, robot_width, sigma0, mu0, p_passable, "
-                 "vision_a, vision_n, k, n_grid, n_bins, tau", id="world-key"),
+                 "vision_a, vision_n, k", id="world-key"),
+    pytest.param("planner: {grid: 21}\n", "planner.grid: unknown key; expected one of n_grid, "
+                 "n_bins, tau, timing, factor, min_reach, data", id="planner-key"),
     pytest.param("executive: {retries: 1}\n", "executive.retries: unknown key; expected one of "
                  "call_timeout, max_episodes, observe_retries, observe_fallback",
                  id="executive-key"),
     pytest.param("1: 2\n", "1: Keys should be strings, got 1", id="a-number-as-key"),
+    # the planner settings that the world held before 0.2
+    pytest.param("world: {tau: 0.05}\n", "world: tau is a planner setting now: give it as "
+                 "planner.tau in a scenario, or PlannerSettings(tau=...) in Python",
+                 id="tau-in-the-world"),
+    pytest.param("world: {n_grid: 21}\n", "world: n_grid is a planner setting now: give it as "
+                 "planner.n_grid in a scenario, or PlannerSettings(n_grid=...) in Python",
+                 id="n-grid-in-the-world"),
+    pytest.param("world: {p_passable: 0.4, n_bins: 8}\n", "world: n_bins is a planner setting "
+                 "now: give it as planner.n_bins in a scenario, or PlannerSettings(n_bins=...) "
+                 "in Python", id="n-bins-in-the-world"),
     # wrong types
     pytest.param("world: {v_max: fast}\n", "world.v_max: Input should be a valid number, got "
                  "'fast'", id="string-for-a-speed"),
@@ -61,8 +73,8 @@ CASES = [
                  id="string-for-a-seed"),
     pytest.param("seed: 2.5\n", "seed: Input should be a valid integer, got 2.5",
                  id="float-for-a-seed"),
-    pytest.param("world: {n_grid: 21.0}\n", "world.n_grid: Input should be a valid integer, got "
-                 "21.0", id="float-for-a-count"),
+    pytest.param("planner: {n_grid: 21.0}\n", "planner.n_grid: Input should be a valid integer, "
+                 "got 21.0", id="float-for-a-count"),
     pytest.param("world: 5\n", "world: Input should be a valid dictionary or instance of World, "
                  "got 5", id="number-for-a-section"),
     pytest.param("description: 2024-01-01\n", "description: Input should be a valid string, "
@@ -98,9 +110,9 @@ CASES = [
                  "than 0, got -0.1", id="negative-probability"),
     pytest.param("planner: {min_reach: 1.5}\n", "planner.min_reach: Input should be less than "
                  "1, got 1.5", id="probability-above-1"),
-    pytest.param("world: {n_grid: 1}\n", "world.n_grid: Input should be greater than or equal "
+    pytest.param("planner: {n_grid: 1}\n", "planner.n_grid: Input should be greater than or equal "
                  "to 2, got 1", id="too-few-grid-points"),
-    pytest.param("world: {n_bins: 0}\n", "world.n_bins: Input should be greater than or equal "
+    pytest.param("planner: {n_bins: 0}\n", "planner.n_bins: Input should be greater than or equal "
                  "to 1, got 0", id="no-bins"),
     pytest.param("executive: {max_episodes: 0}\n", "executive.max_episodes: Input should be "
                  "greater than or equal to 1, got 0", id="no-episodes"),
@@ -126,9 +138,16 @@ CASES = [
                  id="a-drive-of-centuries"),
     pytest.param("world: {t_obs: 1.0e+10}\n", "world.t_obs: expected at most 1e+09 s, got "
                  "10000000000.0", id="an-observation-of-centuries"),
-    pytest.param("world: {tau: 1.0e+8}\n", "world.tau: the first planning cycle would take tau "
+    pytest.param("planner: {tau: 1.0e+8}\n", "planner: the first planning cycle would take tau "
                  "x n_bins x n_grid = 1.68e+10 s; expected at most 1e+09 s",
                  id="a-planning-cycle-of-centuries"),
+    pytest.param("world: {vision_a: 1.0e-8}\nplanner: {n_grid: 10001}\n", "planner.n_grid: "
+                 "vision noise s(x) = vision_a * (x_star - x)^vision_n must lie within [1e-09, "
+                 "1e+06] m on the grid before x_star; got 10^-14 m one grid step before x_star "
+                 "and 10^-6 m at x0", id="a-grid-too-fine-for-the-vision"),
+    pytest.param("world: {vision_a: 1.0e-12}\n", "world: vision noise s(x) = vision_a * "
+                 "(x_star - x)^vision_n must lie within [1e-09, 1e+06] m on the grid before "
+                 "x_star; got 10^-10 m at x0", id="a-vision-too-exact-at-x0"),
     pytest.param("executive: {call_timeout: 1.0e+10}\n", "executive.call_timeout: Input should "
                  "be less than or equal to 1000000000, got 10000000000.0", id="a-huge-deadline"),
     pytest.param("executive: {call_timeout: null}\nfaults: {rules: [{call: stop, nth: 1, "
@@ -222,10 +241,10 @@ class TestLearnedData:
     """``planner.data``: the file must exist, be a data set, and fit the scenario."""
 
     def problem(
-        self, capsys: pytest.CaptureFixture[str], tmp_path: Path, data: Path, world: str = "{}"
+        self, capsys: pytest.CaptureFixture[str], tmp_path: Path, data: Path, planner: str = ""
     ) -> tuple[int, str]:
         path = tmp_path / NAME
-        path.write_text(f"world: {world}\nplanner: {{data: '{data}'}}\n", encoding="utf-8")
+        path.write_text(f"planner: {{data: '{data}'{planner}}}\n", encoding="utf-8")
         status, out, err = run_cli(capsys, path)
         assert out == "" or status == 0
         prefix = f"pacexec: error: {path}: planner.data: "
@@ -256,18 +275,18 @@ class TestLearnedData:
 
         assert self.problem(capsys, tmp_path, data) == (
             2,
-            f"{data} was learned with n_grid=11, but the scenario's world has n_grid=21; "
+            f"{data} was learned with n_grid=11, but the scenario's planner has n_grid=21; "
             "expected a data set learned for the scenario's parameters (or null: the shipped "
             "one)\n",
         )
 
-    def test_a_world_with_other_bins_than_its_data_set(
+    def test_a_planner_with_other_bins_than_its_data_set(
         self, capsys: pytest.CaptureFixture[str], tmp_path: Path
     ) -> None:
-        status, problem = self.problem(capsys, tmp_path, shipped_dataset_path(), "{n_bins: 4}")
+        status, problem = self.problem(capsys, tmp_path, shipped_dataset_path(), ", n_bins: 4")
 
         assert status == 2
-        assert "was learned with n_bins=8, but the scenario's world has n_bins=4" in problem
+        assert "was learned with n_bins=8, but the scenario's planner has n_bins=4" in problem
 
     def test_a_data_set_that_fits_runs(
         self, capsys: pytest.CaptureFixture[str], tmp_path: Path

@@ -13,14 +13,14 @@ from typing import Any
 
 import pytest
 
-from pacexec import _executive
+from pacexec._edges import mission
 from pacexec._edges.cli import main
 from pacexec._edges.scenario import Scenario
 from pacexec._edges.trace import read_trace
-from pacexec._model.world import World
-from pacexec._planning.report import Planner
+from pacexec._model import World
+from pacexec._planning import Planner
 from pacexec.testing import ScriptedPlanner
-from tests.support import report
+from tests.support import decisions, report
 
 ROOT = Path(__file__).resolve().parents[2]
 DEFAULT = str(ROOT / "scenarios" / "default.yaml")
@@ -234,7 +234,7 @@ class TestExitStatus:
         def broken(world: World, timing: str, scenario: Scenario) -> Planner:
             return ScriptedPlanner([[report(0, (5.0,), 10.0, c_exp=1.0)]], fail=ValueError("bug"))
 
-        monkeypatch.setattr(_executive, "anytime_planner", broken)
+        monkeypatch.setattr(mission, "anytime_planner", broken)
         status, out, _ = cli(capsys, TINY)
 
         assert status == 1
@@ -246,7 +246,7 @@ class TestExitStatus:
         def broken(*args: Any) -> Planner:
             raise ZeroDivisionError("oops")
 
-        monkeypatch.setattr(_executive, "anytime_planner", broken)
+        monkeypatch.setattr(mission, "anytime_planner", broken)
         status, _, err = cli(capsys, TINY)
 
         assert status == 1
@@ -339,8 +339,6 @@ class TestWallClock:
     def test_the_traces_decision_events_match(
         self, capsys: pytest.CaptureFixture[str], tmp_path: Path
     ) -> None:
-        from test_executive import decisions
-
         virtual, wall = tmp_path / "v.jsonl", tmp_path / "w.jsonl"
         assert main([TINY, "--trace", str(virtual)]) == 0
         assert main([TINY, "--clock", "wall", "--trace", str(wall)]) == 0

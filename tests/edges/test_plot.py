@@ -8,9 +8,15 @@ from pathlib import Path
 import pytest
 
 from pacexec._edges.cli import main
-from pacexec._edges.plot import PlotExtraMissing, plot_missions, require_pyplot
+from pacexec._edges.mission import run_mission_sync
+from pacexec._edges.plot import (
+    PlotExtraMissing,
+    plot_missions,
+    require_matplotlib,
+    require_pyplot,
+)
 from pacexec._edges.scenario import Scenario
-from pacexec._executive.executive import MissionResult, run_mission_sync
+from pacexec._executive import MissionResult
 from pacexec._model.world import World
 from pacexec.testing import ScriptedPlanner
 from tests.support import report
@@ -50,6 +56,8 @@ class TestPlotExtra:
             plot_missions([mission(1.2)], World(), tmp_path / "f.png")
         with pytest.raises(PlotExtraMissing):
             require_pyplot()
+        with pytest.raises(PlotExtraMissing):
+            require_matplotlib()
 
     def test_the_cli_turns_it_into_a_one_line_mistake_before_running(
         self, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str], tmp_path: Path

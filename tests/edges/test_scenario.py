@@ -9,7 +9,8 @@ import pytest
 
 from pacexec._edges.scenario import Scenario, load_scenario, parse_scenario, scenario_schema
 from pacexec._errors import ScenarioError
-from pacexec._model.world import World
+from pacexec._model import World
+from pacexec._planning import PlannerSettings
 
 
 def error_of(text: str) -> ScenarioError:
@@ -28,19 +29,22 @@ class TestParsing:
         assert scenario.world == World()
         assert (scenario.seed, scenario.true_width, scenario.strategy) == (0, None, "parallel")
         assert (scenario.clock, scenario.planner.timing) == ("virtual", "modelled")
+        planner = scenario.planner
+        assert planner == PlannerSettings()
+        assert (planner.n_grid, planner.n_bins, planner.tau) == (21, 8, 0.05)
 
     def test_values_are_read_with_their_units(self) -> None:
         scenario = parse_scenario(
-            "world:\n  v_max: 0.25\n  p_passable: 0.1\n  tau: 1.0e-3\n"
-            "true_width: 0.75\nseed: 12\nplanner: {timing: none}\n"
+            "world:\n  v_max: 0.25\n  p_passable: 0.1\n"
+            "true_width: 0.75\nseed: 12\nplanner: {timing: none, tau: 1.0e-3}\n"
         )
 
         assert (scenario.world.v_max, scenario.world.p_passable) == (0.25, 0.1)
-        assert (scenario.world.tau, scenario.true_width, scenario.seed) == (0.001, 0.75, 12)
+        assert (scenario.planner.tau, scenario.true_width, scenario.seed) == (0.001, 0.75, 12)
         assert scenario.planner.timing == "none"
 
     def test_a_yaml_1_1_exponent_without_a_dot_is_still_a_number(self) -> None:
-        assert parse_scenario("world: {tau: 1e-4}").world.tau == 1e-4
+        assert parse_scenario("planner: {tau: 1e-4}").planner.tau == 1e-4
 
 
 class TestErrors:
@@ -58,6 +62,16 @@ class TestErrors:
 
         assert (error.field, error.problem.split(";")[0]) == ("world.speed", "unknown key")
         assert "v_max" in error.problem
+
+    @pytest.mark.parametrize("name", ["n_grid", "n_bins", "tau"])
+    def test_a_planner_setting_in_the_world_says_where_it_went(self, name: str) -> None:
+        error = error_of(f"world: {{{name}: 4}}")
+
+        assert (error.field, error.problem) == (
+            "world",
+            f"{name} is a planner setting now: give it as planner.{name} in a scenario, or "
+            f"PlannerSettings({name}=...) in Python",
+        )
 
     def test_a_bad_value_names_the_field_the_rule_and_what_came(self) -> None:
         error = error_of("world: {v_max: -1}")
@@ -89,7 +103,7 @@ class TestErrors:
         assert error.problem.endswith("(and 2 more problems)")
 
     def test_a_yaml_syntax_error_says_the_line(self) -> None:
-        error = error_of("world:\n  v_max: 0.5\n   tau: [1\n")
+        error = error_of("planner:\n  n_bins: 4\n   tau: [1\n")
 
         assert error.field == ""
         assert str(error).startswith("s.yaml: line 3, column")
@@ -174,3 +188,7 @@ class TestSchema:
         world = schema["$defs"]["World"]
         assert world["additionalProperties"] is False
         assert world["properties"]["v_max"]["description"] == "top speed of the robot [m/s]"
+        assert not {"n_grid", "n_bins", "tau"} & set(world["properties"])
+        planner = schema["$defs"]["PlannerSettings"]
+        assert planner["additionalProperties"] is False
+        assert {"n_grid", "n_bins", "tau", "timing"} <= set(planner["properties"])

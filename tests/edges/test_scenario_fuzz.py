@@ -105,9 +105,8 @@ def mutated(draw: st.DrawFn) -> str:
             for key in path:
                 holder = holder[key]
             if isinstance(holder, dict):
-                holder[draw(st.sampled_from(["speed", "x0", "rules", "seed", "wrold", "1"]))] = (
-                    draw(values)
-                )
+                keys = ["speed", "x0", "tau", "rules", "seed", "wrold", "1"]
+                holder[draw(st.sampled_from(keys))] = draw(values)
             continue
         path = draw(st.sampled_from(where))
         holder = parent(document, path)

@@ -8,9 +8,9 @@ from pathlib import Path
 import pytest
 
 from pacexec._edges.cli import main
+from pacexec._edges.mission import run_mission_sync
 from pacexec._edges.scenario import load_scenario
 from pacexec._edges.trace import MemorySink, Trace
-from pacexec._executive.executive import run_mission_sync
 
 SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
 FILES = sorted(SCENARIOS.glob("*.yaml"))

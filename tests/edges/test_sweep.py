@@ -7,6 +7,7 @@ import io
 import json
 import math
 import random
+import sys
 from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import Any
@@ -15,6 +16,7 @@ import numpy as np
 import pytest
 from scipy import stats
 
+import pacexec._edges.sweep.spec as sweep_spec
 from pacexec import load_scenario, run_mission_sync
 from pacexec._edges.cli import main
 from pacexec._edges.sweep import (
@@ -337,6 +339,16 @@ class TestResume:
         with pytest.raises(ScenarioError, match=r"^--out: .* holds a sweep of other parameters"):
             run_sweep(small_spec(samples=1, seed=8), out=tmp_path, runner=run_inline)
 
+    def test_another_version_of_pacexec_is_another_sweep(
+        self, monkeypatch: pytest.MonkeyPatch
+    ) -> None:
+        # The version comes from the installed distribution's metadata, not the package root.
+        spec = small_spec()
+        before = spec.fingerprint()
+        monkeypatch.setattr(sweep_spec, "version", lambda name: f"{name} 99.0")
+
+        assert spec.fingerprint() != before
+
 
 class TtyStream(io.StringIO):
     def isatty(self) -> bool:
@@ -417,6 +429,20 @@ class TestCommand:
         assert status == 2
         assert err.startswith(f"pacexec: error: {message}")
         assert err.count("\n") == 1
+
+    def test_a_plot_without_matplotlib_is_refused_before_any_task_runs(
+        self, tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+    ) -> None:
+        monkeypatch.setitem(sys.modules, "matplotlib", None)
+        argv = ["sweep", str(DEFAULT), "--samples", "1", "--p", "0.5", "--workers", "1"]
+        status = main([*argv, "--plot", str(tmp_path / "f.png"), "--out", str(tmp_path / "s")])
+
+        assert status == 2
+        assert capsys.readouterr().err == (
+            "pacexec: error: --plot: charts need the plot extra (matplotlib): "
+            "pip install 'pacexec[plot]'\n"
+        )
+        assert not (tmp_path / "s").exists()
 
     def test_a_missing_scenario_names_the_file(self, capsys: pytest.CaptureFixture[str]) -> None:
         status = main(["sweep", "no-such.yaml", "--samples", "1"])

@@ -12,13 +12,14 @@ import pytest
 import structlog
 from structlog.testing import capture_logs
 
-from pacexec._clock.loop import run
+from pacexec._clock import run
+from pacexec._edges.mission import Mission
 from pacexec._edges.scenario import Scenario
-from pacexec._edges.trace import FileSink, MemorySink, Trace, read_trace
-from pacexec._executive.executive import Executive, Mission
+from pacexec._edges.trace import FileSink, MemorySink, MissionTime, RoundFloats, Trace, read_trace
+from pacexec._executive import EventSink, Executive
 from pacexec._model.world import World
 from pacexec._planning.report import Planner
-from pacexec._robot.simulated import SimulatedRobot
+from pacexec._robot import SimulatedRobot
 from pacexec.testing import ScriptedPlanner
 from tests.support import WORLD, report
 
@@ -113,6 +114,45 @@ def _scripted(world: World, timing: str, scenario: Scenario) -> Planner:
             [report(0, (), 10.0, cycle_time=0.5, episode=2)],
         ]
     )
+
+
+class TestProcessors:
+    """One job a processor: the mission time, the rounding; structlog's own JSON renderer."""
+
+    def test_mission_time_stamps_t_unless_the_event_brings_its_own(self) -> None:
+        stamp = MissionTime(lambda: 2.5)
+
+        assert stamp(None, "info", {"event": "a"}) == {"event": "a", "t": 2.5}
+        assert stamp(None, "info", {"event": "b", "t": 1.0}) == {"event": "b", "t": 1.0}
+        assert MissionTime(None)(None, "info", {"event": "c"}) == {"event": "c"}
+
+    def test_round_floats_rounds_every_float_and_makes_numbers_json_numbers(self) -> None:
+        rounded = RoundFloats(3)(
+            None, "info", {"a": [1 / 3, {"b": np.float64(-0.0)}], "c": math.nan, "d": np.int64(4)}
+        )
+
+        assert rounded == {"a": [0.333, {"b": 0.0}], "c": None, "d": 4}
+        assert type(rounded["d"]) is int
+
+    def test_what_json_has_no_type_for_is_written_as_its_string(self) -> None:
+        trace = Trace.in_memory()
+        trace.event("e", path=Path("/a/b"), names={"x"})
+
+        assert isinstance(trace.sink, MemorySink)
+        assert trace.sink.lines == ['{"event":"e","names":"{\'x\'}","path":"/a/b"}']
+
+
+class TestEventSink:
+    """A trace is the executive's event sink, by its shape alone."""
+
+    def test_a_trace_is_an_event_sink(self) -> None:
+        sink: EventSink = Trace.in_memory()
+        sink.event("e", name="a field may be called name")
+
+        assert isinstance(sink, EventSink)
+        assert isinstance(sink, Trace)
+        assert isinstance(sink.sink, MemorySink)
+        assert sink.sink.events == [{"event": "e", "name": "a field may be called name"}]
 
 
 class TestStructlogIsolation:

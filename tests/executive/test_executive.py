@@ -11,8 +11,6 @@ from __future__ import annotations
 import asyncio
 import math
 from collections.abc import AsyncIterator
-from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -20,43 +18,27 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from pacexec._clock.loop import run
-from pacexec._edges.scenario import Scenario
+from pacexec._clock import run
 from pacexec._edges.trace import MemorySink, Trace
-from pacexec._executive.executive import (
+from pacexec._executive import (
     STRATEGIES,
     CycleView,
     Executive,
-    Mission,
     MissionResult,
     Strategy,
     Verdict,
     assess,
-    classify,
     get_strategy,
     paper_commitment,
-    run_mission_sync,
     stand_still,
 )
-from pacexec._model.world import Belief, World
-from pacexec._planning.report import CycleReport, Planner, PlanningEpisode
-from pacexec._robot.simulated import SimulatedRobot
+from pacexec._model import Belief, World, classify
+from pacexec._planning import CycleReport, Planner, PlannerSettings, PlanningEpisode
+from pacexec._robot import SimulatedRobot
 from pacexec.testing import ScriptedEpisode, ScriptedPlanner
+from tests.support import WORLD, E, Flight, check_invariants, report
 
 INF = math.inf
-
-
-from tests.support import WORLD, E, report
-
-
-@dataclass
-class Flight:
-    """What one scripted mission left behind."""
-
-    result: MissionResult
-    events: list[dict[str, Any]]
-    planner: ScriptedPlanner
-    robot: SimulatedRobot
 
 
 def fly(
@@ -492,19 +474,6 @@ class TestStrategies:
         assert ("commit", "eager") in skeleton(flight.events)
         assert flight.result.strategy == "eager"
 
-    def test_the_oracle_asks_for_a_planner_that_takes_no_time(self) -> None:
-        timings: list[str] = []
-
-        def factory(world: World, timing: str, scenario: Scenario) -> Planner:
-            timings.append(timing)
-            return ScriptedPlanner([[report(0, (), 10.0, cycle_time=0.0)]])
-
-        result = run_mission_sync(Scenario(), strategy="oracle", planner=factory)
-        run_mission_sync(Scenario(), strategy="parallel", planner=factory)
-
-        assert timings == ["none", "modelled"]
-        assert result.planning_time == 0.0
-
 
 class BrokenRobot(SimulatedRobot):
     """A simulated robot with one broken call."""
@@ -607,7 +576,7 @@ class RandomEpisode:
         self._rng = rng
         self._number = number
         self._origin = position
-        ahead = [float(g) for g in world.grid if g >= position - 1e-9]
+        ahead = [float(g) for g in PlannerSettings().grid(world) if g >= position - 1e-9]
         size = int(rng.integers(0, min(len(ahead), 5) + 1))
         self._fss = sorted(float(g) for g in rng.choice(ahead, size=size, replace=False))
         self._fp = float(rng.choice(ahead))
@@ -660,36 +629,6 @@ class RandomPlanner:
         return RandomEpisode(self._rng, self._world, position, number)
 
 
-def check_invariants(flight: Flight, world: World, strategy: str) -> None:
-    """What must hold for every mission of a consistent strategy."""
-    result, events, robot = flight.result, flight.events, flight.robot
-    assert result.outcome == "normal"
-    # The robot never passes target_min while planning goes on.
-    previous: dict[str, Any] | None = None
-    for event in events:
-        if event["event"] == "episode":
-            previous = None
-        elif event["event"] in ("cycle", "commit") and previous is not None:
-            assert event["x"] <= previous["target_min"] + 1e-9
-        if event["event"] == "cycle":
-            previous = event
-    # Sequential does not move while it plans.
-    if strategy == "sequential":
-        assert result.idle_time == pytest.approx(result.planning_time, abs=1e-9)
-    # The mission ends at the destination, by the route it took.
-    expected = world.x_gate + world.l_after if result.route == "gate" else world.x0 - world.l_detour
-    assert result.position == pytest.approx(expected, abs=1e-9)
-    if result.route == "gate":
-        assert robot._true_width > world.robot_width
-    # The times add up, and the executive's books agree with the robot's own.
-    total = result.motion_time + result.observation_time + result.idle_time
-    assert result.mission_time == pytest.approx(total, abs=1e-9)
-    assert result.motion_time == pytest.approx(robot.moving_time, abs=1e-9)
-    assert result.distance == pytest.approx(robot.distance, abs=1e-9)
-    assert result.observation_time == pytest.approx(world.t_obs * len(result.observations))
-    assert events[-1]["event"] == "end"
-
-
 class TestInvariants:
     """Properties of every mission, over random planners, widths and seeds."""
 
@@ -721,89 +660,3 @@ class TestInvariants:
         total = result.motion_time + result.observation_time + result.idle_time
         assert result.mission_time == pytest.approx(total, abs=1e-9)
         assert result.position in (WORLD.x_gate + WORLD.l_after, WORLD.x0 - WORLD.l_detour)
-
-
-class TestMission:
-    """Missions built from scenarios."""
-
-    def test_a_missions_width_and_noise_come_from_the_seed(self) -> None:
-        a = Mission(Scenario(seed=3), planner=lambda w, t, s: ScriptedPlanner([]))
-        b = Mission(Scenario(seed=3), planner=lambda w, t, s: ScriptedPlanner([]))
-        c = Mission(Scenario(seed=4), planner=lambda w, t, s: ScriptedPlanner([]))
-
-        assert a.true_width == b.true_width != c.true_width
-        assert a.width_sampled
-
-
-def fly_mission(scenario: Scenario, strategy: str, clock: str = "virtual") -> Flight:
-    """Run a scenario's mission with the real planner."""
-    sink = MemorySink()
-    mission = Mission(scenario, strategy=strategy, trace=Trace(sink))
-    result = run(mission.run(), clock=clock)  # type: ignore[arg-type]
-    return Flight(result, sink.events, ScriptedPlanner([]), mission.robot)
-
-
-DECISION_KEYS = ("event", "episode", "cycle", "case", "fss", "p_star", "fp_star_first")
-
-
-def decisions(events: list[dict[str, Any]]) -> list[tuple[Any, ...]]:
-    """What was decided, in order, without the instants and positions (which jitter on a wall)."""
-    kinds = {"cycle", "commit", "observation", "route", "blocked"}
-    return [
-        (*(e.get(k) for k in DECISION_KEYS), e.get("classification"), e.get("route"))
-        for e in events
-        if e["event"] in kinds
-    ]
-
-
-class TestRealPlanner:
-    """The executive with pacexec's anytime planner."""
-
-    @settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-    @given(
-        p=st.floats(0.05, 0.95),
-        tau=st.sampled_from([0.0, 0.005, 0.05, 0.2]),
-        v_max=st.sampled_from([0.25, 0.5, 2.0]),
-        seed=st.integers(0, 2**31),
-        strategy=st.sampled_from(["parallel", "sequential", "oracle"]),
-    )
-    def test_every_invariant_holds_over_scenarios_and_seeds(
-        self, p: float, tau: float, v_max: float, seed: int, strategy: str
-    ) -> None:
-        world = World(p_passable=p, tau=tau, v_max=v_max)
-        flight = fly_mission(Scenario(world=world, seed=seed), strategy)
-
-        check_invariants(flight, world, strategy)
-
-    def test_the_same_inputs_give_the_same_trace(self) -> None:
-        a = fly_mission(Scenario(seed=11), "parallel")
-        b = fly_mission(Scenario(seed=11), "parallel")
-
-        assert a.events == b.events
-
-    def test_the_oracle_plans_in_no_time_and_refines_to_the_end(self) -> None:
-        flight = fly_mission(Scenario(seed=2), "oracle")
-
-        assert flight.result.planning_time == 0.0
-        cases = [e["case"] for e in flight.events if e["event"] == "commit"]
-        assert set(cases) <= {"commit-at-once", "exhausted"}
-
-
-class TestWallClock:
-    """On the wall clock the same scenario makes the same decisions in the same order."""
-
-    def test_decisions_match_the_virtual_clock_while_the_robot_moves_during_planning(
-        self,
-    ) -> None:
-        from pacexec._edges.scenario import load_scenario
-
-        scenario = load_scenario(Path(__file__).resolve().parents[2] / "scenarios" / "tiny.yaml")
-        virtual = fly_mission(scenario, "parallel", "virtual")
-        wall = fly_mission(scenario, "parallel", "wall")
-
-        assert decisions(wall.events) == decisions(virtual.events)
-        assert len(decisions(virtual.events)) >= 6
-        assert wall.result.clock == "wall"
-        assert wall.result.mission_time == pytest.approx(virtual.result.mission_time, abs=0.25)
-        # The planner computed off the loop: the robot drove during part of the planning.
-        assert wall.result.idle_time < wall.result.planning_time - 0.05

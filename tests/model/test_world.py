@@ -10,7 +10,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from pydantic import ValidationError
 
-from pacexec._model.world import (
+from pacexec._model import (
     World,
     detour_cost,
     feasible_cost,
@@ -28,7 +28,7 @@ class TestWorld:
         w = World()
         assert (w.x0, w.x_star, w.x_gate, w.l_after, w.l_detour) == (0.0, 10.0, 10.5, 5.0, 30.0)
         assert (w.v_max, w.t_obs, w.robot_width, w.sigma0) == (0.5, 2.0, 0.7, 0.2)
-        assert (w.vision_a, w.vision_n, w.k, w.n_grid, w.n_bins) == (0.01, 2.0, 2.0, 21, 8)
+        assert (w.vision_a, w.vision_n, w.k) == (0.01, 2.0, 2.0)
 
     def test_p_passable_sets_the_prior_mean_through_the_normal_quantile(self) -> None:
         w = World(p_passable=0.25)
@@ -48,7 +48,9 @@ class TestWorld:
             ({"x_gate": 9.0}, "x_star must not lie beyond x_gate"),
             ({"v_max": 0.0}, "greater than 0"),
             ({"p_passable": 1.0}, "less than 1"),
-            ({"n_grid": 1}, "greater than or equal to 2"),
+            ({"n_grid": 21}, "n_grid is a planner setting now: give it as planner.n_grid"),
+            ({"n_bins": 8}, "n_bins is a planner setting now: give it as planner.n_bins"),
+            ({"tau": 0.05}, "tau is a planner setting now: give it as planner.tau in a scenario"),
             ({"speed": 1.0}, "Extra inputs are not permitted"),
             ({"vision_a": 0.0}, "greater than 0"),
             ({"vision_a": 1e-200}, "vision noise s\\(x\\) = vision_a"),
@@ -61,9 +63,9 @@ class TestWorld:
         with pytest.raises(ValidationError, match=message):
             World.model_validate(fields)
 
-    def test_grid_spans_x0_to_x_star_inclusive(self) -> None:
-        grid = World(n_grid=5).grid
-        assert grid.tolist() == [0.0, 2.5, 5.0, 7.5, 10.0]
+    def test_the_world_holds_no_grid(self) -> None:
+        """The candidate grid is the planner's (PlannerSettings.grid, tests/planning)."""
+        assert not hasattr(World(), "grid")
 
 
 class TestVision:
@@ -129,6 +131,6 @@ class TestCosts:
 
     def test_improvement_bound_is_nonnegative_and_zero_at_x_star(self) -> None:
         w = World()
-        bounds = improvement_upper_bound(w, w.grid, 0.4)
+        bounds = improvement_upper_bound(w, np.linspace(w.x0, w.x_star, 21), 0.4)
         assert bool(np.all(bounds >= 0.0))
         assert float(bounds[-1]) == pytest.approx(w.t_obs)

@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from pacexec._planning import DataSet, KnnPredictor, PlannerSettings
 from pacexec._planning.learn import (
     DEFAULT_GRID,
     QUICK_GRID,
@@ -17,7 +18,6 @@ from pacexec._planning.learn import (
     learn_main,
     solve_scenario,
 )
-from pacexec._planning.predictor import DataSet, KnnPredictor
 
 #: An even smaller grid than QUICK_GRID, for the multi-process determinism check.
 TINY = replace(QUICK_GRID, p_passable=(0.25, 0.6), nodes_per_scenario=200)
@@ -36,6 +36,13 @@ class TestGrid:
         assert (world.p_passable, world.sigma0, world.vision_a) == (0.95, 0.3, 0.02)
         assert (world.x_star, world.x_gate, world.l_detour) == (6.0, 6.5, 20.0)
         assert origin == 3.0
+
+    def test_the_scenarios_are_solved_with_the_grids_planner_settings(self) -> None:
+        assert DEFAULT_GRID.settings == PlannerSettings(n_grid=21, n_bins=8, min_reach=1e-6)
+        coarse = replace(QUICK_GRID, n_grid=11, n_bins=4, start=(0.5,))
+        assert (coarse.settings.n_grid, coarse.settings.n_bins) == (11, 4)
+        world, origin = coarse.worlds()[0]
+        assert origin == coarse.settings.grid(world)[5] == 5.0
 
     def test_the_grid_is_recorded_as_json(self) -> None:
         d = json.loads(json.dumps(DEFAULT_GRID.to_dict()))

@@ -13,6 +13,7 @@ from hypothesis import strategies as st
 from numpy.typing import NDArray
 from scipy.special import ndtr
 
+from pacexec._edges.optimal_summary import optimal_summary
 from pacexec._model.world import (
     Belief,
     World,
@@ -23,15 +24,9 @@ from pacexec._model.world import (
     prob_passable,
     vision_sigma,
 )
-from pacexec._planning.optimal import (
-    OptimalResult,
-    Resolution,
-    optimal_plan,
-    optimal_summary,
-    simulate_missions,
-    simulate_policy,
-    solve_optimal,
-)
+from pacexec._planning.optimal import OptimalResult, Resolution, optimal_plan, solve_optimal
+from pacexec._planning.optimal.simulation import simulate_missions, simulate_policy
+from pacexec._planning.settings import PlannerSettings
 
 FloatArray = NDArray[np.float64]
 
@@ -45,13 +40,27 @@ STRICTLY_AHEAD_COSTS = {0.1: 83.47888, 0.25: 78.71706, 0.4: 70.74227, 0.8: 46.08
 STRICTLY_AHEAD_FIRST_OBSERVATIONS = {0.1: 4.0, 0.25: 6.5, 0.4: 7.0, 0.8: 8.5}
 
 
+#: The planner's default candidate grid (21 points), on which the reference costs hold.
+GRID = PlannerSettings()
+
+
 def make_world(**fields: float) -> World:
     """A validated world; ``World.model_validate`` keeps mypy happy without the pydantic plugin."""
     return World.model_validate(fields)
 
 
+def grid_of(n_grid: int) -> PlannerSettings:
+    """Planner settings with an ``n_grid``-point candidate grid (the DP's only use of them)."""
+    return PlannerSettings(n_grid=n_grid)
+
+
 def oracle_cost(
-    world: World, *, n_panels: int = 8, n_points: int = 8, max_looks: int | None = None
+    world: World,
+    planner: PlannerSettings,
+    *,
+    n_panels: int = 8,
+    n_points: int = 8,
+    max_looks: int | None = None,
 ) -> float:
     """The optimal cost by plain recursion over every observation sequence.
 
@@ -64,7 +73,7 @@ def oracle_cost(
     (n_panels * n_points) ** (looks in a sequence), so keep ``n_grid`` at 4 or 5 strictly
     ahead and at 3 with ``max_looks=2``.
     """
-    grid = world.grid
+    grid = planner.grid(world)
     noise = vision_sigma(world, grid)
     width, k, v = world.robot_width, world.k, world.v_max
     x_node, w_node = np.polynomial.legendre.leggauss(n_points)
@@ -103,12 +112,12 @@ def oracle_cost(
     def value(index: int, sigma: float, mu: FloatArray) -> FloatArray:
         again = max_looks is not None and sigma**-2 + inverse[index] <= reach[index] * (1 + 1e-9)
         first = index if again else index + 1
-        options = [act(float(grid[index]), t, sigma, mu) for t in range(first, world.n_grid)]
+        options = [act(float(grid[index]), t, sigma, mu) for t in range(first, grid.size)]
         best: FloatArray = np.min(options, axis=0)
         return best
 
     root = np.array([world.prior_mean])
-    return float(min(act(world.x0, t, world.sigma0, root)[0] for t in range(world.n_grid)))
+    return float(min(act(world.x0, t, world.sigma0, root)[0] for t in range(grid.size)))
 
 
 def no_information_costs(world: World) -> tuple[float, float]:
@@ -145,7 +154,7 @@ class TestOptimalPlan:
     def test_the_first_observation_is_the_cheapest_candidate_on_the_grid(self) -> None:
         world = make_world(p_passable=0.25)
         result = optimal_plan(world, estimate_error=False)
-        assert result.candidates == tuple(world.grid)
+        assert result.candidates == tuple(GRID.grid(world))
         assert result.optimal_cost == min(result.candidate_costs)
         assert result.candidates[result.first_index] == result.first_observation
 
@@ -199,7 +208,7 @@ class TestOptimalPlan:
         world = make_world(p_passable=0.4)
         policy = solve_optimal(world)
         index = 12
-        x = float(world.grid[index])
+        x = float(policy.grid[index])
         mu, sigma = posterior(world.prior.mu, world.sigma0, 0.72, vision_sigma(world, x))
         replanned = optimal_plan(
             world, belief=Belief(float(mu), float(sigma)), position=x, estimate_error=False
@@ -219,15 +228,15 @@ class TestOptimalPlan:
         assert 0.0 <= summary["error_estimate"] < 1e-3
 
     def test_to_json_round_trips_to_to_dict(self) -> None:
-        result = optimal_plan(make_world(p_passable=0.25, n_grid=6))
+        result = optimal_plan(make_world(p_passable=0.25), settings=grid_of(6))
         assert isinstance(result, OptimalResult)
         assert json.loads(result.to_json()) == result.to_dict()
 
     @pytest.mark.parametrize(
         ("kwargs", "message"),
         [
-            ({"position": -1.0}, "position must lie in"),
-            ({"position": 10.5}, "position must lie in"),
+            ({"position": -1.0}, "position must lie on"),
+            ({"position": 10.5}, "position must lie on"),
             ({"belief": Belief(0.7, 0.0)}, "positive sigma"),
         ],
     )
@@ -283,7 +292,7 @@ class TestReobserving:
             sigma = float(np.exp(-0.5 * policy._log_precision[index][0]))
             mu = world.robot_width - world.k * sigma
             assert policy.next_index(index, mu, sigma) == index
-            assert policy.next_observation(index, mu, sigma) == world.grid[index]
+            assert policy.next_observation(index, mu, sigma) == policy.grid[index]
             assert ahead.next_index(index, mu, sigma) > index
             gain = float(ahead.value(index, mu, sigma) - policy.value(index, mu, sigma))
             assert gain > 0.5
@@ -319,21 +328,24 @@ class TestReobserving:
     def test_allowing_looks_in_place_never_makes_the_optimum_dearer(
         self, p: float, t_obs: float, vision_a: float, n_grid: int
     ) -> None:
-        world = make_world(p_passable=p, t_obs=t_obs, vision_a=vision_a, n_grid=n_grid)
-        free = optimal_plan(world, estimate_error=False).optimal_cost
-        ahead = optimal_plan(world, estimate_error=False, reobserve=False).optimal_cost
-        assert free <= ahead * (1 + 1e-9)
+        world = make_world(p_passable=p, t_obs=t_obs, vision_a=vision_a)
+        grid = grid_of(n_grid)
+        free = optimal_plan(world, estimate_error=False, settings=grid).optimal_cost
+        ahead = optimal_plan(world, estimate_error=False, reobserve=False, settings=grid)
+        assert free <= ahead.optimal_cost * (1 + 1e-9)
 
 
 class TestAgainstTheRecursiveOracle:
     @pytest.mark.parametrize("p", [0.1, 0.4, 0.8])
     def test_on_a_three_point_grid_looks_in_place_match_exact_recursion(self, p: float) -> None:
-        world = make_world(p_passable=p, n_grid=3, vision_a=0.003, t_obs=0.5)
-        expected = oracle_cost(world, n_panels=6, n_points=6, max_looks=2)
-        result = optimal_plan(world, resolution=Resolution(max_looks=2), estimate_error=False)
+        world, grid = make_world(p_passable=p, vision_a=0.003, t_obs=0.5), grid_of(3)
+        expected = oracle_cost(world, grid, n_panels=6, n_points=6, max_looks=2)
+        result = optimal_plan(
+            world, resolution=Resolution(max_looks=2), estimate_error=False, settings=grid
+        )
         assert result.optimal_cost == pytest.approx(expected, rel=1e-4)
         # ... and they matter there: strictly ahead costs over 1 % more.
-        assert oracle_cost(world, n_panels=6, n_points=6) > 1.01 * expected
+        assert oracle_cost(world, grid, n_panels=6, n_points=6) > 1.01 * expected
 
     @settings(max_examples=10, deadline=None)
     @given(
@@ -346,28 +358,30 @@ class TestAgainstTheRecursiveOracle:
     def test_on_random_three_point_worlds_looks_in_place_match_exact_recursion(
         self, p: float, t_obs: float, sigma0: float, vision_a: float, k: float
     ) -> None:
-        world = make_world(
-            p_passable=p, n_grid=3, t_obs=t_obs, sigma0=sigma0, vision_a=vision_a, k=k
+        world = make_world(p_passable=p, t_obs=t_obs, sigma0=sigma0, vision_a=vision_a, k=k)
+        grid = grid_of(3)
+        result = optimal_plan(
+            world, resolution=Resolution(max_looks=2), estimate_error=False, settings=grid
         )
-        result = optimal_plan(world, resolution=Resolution(max_looks=2), estimate_error=False)
         assert result.optimal_cost == pytest.approx(
-            oracle_cost(world, n_panels=6, n_points=6, max_looks=2), rel=2e-4
+            oracle_cost(world, grid, n_panels=6, n_points=6, max_looks=2), rel=2e-4
         )
 
     @pytest.mark.parametrize("p", [0.1, 0.4, 0.8])
     def test_strictly_ahead_on_a_five_point_grid_the_tables_match_exact_recursion(
         self, p: float
     ) -> None:
-        world = make_world(p_passable=p, n_grid=5, vision_a=0.003, t_obs=0.5)
-        expected = oracle_cost(world, n_panels=8, n_points=6)
-        result = optimal_plan(world, reobserve=False)
+        world, grid = make_world(p_passable=p, vision_a=0.003, t_obs=0.5), grid_of(5)
+        expected = oracle_cost(world, grid, n_panels=8, n_points=6)
+        result = optimal_plan(world, reobserve=False, settings=grid)
         assert result.optimal_cost == pytest.approx(expected, rel=1e-4)
 
     def test_interpolating_in_precision_with_two_nodes_stays_within_0_01_percent(self) -> None:
-        world = make_world(p_passable=0.5, n_grid=5, vision_a=0.05, vision_n=1.0, t_obs=0.3)
-        coarse = Resolution(n_precision=2)
-        assert optimal_plan(world, resolution=coarse, reobserve=False).optimal_cost == (
-            pytest.approx(oracle_cost(world, n_panels=8, n_points=6), rel=1e-4)
+        world = make_world(p_passable=0.5, vision_a=0.05, vision_n=1.0, t_obs=0.3)
+        grid, coarse = grid_of(5), Resolution(n_precision=2)
+        result = optimal_plan(world, resolution=coarse, reobserve=False, settings=grid)
+        assert result.optimal_cost == (
+            pytest.approx(oracle_cost(world, grid, n_panels=8, n_points=6), rel=1e-4)
         )
 
     @settings(max_examples=15, deadline=None)
@@ -381,11 +395,10 @@ class TestAgainstTheRecursiveOracle:
     def test_strictly_ahead_on_random_four_point_worlds_the_tables_match_exact_recursion(
         self, p: float, t_obs: float, sigma0: float, vision_a: float, k: float
     ) -> None:
-        world = make_world(
-            p_passable=p, n_grid=4, t_obs=t_obs, sigma0=sigma0, vision_a=vision_a, k=k
-        )
-        result = optimal_plan(world, estimate_error=False, reobserve=False)
-        assert result.optimal_cost == pytest.approx(oracle_cost(world), rel=2e-4)
+        world = make_world(p_passable=p, t_obs=t_obs, sigma0=sigma0, vision_a=vision_a, k=k)
+        grid = grid_of(4)
+        result = optimal_plan(world, estimate_error=False, reobserve=False, settings=grid)
+        assert result.optimal_cost == pytest.approx(oracle_cost(world, grid), rel=2e-4)
 
 
 class TestMonteCarlo:
@@ -414,7 +427,7 @@ class TestMonteCarlo:
         assert abs(adjusted.mean() - expected) < sharp
 
     def test_the_same_seed_flies_the_same_missions(self) -> None:
-        policy = solve_optimal(make_world(p_passable=0.4, n_grid=8))
+        policy = solve_optimal(make_world(p_passable=0.4), settings=grid_of(8))
         first = simulate_missions(policy, np.random.default_rng(7), 500)
         again = simulate_missions(policy, np.random.default_rng(7), 500)
         assert np.array_equal(first.costs, again.costs)
@@ -444,7 +457,7 @@ class TestPolicy:
             mu = world.robot_width + np.linspace(-world.k, world.k, 9) * sigma
             chosen = policy.next_index(index, mu, sigma)
             assert np.all(chosen >= index if reobserve else chosen > index)
-            assert np.array_equal(policy.next_observation(index, mu, sigma), world.grid[chosen])
+            assert np.array_equal(policy.next_observation(index, mu, sigma), policy.grid[chosen])
 
     @pytest.mark.parametrize("reobserve", [True, False])
     def test_its_value_at_a_table_node_is_the_tables_entry(self, reobserve: bool) -> None:
@@ -461,10 +474,11 @@ class TestPolicy:
 
     def test_the_policy_begins_with_the_plans_first_observation(self) -> None:
         world = make_world(p_passable=0.25)
-        assert world.grid[solve_optimal(world).first_index()] == REFERENCE_FIRST_OBSERVATIONS[0.25]
+        policy = solve_optimal(world)
+        assert policy.grid[policy.first_index()] == REFERENCE_FIRST_OBSERVATIONS[0.25]
 
     def test_x_star_has_no_next_observation(self) -> None:
-        policy = solve_optimal(make_world(n_grid=5))
+        policy = solve_optimal(make_world(), settings=grid_of(5))
         with pytest.raises(ValueError, match="x\\* is exact"):
             policy.next_index(4, 0.7, 0.01)
 
@@ -477,19 +491,19 @@ class TestProperties:
         v_max=st.floats(0.2, 2.0),
         sigma0=st.floats(0.05, 0.5),
         vision_a=st.floats(0.001, 0.05),
-        n_grid=st.integers(2, 11),
     )
+    grids = st.builds(grid_of, st.integers(2, 11))
 
     @settings(max_examples=25, deadline=None)
-    @given(world=worlds)
+    @given(world=worlds, grid=grids)
     def test_the_cost_is_bracketed_by_perfect_information_and_the_feasible_plan(
-        self, world: World
+        self, world: World, grid: PlannerSettings
     ) -> None:
         # The model pays the classification's outcome, and a "passable" classification only
         # needs P(w > W | z) > Phi(k); so a plan may be classified passable with probability up
         # to p / Phi(k) > p, and with t_obs near 0 can undercut perfect information. The sound
         # lower bound therefore gives passing that larger probability (detour >= pass here).
-        result = optimal_plan(world, estimate_error=False)
+        result = optimal_plan(world, estimate_error=False, settings=grid)
         p = float(prob_passable(world, world.prior.mu, world.prior.sigma))
         q = min(1.0, p / float(ndtr(world.k)))
         lower = q * float(pass_cost(world, world.x0)) + (1 - q) * float(
@@ -500,19 +514,21 @@ class TestProperties:
         assert result.candidate_costs[-1] == pytest.approx(result.feasible_cost, rel=1e-12)
 
     @settings(max_examples=15, deadline=None)
-    @given(world=worlds, extra=st.floats(0.1, 3.0))
-    def test_slower_looks_never_make_the_optimum_cheaper(self, world: World, extra: float) -> None:
+    @given(world=worlds, grid=grids, extra=st.floats(0.1, 3.0))
+    def test_slower_looks_never_make_the_optimum_cheaper(
+        self, world: World, grid: PlannerSettings, extra: float
+    ) -> None:
         slower = world.model_copy(update={"t_obs": world.t_obs + extra})
-        before = optimal_plan(world, estimate_error=False).optimal_cost
-        after = optimal_plan(slower, estimate_error=False).optimal_cost
+        before = optimal_plan(world, estimate_error=False, settings=grid).optimal_cost
+        after = optimal_plan(slower, estimate_error=False, settings=grid).optimal_cost
         assert after >= before * (1 - 1e-6)
 
     @settings(max_examples=15, deadline=None)
-    @given(world=worlds, extra=st.floats(1.0, 30.0))
+    @given(world=worlds, grid=grids, extra=st.floats(1.0, 30.0))
     def test_a_longer_detour_never_makes_the_optimum_cheaper(
-        self, world: World, extra: float
+        self, world: World, grid: PlannerSettings, extra: float
     ) -> None:
         longer = world.model_copy(update={"l_detour": world.l_detour + extra})
-        before = optimal_plan(world, estimate_error=False).optimal_cost
-        after = optimal_plan(longer, estimate_error=False).optimal_cost
+        before = optimal_plan(world, estimate_error=False, settings=grid).optimal_cost
+        after = optimal_plan(longer, estimate_error=False, settings=grid).optimal_cost
         assert after >= before * (1 - 1e-6)

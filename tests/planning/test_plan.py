@@ -9,7 +9,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from pacexec._model.world import (
+from pacexec._model import (
     Belief,
     World,
     feasible_cost,
@@ -18,7 +18,8 @@ from pacexec._model.world import (
     posterior,
     prob_passable,
 )
-from pacexec._planning.plan import PlanForest, PlanObservation, expansion_evaluations
+from pacexec._planning import PlanForest, PlannerSettings
+from pacexec._planning.plan import PlanObservation, expansion_evaluations
 from pacexec._planning.plan_reference import (
     reference_candidate_costs,
     reference_plan_cost,
@@ -27,17 +28,25 @@ from pacexec._planning.plan_reference import (
 
 #: Scenarios the vectorised trees are checked on against the recursive reference.
 SCENARIOS = [
-    pytest.param(World(p_passable=0.1, n_grid=11, n_bins=4), 0.0, None, id="p0.1-grid11-K4"),
-    pytest.param(World(p_passable=0.4, n_grid=11, n_bins=6), 0.0, None, id="p0.4-grid11-K6"),
-    pytest.param(World(p_passable=0.8, n_grid=13, n_bins=5), 0.0, None, id="p0.8-grid13-K5"),
     pytest.param(
-        World(p_passable=0.3, n_grid=15, n_bins=3, vision_n=1.0, vision_a=0.02),
+        World(p_passable=0.1), PlannerSettings(n_grid=11, n_bins=4), 0.0, None, id="p0.1-grid11-K4"
+    ),
+    pytest.param(
+        World(p_passable=0.4), PlannerSettings(n_grid=11, n_bins=6), 0.0, None, id="p0.4-grid11-K6"
+    ),
+    pytest.param(
+        World(p_passable=0.8), PlannerSettings(n_grid=13, n_bins=5), 0.0, None, id="p0.8-grid13-K5"
+    ),
+    pytest.param(
+        World(p_passable=0.3, vision_n=1.0, vision_a=0.02),
+        PlannerSettings(n_grid=15, n_bins=3),
         3.0,
         Belief(0.66, 0.08),
         id="n1-from-3m-posterior",
     ),
     pytest.param(
-        World(p_passable=0.5, n_grid=9, n_bins=8, sigma0=0.35, t_obs=1.0, l_detour=45.0),
+        World(p_passable=0.5, sigma0=0.35, t_obs=1.0, l_detour=45.0),
+        PlannerSettings(n_grid=9, n_bins=8),
         1.25,
         None,
         id="off-grid-origin",
@@ -45,8 +54,8 @@ SCENARIOS = [
 ]
 
 
-def worlds(min_bins: int = 2) -> st.SearchStrategy[World]:
-    """Scenario parameters around the model page's defaults, with K >= ``min_bins``."""
+def worlds() -> st.SearchStrategy[World]:
+    """Scenario parameters around the model page's defaults."""
     return st.builds(
         World,
         p_passable=st.floats(0.05, 0.95),
@@ -55,16 +64,19 @@ def worlds(min_bins: int = 2) -> st.SearchStrategy[World]:
         vision_n=st.sampled_from([1.0, 2.0]),
         t_obs=st.floats(1.0, 4.0),
         l_detour=st.floats(20.0, 50.0),
-        n_grid=st.integers(5, 21),
-        n_bins=st.integers(min_bins, 10),
     )
+
+
+def planner_settings(min_bins: int = 2) -> st.SearchStrategy[PlannerSettings]:
+    """Grids of 5 to 21 points, with K >= ``min_bins``."""
+    return st.builds(PlannerSettings, n_grid=st.integers(5, 21), n_bins=st.integers(min_bins, 10))
 
 
 class TestCandidates:
     def test_candidates_are_the_grid_points_at_or_ahead_of_the_origin(self) -> None:
-        w = World(n_grid=11)
-        assert PlanForest(w, 3.0, w.prior).cand_x.tolist() == [3, 4, 5, 6, 7, 8, 9, 10]
-        assert PlanForest(w, 3.5, w.prior).cand_x.tolist() == [4, 5, 6, 7, 8, 9, 10]
+        w, s = World(), PlannerSettings(n_grid=11)
+        assert PlanForest(w, 3.0, w.prior, settings=s).cand_x.tolist() == [3, 4, 5, 6, 7, 8, 9, 10]
+        assert PlanForest(w, 3.5, w.prior, settings=s).cand_x.tolist() == [4, 5, 6, 7, 8, 9, 10]
 
     def test_the_last_candidate_is_the_roots_feasible_plan(self) -> None:
         w = World(p_passable=0.25)
@@ -74,8 +86,8 @@ class TestCandidates:
         assert forest.f_root == forest.c_temp[-1]
 
     def test_an_open_nodes_f_is_the_weighted_sum_of_its_bins_feasible_plans(self) -> None:
-        w = World(p_passable=0.4, n_bins=8)
-        forest = PlanForest(w, 0.0, w.prior)
+        w = World(p_passable=0.4)
+        forest = PlanForest(w, 0.0, w.prior, settings=PlannerSettings(n_bins=8))
         _, reach, dc_ub, _, p_bar = forest.frontier()
         oc = outcomes(w, w.prior.mu, w.prior.sigma, forest.cand_x[:-1])
         assert reach == pytest.approx(oc.p_unknown, rel=1e-12)
@@ -85,8 +97,8 @@ class TestCandidates:
         assert dc_ub == pytest.approx(expected, rel=1e-12)
 
     def test_the_bins_posteriors_follow_the_world_model(self) -> None:
-        w = World(p_passable=0.4, n_bins=4, n_grid=11)
-        forest = PlanForest(w, 0.0, w.prior)
+        w = World(p_passable=0.4)
+        forest = PlanForest(w, 0.0, w.prior, settings=PlannerSettings(n_bins=4, n_grid=11))
         forest.expand()
         plan = forest.plan(5)  # first observation at 5 m
         un = plan.root.unknown
@@ -104,59 +116,64 @@ class TestCandidates:
 
 
 class TestReference:
-    @pytest.mark.parametrize(("world", "origin", "belief"), SCENARIOS)
+    @pytest.mark.parametrize(("world", "plan_settings", "origin", "belief"), SCENARIOS)
     def test_c_temp_of_every_candidate_matches_the_recursive_evaluator_for_four_steps(
-        self, world: World, origin: float, belief: Belief | None
+        self, world: World, plan_settings: PlannerSettings, origin: float, belief: Belief | None
     ) -> None:
         b = world.prior if belief is None else belief
-        forest = PlanForest(world, origin, b)
+        forest = PlanForest(world, origin, b, settings=plan_settings)
         history = [forest.c_temp.copy()]
         for _ in range(4):
             forest.expand()
             history.append(forest.c_temp.copy())
         ours = np.array(history)
         for c, index in enumerate(forest.cand_index):
-            ref = reference_candidate_costs(world, origin, b.mu, b.sigma, int(index), 4)
+            ref = reference_candidate_costs(
+                world, origin, b.mu, b.sigma, int(index), 4, settings=plan_settings
+            )
             assert ours[:, c] == pytest.approx(ref, rel=1e-9, abs=0.0)
 
-    @pytest.mark.parametrize(("world", "origin", "belief"), SCENARIOS)
+    @pytest.mark.parametrize(("world", "plan_settings", "origin", "belief"), SCENARIOS)
     def test_exported_plans_evaluate_to_their_claimed_cost(
-        self, world: World, origin: float, belief: Belief | None
+        self, world: World, plan_settings: PlannerSettings, origin: float, belief: Belief | None
     ) -> None:
         b = world.prior if belief is None else belief
-        forest = PlanForest(world, origin, b)
+        forest = PlanForest(world, origin, b, settings=plan_settings)
         forest.expand()
         forest.expand(forest.cand_x >= world.x_star / 2)  # refine only some candidates
         for c in range(forest.n_candidates):
             plan = forest.plan(c)
-            assert plan.cost == pytest.approx(reference_plan_cost(world, plan), rel=1e-9)
+            assert plan.cost == pytest.approx(
+                reference_plan_cost(world, plan, plan_settings), rel=1e-9
+            )
 
     def test_the_default_world_matches_the_evaluator_for_four_steps(self) -> None:
         world = World(p_passable=0.25)
-        forest = PlanForest(world, 0.0, world.prior, min_reach=1e-4)
+        s = PlannerSettings(min_reach=1e-4)
+        forest = PlanForest(world, 0.0, world.prior, settings=s)
         history = [forest.c_temp.copy()]
         for _ in range(4):
             forest.expand()
             history.append(forest.c_temp.copy())
         for c in (0, 7, 13, 17, 19, 20):
             ref = reference_candidate_costs(
-                world, 0.0, world.prior.mu, world.prior.sigma, c, 4, min_reach=1e-4
+                world, 0.0, world.prior.mu, world.prior.sigma, c, 4, settings=s
             )
             assert np.array(history)[:, c] == pytest.approx(ref, rel=1e-9, abs=0.0)
 
 
 class TestExpansion:
     def test_expanding_costs_k_evaluations_per_grid_point_in_x_to_x_star(self) -> None:
-        w = World(n_grid=21, n_bins=8)
-        forest = PlanForest(w, 0.0, w.prior)
+        w, s = World(), PlannerSettings(n_grid=21, n_bins=8)
+        forest = PlanForest(w, 0.0, w.prior, settings=s)
         xi = forest.cand_index[:-1]
         expected = 8 * sum(20 - int(i) for i in xi)
-        assert forest.evaluations() == expected == expansion_evaluations(w, xi)
+        assert forest.evaluations() == expected == expansion_evaluations(s, xi)
         assert forest.expand().evaluations == expected
 
     def test_a_node_next_to_x_star_can_only_take_the_feasible_plan(self) -> None:
-        w = World(p_passable=0.4, n_grid=11)
-        forest = PlanForest(w, 9.0, w.prior)
+        w = World(p_passable=0.4)
+        forest = PlanForest(w, 9.0, w.prior, settings=PlannerSettings(n_grid=11))
         before = forest.c_temp.copy()
         rec = forest.expand()
         assert rec.improvement.tolist() == [0.0]
@@ -167,7 +184,7 @@ class TestExpansion:
         w = World(p_passable=0.4)
         full = PlanForest(w, 0.0, w.prior)
         _, reach, _, _, _ = full.frontier()
-        forest = PlanForest(w, 0.0, w.prior, min_reach=0.5)
+        forest = PlanForest(w, 0.0, w.prior, settings=PlannerSettings(min_reach=0.5))
         closed = np.append(reach < 0.5, True)  # x* has no open node at all
         assert closed.any()
         assert not closed.all()
@@ -188,15 +205,15 @@ class TestExpansion:
         assert np.all(forest.c_temp <= forest.f_root + 1e-9)
 
     @settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-    @given(world=worlds(), origin_frac=st.floats(0.0, 0.9))
+    @given(world=worlds(), plan_settings=planner_settings(), origin_frac=st.floats(0.0, 0.9))
     def test_expansion_never_increases_a_cost_and_improves_within_the_bound(
-        self, world: World, origin_frac: float
+        self, world: World, plan_settings: PlannerSettings, origin_frac: float
     ) -> None:
         """dC_ub bounds the improvement only while observing costs time: the model pays a
         classification's outcome, so with t_obs -> 0 a plan can beat "perfect information"
         (measured: improvement 0.12 s above dC_ub at t_obs = 0, p = 0.91); t_obs >= 1 here."""
         origin = world.x0 + origin_frac * (world.x_star - world.x0)
-        forest = PlanForest(world, origin, world.prior)
+        forest = PlanForest(world, origin, world.prior, settings=plan_settings)
         for _ in range(3):
             before = forest.c_temp.copy()
             rec = forest.expand()
@@ -231,11 +248,13 @@ class TestMonteCarlo:
             assert float(costs.mean()) == pytest.approx(plan.cost, rel=0.01)
 
     @settings(max_examples=10, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-    @given(world=worlds(min_bins=4), seed=st.integers(0, 2**32 - 1))
+    @given(
+        world=worlds(), plan_settings=planner_settings(min_bins=4), seed=st.integers(0, 2**32 - 1)
+    )
     def test_any_scenarios_best_plan_costs_what_it_claims_within_one_percent(
-        self, world: World, seed: int
+        self, world: World, plan_settings: PlannerSettings, seed: int
     ) -> None:
-        forest = PlanForest(world, world.x0, world.prior)
+        forest = PlanForest(world, world.x0, world.prior, settings=plan_settings)
         for _ in range(2):
             forest.expand()
         plan = forest.plan(int(np.argmin(forest.c_temp)))
@@ -255,8 +274,8 @@ class TestMonteCarlo:
 
 class TestPlanTree:
     def test_a_plan_walks_from_the_root_to_x_star_through_its_bins(self) -> None:
-        w = World(p_passable=0.4, n_grid=11, n_bins=4)
-        forest = PlanForest(w, 0.0, w.prior)
+        w = World(p_passable=0.4)
+        forest = PlanForest(w, 0.0, w.prior, settings=PlannerSettings(n_grid=11, n_bins=4))
         forest.expand()
         forest.expand()
         plan = forest.plan(4)

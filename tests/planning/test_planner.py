@@ -15,16 +15,25 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import pacexec
-from pacexec._clock.loop import run
-from pacexec._model.world import Belief, World
+from pacexec._clock import run
+from pacexec._model import Belief, World
+from pacexec._planning import (
+    AnytimeEpisode,
+    AnytimePlanner,
+    CycleReport,
+    Planner,
+    PlannerSettings,
+    PlanningEpisode,
+    Timing,
+    UpperBoundPredictor,
+    default_predictor,
+    run_to_exhaustion,
+)
 from pacexec._planning.plan_reference import (
     reference_candidate_costs,
     reference_plan_cost,
     simulate_plan,
 )
-from pacexec._planning.planner import AnytimeEpisode, AnytimePlanner, Timing, run_to_exhaustion
-from pacexec._planning.predictor import UpperBoundPredictor, default_predictor
-from pacexec._planning.report import CycleReport, Planner, PlanningEpisode
 
 
 def reports_of(
@@ -67,14 +76,26 @@ class TestProtocol:
     @pytest.mark.parametrize(
         ("kwargs", "message"),
         [
-            ({"timing": "sometimes"}, "timing must be one of"),
-            ({"factor": -1.0}, "factor must be"),
-            ({"min_reach": 1.0}, "min_reach must lie in"),
+            ({"timing": "sometimes"}, "timing\n  Input should be 'modelled', 'measured' or 'none'"),
+            ({"factor": -1.0}, "factor\n  Input should be greater than 0"),
+            ({"min_reach": 1.0}, "min_reach\n  Input should be less than 1"),
         ],
     )
     def test_bad_settings_are_refused(self, kwargs: dict[str, object], message: str) -> None:
         with pytest.raises(ValueError, match=message):
-            AnytimePlanner(World(), **kwargs)  # type: ignore[arg-type]
+            AnytimePlanner(World(), settings=PlannerSettings(**kwargs))
+
+    def test_the_planner_runs_with_its_settings(self) -> None:
+        planner_settings = PlannerSettings(timing="none", n_grid=11)
+        planner = AnytimePlanner(World(), settings=planner_settings)
+        assert planner.settings is planner_settings
+        assert planner.timing == "none"
+        assert AnytimePlanner(World()).settings == PlannerSettings()
+
+    def test_settings_that_cannot_plan_in_the_world_are_refused(self) -> None:
+        world = World(vision_a=1e-8, vision_n=2.0)  # fine at x0, too exact next to x* on 10k points
+        with pytest.raises(ValueError, match="one grid step before x_star"):
+            AnytimePlanner(world, settings=PlannerSettings(n_grid=10_001))
 
     def test_a_position_off_the_corridor_is_refused(self) -> None:
         with pytest.raises(ValueError, match="position must lie on"):
@@ -144,8 +165,8 @@ class TestReports:
 
 class TestTiming:
     def test_modelled_cycles_charge_tau_per_evaluation(self) -> None:
-        world = World(p_passable=0.25, tau=0.002)
-        reports, times, _ = reports_of(AnytimePlanner(world))
+        world = World(p_passable=0.25)
+        reports, times, _ = reports_of(AnytimePlanner(world, settings=PlannerSettings(tau=0.002)))
         assert reports[0].cycle_time == pytest.approx(0.002 * 8 * 21)
         for before, after in itertools.pairwise(reports):
             assert after.cycle_time == pytest.approx(before.c_exp_next, rel=1e-12)
@@ -154,31 +175,38 @@ class TestTiming:
     def test_no_timing_makes_the_same_decisions_in_no_time(self) -> None:
         world = World(p_passable=0.25)
         modelled, _, _ = reports_of(AnytimePlanner(world))
-        oracle, times, _ = reports_of(AnytimePlanner(world, timing="none"))
+        oracle, times, _ = reports_of(
+            AnytimePlanner(world, settings=PlannerSettings(timing="none"))
+        )
         assert times == [0.0] * len(oracle)
         assert [dataclasses.replace(r, cycle_time=0.0) for r in modelled] == oracle
 
     @pytest.mark.parametrize("timing", ["measured", "modelled"])
     def test_cycle_time_is_what_the_clock_was_charged(self, timing: Timing) -> None:
         world = World(p_passable=0.4)
-        reports, times, _ = reports_of(AnytimePlanner(world, timing=timing, factor=50.0))
+        planner_settings = PlannerSettings(tau=0.001, timing=timing, factor=50.0)
+        reports, times, _ = reports_of(AnytimePlanner(world, settings=planner_settings))
         steps = np.diff([0.0, *times])
         assert [r.cycle_time for r in reports] == pytest.approx(steps.tolist(), abs=1e-8)
         assert all(r.cycle_time > 0 for r in reports)
 
     def test_the_wall_clock_gives_the_virtual_clocks_decisions(self) -> None:
-        world = World(p_passable=0.4, tau=1e-5)
+        world = World(p_passable=0.4)
+        planner = AnytimePlanner(world, settings=PlannerSettings(tau=1e-5))
 
         async def main() -> list[CycleReport]:
-            return [r async for r in AnytimePlanner(world).episode(0.0, world.prior)]
+            return [r async for r in planner.episode(0.0, world.prior)]
 
         assert run(main(), clock="wall") == run(main())
 
     def test_the_library_reads_no_wall_clock(self) -> None:
-        root = Path(pacexec.__file__).parent
-        for name in ("_plan.py", "_plan_reference.py", "_predictor.py", "_learn.py", "_planner.py"):
-            text = (root / name).read_text()
-            assert not re.search(r"time\.(time|monotonic|perf_counter)|datetime\.now", text), name
+        root = Path(pacexec.__file__).parent / "_planning"
+        files = sorted(root.rglob("*.py"))
+        names = {path.name for path in files}
+        assert {"plan.py", "plan_reference.py", "predictor.py", "learn.py", "planner.py"} <= names
+        for path in files:
+            text = path.read_text()
+            assert not re.search(r"time\.(time|monotonic|perf_counter)|datetime\.now", text), path
 
 
 class TestRobotMoved:
@@ -222,8 +250,12 @@ class TestInvariants:
         bound: bool,
         moves: list[float],
     ) -> None:
-        world = World(p_passable=p, sigma0=sigma0, vision_a=vision_a, n_grid=n_grid, n_bins=n_bins)
-        planner = AnytimePlanner(world, UpperBoundPredictor() if bound else None)
+        world = World(p_passable=p, sigma0=sigma0, vision_a=vision_a)
+        planner = AnytimePlanner(
+            world,
+            UpperBoundPredictor() if bound else None,
+            settings=PlannerSettings(n_grid=n_grid, n_bins=n_bins),
+        )
         # the robot creeps forward, never past the nearest FSS point (as the executive does)
         positions = list(np.cumsum(moves) * 0.3)
 
@@ -255,28 +287,48 @@ class TestInvariants:
 
 class TestAgainstTheReference:
     @pytest.mark.parametrize(
-        ("world", "position", "belief"),
+        ("world", "planner_settings", "position", "belief"),
         [
-            pytest.param(World(p_passable=0.25, n_grid=11, n_bins=4), 0.0, None, id="p0.25"),
-            pytest.param(World(p_passable=0.1, n_grid=13, n_bins=5), 0.0, None, id="p0.1"),
             pytest.param(
-                World(p_passable=0.5, n_grid=11, n_bins=6), 2.0, Belief(0.72, 0.12), id="later"
+                World(p_passable=0.25), PlannerSettings(n_grid=11, n_bins=4), 0.0, None, id="p0.25"
+            ),
+            pytest.param(
+                World(p_passable=0.1), PlannerSettings(n_grid=13, n_bins=5), 0.0, None, id="p0.1"
+            ),
+            pytest.param(
+                World(p_passable=0.5),
+                PlannerSettings(n_grid=11, n_bins=6),
+                2.0,
+                Belief(0.72, 0.12),
+                id="later",
             ),
         ],
     )
     def test_c_temp_of_every_candidate_matches_the_reference_for_four_steps(
-        self, world: World, position: float, belief: Belief | None
+        self,
+        world: World,
+        planner_settings: PlannerSettings,
+        position: float,
+        belief: Belief | None,
     ) -> None:
         b = world.prior if belief is None else belief
+        grid = planner_settings.grid(world)
+        planner = AnytimePlanner(world, UpperBoundPredictor(), settings=planner_settings)
 
         async def main() -> int:
-            ep = AnytimePlanner(world, UpperBoundPredictor()).episode(position, b)
+            ep = planner.episode(position, b)
             checked = 0
             async for r in ep:
                 for c, state in enumerate(ep.candidates()):
-                    index = int(np.searchsorted(world.grid, state.x - 1e-9))
+                    index = int(np.searchsorted(grid, state.x - 1e-9))
                     ref = reference_candidate_costs(
-                        world, position, b.mu, b.sigma, index, state.depth
+                        world,
+                        position,
+                        b.mu,
+                        b.sigma,
+                        index,
+                        state.depth,
+                        settings=planner_settings,
                     )[state.depth]
                     assert state.c_temp == pytest.approx(ref, rel=1e-9, abs=0.0), c
                 checked += 1

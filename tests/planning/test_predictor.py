@@ -10,17 +10,15 @@ import pytest
 
 import pacexec
 from pacexec._errors import DataSetError
-from pacexec._planning.learn import DEFAULT_GRID
-from pacexec._planning.predictor import (
-    FORMAT_VERSION,
+from pacexec._planning import (
     DataSet,
     ImprovementPredictor,
     KnnPredictor,
     UpperBoundPredictor,
     default_predictor,
-    p_bin,
-    shipped_dataset_path,
 )
+from pacexec._planning.learn import DEFAULT_GRID
+from pacexec._planning.predictor import FORMAT_VERSION, p_bin, shipped_dataset_path
 
 
 def random_data(rng: np.random.Generator, n: int, p_range: tuple[float, float] = (0, 1)) -> DataSet:

@@ -33,10 +33,10 @@ from pacexec import (
     SimulatedRobot,
     Trace,
     World,
-    _executive,
     read_trace,
     run,
 )
+from pacexec._edges import mission
 from pacexec._edges.cli import main
 from pacexec._edges.trace import MemorySink
 from pacexec.testing import ScriptedPlanner, cycle_report
@@ -678,7 +678,7 @@ class TestCommandLine:
         def factory(world: World, timing: str, scenario: Scenario) -> Planner:
             return InterruptedPlanner()
 
-        monkeypatch.setattr(_executive, "anytime_planner", factory)
+        monkeypatch.setattr(mission, "anytime_planner", factory)
         trace = tmp_path / "t.jsonl"
         code, out, err = self.cli(capsys, str(TINY), "--trace", str(trace))
 

@@ -9,10 +9,10 @@ from typing import TypeVar
 import numpy as np
 import pytest
 
-from pacexec._clock.loop import run
+from pacexec._clock import run
 from pacexec._errors import ObservationError
-from pacexec._model.world import World
-from pacexec._robot.simulated import Robot, SimulatedRobot, detour_destination, gate_destination
+from pacexec._model import World, detour_destination, gate_destination
+from pacexec._robot import Robot, SimulatedRobot
 
 WORLD = World()
 T = TypeVar("T")

@@ -1,0 +1,128 @@
+"""Simulated missions wired from a scenario: a simulated robot, a planner and an executive.
+
+This is the edge where a scenario file becomes a running mission; the executive itself knows
+neither scenarios nor trace files.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Literal
+
+from .._clock import run
+from .._executive import Executive, MissionResult, Strategy, get_strategy
+from .._model.world import World
+from .._planning import Planner, Timing
+from .._robot import FaultyRobot, Robot, SimulatedRobot
+from .scenario import Scenario
+from .trace import Trace
+
+__all__ = ["Mission", "PlannerFactory", "anytime_planner", "run_mission", "run_mission_sync"]
+
+
+PlannerFactory = Callable[[World, Timing, Scenario], Planner]
+"""Makes the planner of a mission from its world, planner timing and scenario."""
+
+
+def anytime_planner(world: World, timing: Timing, scenario: Scenario) -> Planner:
+    """The default planner factory: pacexec's :class:`~pacexec.AnytimePlanner`."""
+    # The planner and its predictor are heavy; load them on use.
+    from .._planning.planner import AnytimePlanner  # noqa: PLC0415
+    from .._planning.predictor import DataSet, KnnPredictor  # noqa: PLC0415
+
+    settings = scenario.planner
+    predictor = None if settings.data is None else KnnPredictor(DataSet.load(settings.data))
+    planner: Planner = AnytimePlanner(
+        world, predictor, settings=settings.model_copy(update={"timing": timing})
+    )
+    return planner
+
+
+class Mission:
+    """A simulated mission built from a scenario: a :class:`SimulatedRobot`, a planner, an
+    :class:`Executive`.
+
+    ``seed`` and ``true_width`` override the scenario's; without a true width (in either) the
+    width is sampled from the prior with the seed (:meth:`Scenario.random_streams`). ``planner``
+    replaces the factory of the planner (tests pass a scripted one). The scenario's ``faults:``
+    wrap the robot in a :class:`~pacexec.FaultyRobot` (seeded by the plan's seed, else the
+    mission's); :attr:`robot` stays the simulated robot itself.
+    """
+
+    def __init__(
+        self,
+        scenario: Scenario,
+        *,
+        strategy: str | Strategy | None = None,
+        seed: int | None = None,
+        true_width: float | None = None,
+        trace: Trace | None = None,
+        planner: PlannerFactory | None = None,
+    ) -> None:
+        self.scenario = scenario.with_overrides(seed=seed, true_width=true_width)
+        self.strategy = get_strategy(self.scenario.strategy if strategy is None else strategy)
+        world = self.scenario.world
+        width, self.width_sampled, noise = self.scenario.random_streams()
+        self.true_width = width
+        self.robot = SimulatedRobot(world, true_width=width, rng=noise)
+        faults = self.scenario.faults
+        robot: Robot = self.robot
+        if faults.rules:
+            robot = FaultyRobot(self.robot, faults, seed=self.scenario.seed)
+        timing = self.strategy.planner_timing or self.scenario.planner.timing
+        self.planner = (planner or anytime_planner)(world, timing, self.scenario)
+        settings = self.scenario.executive
+        self.executive = Executive(
+            world,
+            robot,
+            self.planner,
+            self.strategy,
+            trace=trace,
+            call_timeout=settings.call_timeout,
+            max_episodes=settings.max_episodes,
+            observe_retries=settings.observe_retries,
+            observe_fallback=settings.observe_fallback,
+            seed=self.scenario.seed,
+            true_width=width,
+        )
+
+    async def run(self) -> MissionResult:
+        """Run the mission on the running loop."""
+        return await self.executive.run()
+
+    def partial(self) -> MissionResult:
+        """The result so far (for an interrupted run)."""
+        return self.executive.partial()
+
+
+async def run_mission(
+    scenario: Scenario,
+    *,
+    strategy: str | Strategy | None = None,
+    seed: int | None = None,
+    true_width: float | None = None,
+    trace: Trace | None = None,
+    planner: PlannerFactory | None = None,
+) -> MissionResult:
+    """Run one simulated mission of ``scenario`` on the running loop."""
+    mission = Mission(
+        scenario, strategy=strategy, seed=seed, true_width=true_width, trace=trace, planner=planner
+    )
+    return await mission.run()
+
+
+def run_mission_sync(
+    scenario: Scenario,
+    *,
+    strategy: str | Strategy | None = None,
+    clock: Literal["virtual", "wall"] | None = None,
+    seed: int | None = None,
+    true_width: float | None = None,
+    trace: Trace | None = None,
+    planner: PlannerFactory | None = None,
+) -> MissionResult:
+    """Run one simulated mission of ``scenario`` on its own loop (``clock``: the scenario's)."""
+    mission = Mission(
+        scenario, strategy=strategy, seed=seed, true_width=true_width, trace=trace, planner=planner
+    )
+    return run(mission.run(), clock=scenario.clock if clock is None else clock)

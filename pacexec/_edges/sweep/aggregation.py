@@ -1,0 +1,87 @@
+"""From task results to the per-p figures: mean times, the paired saving, ratios to optimal."""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from dataclasses import dataclass
+
+from ..scenario import Scenario
+from .confidence import MeanCI
+from .results import TaskResult
+from .spec import SweepSpec
+
+__all__ = ["SweepPoint", "aggregate", "optimal_costs"]
+
+
+@dataclass(frozen=True, slots=True)
+class SweepPoint:
+    """The aggregate at one p: mean mission times, the paired saving, the optimal reference."""
+
+    p: float
+    mission_time: dict[str, MeanCI]
+    """Plain sample means per strategy."""
+    controlled: dict[str, MeanCI]
+    """The same expectations with the gate's true passability as a control variate (its
+    expectation is exactly p): most of a mission time's spread is detour versus gate, so these
+    intervals are several times narrower. Ratios to the optimal reference use these."""
+    saved: MeanCI | None
+    """sequential - parallel, paired by world (None unless both strategies ran)."""
+    optimal_cost: float
+    """The optimal plan's expected cost with zero planning time (:func:`~pacexec.optimal_plan`)."""
+    faults: int
+    """Missions at this p that did not end normally (their times are still counted)."""
+
+    @property
+    def n(self) -> int:
+        return next(iter(self.mission_time.values())).n
+
+    def ratio_to_optimal(self, strategy: str) -> MeanCI:
+        """Mean mission time (controlled) over the optimal reference, with its 95% interval."""
+        return self.controlled[strategy].scaled(1.0 / self.optimal_cost)
+
+
+def optimal_costs(scenario: Scenario, p_values: Iterable[float]) -> dict[float, float]:
+    """The optimal reference at each p on the scenario's candidate grid (0.1-0.3 s each)."""
+    from ..._planning.optimal import optimal_plan  # noqa: PLC0415
+
+    return {
+        p: optimal_plan(
+            scenario.with_p_passable(p).world, settings=scenario.planner, estimate_error=False
+        ).optimal_cost
+        for p in p_values
+    }
+
+
+def aggregate(
+    spec: SweepSpec,
+    results: Iterable[TaskResult],
+    optimal: dict[float, float] | None = None,
+) -> list[SweepPoint]:
+    """Per-p aggregates from task results in any order (sorted first: bit-identical sums).
+
+    Results of tasks outside ``spec`` are ignored; ``optimal`` (default: computed) maps p to the
+    optimal reference.
+    """
+    wanted = {(t.p, t.sample) for t in spec.tasks()}
+    by_key = {r.key: r for r in results if r.key in wanted}
+    ordered = [by_key[k] for k in sorted(by_key)]
+    reference = optimal_costs(spec.scenario, spec.p_values) if optimal is None else optimal
+    points = []
+    for p in spec.p_values:
+        at_p = [r for r in ordered if r.p == p]
+        times = {s: MeanCI.of(r.mission(s).mission_time for r in at_p) for s in spec.strategies}
+        width = spec.scenario.world.robot_width
+        passable = [float(r.true_width > width) for r in at_p]
+        controlled = {
+            s: MeanCI.controlled((r.mission(s).mission_time for r in at_p), passable, p)
+            for s in spec.strategies
+        }
+        saved = None
+        if {"parallel", "sequential"} <= set(spec.strategies):
+            saved = MeanCI.of(
+                r.mission("sequential").mission_time - r.mission("parallel").mission_time
+                for r in at_p
+            )
+        faults = sum(m.outcome != "normal" for r in at_p for m in r.missions)
+        points.append(SweepPoint(p, times, controlled, saved, reference[p], faults))
+    return points

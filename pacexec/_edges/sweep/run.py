@@ -1,0 +1,58 @@
+"""Running a sweep: the tasks not yet in the store, on a runner, into the aggregate."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TextIO
+
+from .aggregation import SweepPoint, aggregate
+from .progress import Progress
+from .results import TaskResult
+from .runners import TaskRunner, process_pool_runner
+from .spec import SweepSpec
+from .store import ResultStore
+
+__all__ = ["SweepRun", "run_sweep"]
+
+
+@dataclass(frozen=True, slots=True)
+class SweepRun:
+    """What :func:`run_sweep` did: the aggregate, every task's result, and what ran now."""
+
+    points: list[SweepPoint]
+    results: list[TaskResult]
+    resumed: int
+    """Tasks found finished in the store and not run again."""
+    ran: int
+
+
+def run_sweep(
+    spec: SweepSpec,
+    *,
+    out: Path | None = None,
+    runner: TaskRunner | None = None,
+    progress: TextIO | None = None,
+    optimal: dict[float, float] | None = None,
+) -> SweepRun:
+    """Run (or resume, with ``out``) a sweep; return its aggregate and every task's result.
+
+    ``runner`` defaults to a process pool on every core. Interrupted (KeyboardInterrupt or an
+    error), the tasks finished so far are in ``out`` and a new call with the same ``out`` runs
+    only the others.
+    """
+    runner = runner or process_pool_runner()
+    store = ResultStore(out, spec) if out is not None else None
+    wanted = spec.tasks()
+    wanted_keys = {(t.p, t.sample) for t in wanted}
+    results = [r for r in (store.load() if store is not None else []) if r.key in wanted_keys]
+    finished = {r.key for r in results}
+    pending = [t for t in wanted if (t.p, t.sample) not in finished]
+    bar = Progress(len(wanted), len(wanted) - len(pending), progress)
+    for result in runner(spec, pending):
+        results.append(result)
+        if store is not None:
+            store.append(result)
+        bar.advance()
+    points = aggregate(spec, results, optimal)
+    return SweepRun(points, sorted(results, key=lambda r: r.key), len(finished), len(pending))

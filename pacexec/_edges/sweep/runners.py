@@ -1,0 +1,138 @@
+"""Where tasks run: in this process, on a local process pool, or on a Dask cluster.
+
+A runner takes the tasks and yields their results as they finish, in any order; tasks are
+independent and deterministic, so where they ran never shows in the aggregate.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures
+import multiprocessing
+import os
+import signal
+from collections.abc import Callable, Iterator, Sequence
+from typing import TYPE_CHECKING, Any
+
+from ..._errors import ScenarioError
+from .results import TaskResult
+from .spec import SweepSpec, SweepTask
+from .tasks import run_task
+
+if TYPE_CHECKING:
+    from distributed import Client
+
+__all__ = [
+    "TaskRunner",
+    "available_cores",
+    "dask_runner",
+    "process_pool_runner",
+    "run_inline",
+]
+
+TaskRunner = Callable[[SweepSpec, Sequence[SweepTask]], Iterator[TaskResult]]
+"""Runs tasks somewhere and yields their results as they finish, in any order."""
+
+
+def run_inline(spec: SweepSpec, tasks: Sequence[SweepTask]) -> Iterator[TaskResult]:
+    """Run the tasks one after another in this process."""
+    for task in tasks:
+        yield run_task(spec, task)
+
+
+def _run_batch(spec: SweepSpec, tasks: Sequence[SweepTask]) -> list[TaskResult]:
+    """Several tasks in one call: a worker's messages, and their overhead, are per batch."""
+    return [run_task(spec, task) for task in tasks]
+
+
+def _quiet_worker() -> None:
+    """Ctrl-C is the parent's to handle: a worker ignores it (no traceback per worker)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def available_cores() -> int:
+    """The cores this process may run on."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # pragma: no cover - not on Linux
+        return os.cpu_count() or 1
+
+
+def process_pool_runner(workers: int | None = None, *, batch: int | None = None) -> TaskRunner:
+    """Run the tasks on a local process pool (``workers`` defaults to every core).
+
+    Tasks go to the workers in batches of ``batch`` (default: about 1/16 of a worker's share,
+    at most 16), so that the pool's overhead stays small beside the missions.
+    """
+    if workers is not None and workers < 1:
+        raise ScenarioError("--workers", f"must be at least 1, got {workers}")
+
+    def runner(spec: SweepSpec, tasks: Sequence[SweepTask]) -> Iterator[TaskResult]:
+        count = min(workers or available_cores(), max(len(tasks), 1))
+        if count == 1:
+            yield from run_inline(spec, tasks)
+            return
+        size = batch or max(1, min(16, len(tasks) // (16 * count)))
+        pool = concurrent.futures.ProcessPoolExecutor(
+            max_workers=count,
+            mp_context=multiprocessing.get_context("spawn"),
+            initializer=_quiet_worker,
+        )
+        try:
+            futures = [
+                pool.submit(_run_batch, spec, tasks[i : i + size])
+                for i in range(0, len(tasks), size)
+            ]
+            for future in concurrent.futures.as_completed(futures):
+                yield from future.result()
+        finally:
+            pool.shutdown(wait=True, cancel_futures=True)
+
+    return runner
+
+
+def _distributed() -> Any:
+    """The ``distributed`` module (typed ``Any``: most of its API is unannotated)."""
+    try:
+        import distributed  # noqa: PLC0415
+    except ImportError:  # pragma: no cover - depends on the installed extras
+        raise ScenarioError(
+            "--scheduler", "needs the 'dist' extra: pip install 'pacexec[dist]'"
+        ) from None
+    return distributed
+
+
+def dask_runner(scheduler: str | Client, *, batch: int = 8) -> TaskRunner:
+    """Run the tasks on a Dask distributed cluster: a scheduler address, or a ``Client``.
+
+    Given an address, the runner connects for each sweep and closes its client afterwards; a
+    ``Client`` it is given stays open. Tasks are sent in batches of ``batch``.
+    """
+
+    def runner(spec: SweepSpec, tasks: Sequence[SweepTask]) -> Iterator[TaskResult]:
+        if not tasks:
+            return
+        dist = _distributed()
+        owned = isinstance(scheduler, str)
+        if owned:
+            try:
+                client = dist.Client(scheduler, timeout="10s")
+            except (OSError, TimeoutError, ValueError) as exc:
+                raise ScenarioError(
+                    "--scheduler", f"cannot connect to {scheduler!r}: {exc}"
+                ) from None
+        else:
+            client = scheduler
+        try:
+            [shared] = client.scatter([spec], broadcast=True)
+            batches = [list(tasks[i : i + batch]) for i in range(0, len(tasks), batch)]
+            futures = client.map(_run_batch, [shared] * len(batches), batches, pure=False)
+            try:
+                for future in dist.as_completed(futures):
+                    yield from future.result()
+            finally:
+                client.cancel(futures)
+        finally:
+            if owned:
+                client.close()
+
+    return runner

@@ -1,0 +1,123 @@
+"""What a sweep runs: its p values, its tasks, and the fingerprint that guards a resume."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+from dataclasses import dataclass
+from importlib.metadata import version
+
+from ..._errors import ScenarioError
+from ..._executive import STRATEGY_NAMES
+from ..scenario import Scenario
+
+__all__ = [
+    "DEFAULT_P",
+    "RESULTS_FORMAT",
+    "STRATEGY_NAMES",
+    "SweepSpec",
+    "SweepTask",
+    "parse_p_range",
+]
+
+#: Bumped when the meaning of a stored task result changes; a resume with another version refuses.
+RESULTS_FORMAT = 3
+
+#: The p values of ``--p`` by default: the paper's Fig. 12 axis.
+DEFAULT_P = "0.05:0.95:0.05"
+
+
+def parse_p_range(text: str) -> tuple[float, ...]:
+    """``"0.05:0.95:0.05"`` (start:stop:step, stop included) or ``"0.1,0.4"`` -> the p values."""
+    try:
+        if ":" in text:
+            start, stop, step = (float(part) for part in text.split(":"))
+            if not step > 0.0 or stop < start:
+                raise ValueError
+            count = math.floor((stop - start) / step + 1e-9) + 1
+            # Rounding to 10 decimals keeps 0.05 * 3 from printing as 0.15000000000000002.
+            values = tuple(round(start + i * step, 10) for i in range(count))
+        else:
+            values = tuple(float(part) for part in text.split(","))
+    except ValueError:
+        raise ScenarioError(
+            "--p",
+            f"expected start:stop:step (step > 0, stop >= start) or a comma-separated "
+            f"list, got {text!r}",
+        ) from None
+    bad = [v for v in values if not 0.0 < v < 1.0]
+    if bad or not values:
+        raise ScenarioError("--p", f"every p must lie strictly between 0 and 1, got {text!r}")
+    if len(set(values)) != len(values):
+        raise ScenarioError("--p", f"p values must be distinct, got {text!r}")
+    return values
+
+
+@dataclass(frozen=True, slots=True)
+class SweepTask:
+    """One cell of the sweep: the ``sample``-th world at prior ``p``."""
+
+    p: float
+    sample: int
+
+
+@dataclass(frozen=True, slots=True)
+class SweepSpec:
+    """What a sweep runs. ``scenario`` supplies everything but p, the width and the seed."""
+
+    scenario: Scenario
+    p_values: tuple[float, ...]
+    samples: int
+    seed: int = 0
+    strategies: tuple[str, ...] = STRATEGY_NAMES
+    """By default every built-in strategy, in the executive's order."""
+
+    def __post_init__(self) -> None:
+        if self.samples < 1:
+            raise ScenarioError("--samples", f"must be at least 1, got {self.samples}")
+        if self.seed < 0:
+            raise ScenarioError("--seed", f"must be >= 0, got {self.seed}")
+        unknown = [s for s in self.strategies if s not in STRATEGY_NAMES]
+        if unknown or not self.strategies:
+            raise ScenarioError(
+                "--strategies",
+                f"expected some of {', '.join(STRATEGY_NAMES)}, got {', '.join(unknown) or '-'}",
+            )
+        if len(set(self.strategies)) != len(self.strategies):
+            raise ScenarioError("--strategies", f"named twice: {', '.join(self.strategies)}")
+        if len(set(self.p_values)) != len(self.p_values) or not self.p_values:
+            raise ScenarioError("--p", f"expected distinct p values, got {self.p_values}")
+
+    def tasks(self) -> list[SweepTask]:
+        """Every task, ordered by p then sample."""
+        return [SweepTask(p, sample) for p in self.p_values for sample in range(self.samples)]
+
+    def fingerprint(self) -> str:
+        """A digest of everything but p and N that decides a task's result (refuses a resume).
+
+        pacexec's version comes from the installed distribution's metadata, not from the
+        package root: nothing inside the package imports ``pacexec`` itself.
+        """
+        document = {
+            "format": RESULTS_FORMAT,
+            "pacexec": version("pacexec"),
+            "scenario": _neutral(self.scenario).model_dump(mode="json"),
+            "seed": self.seed,
+            "strategies": sorted(self.strategies),
+        }
+        text = json.dumps(document, sort_keys=True)
+        return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def _neutral(scenario: Scenario) -> Scenario:
+    """The scenario without what a sweep does not use (p, seed, width, clock, strategy...)."""
+    return scenario.with_p_passable(0.5).model_copy(
+        update={
+            "seed": 0,
+            "true_width": None,
+            "clock": "virtual",
+            "strategy": "parallel",
+            "description": "",
+        }
+    )

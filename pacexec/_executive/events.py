@@ -1,0 +1,55 @@
+"""The executive's one way out for what happens: events, sent to a sink.
+
+The executive knows no trace file: it calls ``sink.event(name, **fields)`` for each event of a
+mission (``t``, the mission time, is the sink's to add). :class:`~pacexec.Trace` is one sink
+(JSON lines through structlog); a test or an application may bring any object with that method.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Protocol, runtime_checkable
+
+from .criteria import CycleView, Verdict
+
+__all__ = ["EventSink", "NullSink", "cycle_fields"]
+
+
+@runtime_checkable
+class EventSink(Protocol):
+    """Receives the executive's events, in order."""
+
+    def event(self, name: str, /, **fields: Any) -> None:
+        """Record one event named ``name`` with its fields."""
+
+
+class NullSink:
+    """Drops every event (a mission run without a trace)."""
+
+    def event(self, name: str, /, **fields: Any) -> None:
+        """Drop the event."""
+
+
+def cycle_fields(view: CycleView, verdict: Verdict, target: float | None) -> dict[str, Any]:
+    """The fields of a ``cycle`` event: the report as read, the situation, and the decision."""
+    report = view.report
+    return {
+        "episode": report.episode,
+        "cycle": report.cycle,
+        "x": view.position,
+        "origin": report.origin,
+        "fss": list(report.fss),
+        "p_star": report.p_star,
+        "min_c_new": report.min_c_new,
+        "c_fp_star": report.c_fp_star,
+        "fp_star_first": report.fp_star_first,
+        "c_exp": report.c_exp_next,
+        "cycle_time": report.cycle_time,
+        "exhausted": report.exhausted,
+        "target_min": view.target_min,
+        "d_all": view.d_all,
+        "d_to_min": view.d_to_min,
+        "penalty": view.penalty,
+        "case": verdict.case,
+        "commit": verdict.commit,
+        "target": target,
+    }

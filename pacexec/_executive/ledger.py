@@ -1,0 +1,113 @@
+"""The mission's books: where the robot went, when it moved, planned and looked, and the result.
+
+All times are mission times [s] from the running loop. ``mission_time = motion_time +
+observation_time + idle_time`` where idle is the time the robot stands while a planning episode
+runs; ``planning_time`` is the time from the start of each episode to its commit, and the part
+of it spent moving is the planning hidden behind acting.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Literal
+
+from .results import CycleRecord, MissionResult, Observation, Outcome, Route
+
+__all__ = ["Ledger", "Move"]
+
+Interval = tuple[float, float]
+
+
+@dataclass(frozen=True, slots=True)
+class Move:
+    """A move in progress: when and where it began, and its predicted end (mission time)."""
+
+    t_start: float
+    x_start: float
+    eta: float
+
+
+@dataclass(slots=True)
+class Ledger:
+    """What the executive has recorded of one mission so far."""
+
+    position: float
+    move: Move | None = None
+    moves: list[Interval] = field(default_factory=list)
+    planning: list[Interval] = field(default_factory=list)
+    planning_since: float | None = None
+    path: list[tuple[float, float]] = field(default_factory=list)
+    distance: float = 0.0
+    observation_time: float = 0.0
+    observations: list[Observation] = field(default_factory=list)
+    cycle_log: list[CycleRecord] = field(default_factory=list)
+    episodes: int = 0
+    route: Route | None = None
+
+    def start(self, position: float) -> None:
+        self.position = position
+        self.path.append((0.0, position))
+
+    def begin_planning(self, now: float) -> None:
+        self.planning_since = now
+
+    def end_planning(self, began: float, now: float) -> None:
+        self.planning.append((began, now))
+        self.planning_since = None
+
+    def close_move(self, x: float, now: float) -> None:
+        """Account for the move in progress (if any) as it stands at position ``x`` now."""
+        move = self.move
+        if move is None:
+            return
+        t_end = min(max(move.eta, move.t_start), now)
+        self.move = None
+        if t_end > move.t_start or x != move.x_start:
+            self.moves.append((move.t_start, t_end))
+            self.distance += abs(x - move.x_start)
+            if self.path[-1] != (move.t_start, move.x_start):
+                self.path.append((move.t_start, move.x_start))
+            self.path.append((t_end, x))
+
+    def result(
+        self,
+        *,
+        strategy: str,
+        clock: Literal["virtual", "wall"],
+        seed: int | None,
+        true_width: float | None,
+        outcome: Outcome,
+        cause: str | None,
+        now: float,
+    ) -> MissionResult:
+        """The result as the books stand at mission time ``now``."""
+        planning = list(self.planning)
+        if self.planning_since is not None:
+            planning.append((self.planning_since, now))
+        motion = sum(b - a for a, b in self.moves)
+        planning_time = sum(b - a for a, b in planning)
+        hidden = sum(max(min(b, d) - max(a, c), 0.0) for a, b in planning for c, d in self.moves)
+        path = list(self.path)
+        if not path or path[-1][0] < now:
+            path.append((now, self.position))
+        return MissionResult(
+            strategy=strategy,
+            clock=clock,
+            seed=seed,
+            true_width=true_width,
+            outcome=outcome,
+            cause=cause,
+            mission_time=now,
+            planning_time=planning_time,
+            idle_time=planning_time - hidden,
+            motion_time=motion,
+            observation_time=self.observation_time,
+            distance=self.distance,
+            position=self.position,
+            cycles=len(self.cycle_log),
+            episodes=self.episodes,
+            observations=tuple(self.observations),
+            route=self.route,
+            path=tuple(path),
+            cycle_log=tuple(self.cycle_log),
+        )

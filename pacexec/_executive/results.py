@@ -1,0 +1,104 @@
+"""What a mission leaves behind: its observations, the cycles as read, and the result."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+from .._model.classification import Classification
+
+__all__ = ["CycleRecord", "MissionResult", "Observation", "Outcome", "Route"]
+
+Route = Literal["gate", "detour"]
+Outcome = Literal["normal", "cancelled", "fault"]
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class Observation:
+    """One observation of the gate and what the robot concluded from it."""
+
+    position: float
+    time: float
+    """Mission time at which the observation ended [s]."""
+    measurement: float
+    classification: Classification
+    mu: float
+    """Posterior mean of the gate width after the observation [m]."""
+    sigma: float
+    """Posterior standard deviation after the observation [m]."""
+
+    def as_dict(self) -> dict[str, Any]:
+        return {
+            "position": self.position,
+            "time": self.time,
+            "measurement": self.measurement,
+            "classification": self.classification,
+            "mu": self.mu,
+            "sigma": self.sigma,
+        }
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class CycleRecord:
+    """One planner report as the executive read it (for charts such as Fig. 11)."""
+
+    episode: int
+    cycle: int
+    time: float
+    position: float
+    fss: tuple[float, ...]
+    p_star: float | None
+    target: float | None
+    case: str
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class MissionResult:
+    """What happened in one mission. Times are mission times [s], distances metres."""
+
+    strategy: str
+    clock: Literal["virtual", "wall"]
+    seed: int | None
+    true_width: float | None
+    outcome: Outcome
+    """``normal``, ``cancelled`` (the run was interrupted) or ``fault`` (see ``cause``)."""
+    cause: str | None
+    mission_time: float
+    planning_time: float
+    idle_time: float
+    """Time the robot stood still while a planning episode ran."""
+    motion_time: float
+    observation_time: float
+    distance: float
+    position: float
+    """Where the robot was at the end (the destination's line coordinate when normal)."""
+    cycles: int
+    episodes: int
+    observations: tuple[Observation, ...]
+    route: Route | None
+    """``gate`` or ``detour``; None if the mission did not get that far."""
+    path: tuple[tuple[float, float], ...] = field(repr=False)
+    """(time, position) waypoints of the robot; straight lines between them."""
+    cycle_log: tuple[CycleRecord, ...] = field(repr=False)
+
+    def summary(self) -> dict[str, Any]:
+        """A JSON-ready summary (everything but the path and the cycle log)."""
+        return {
+            "strategy": self.strategy,
+            "clock": self.clock,
+            "seed": self.seed,
+            "true_width": self.true_width,
+            "outcome": self.outcome,
+            "cause": self.cause,
+            "mission_time": self.mission_time,
+            "planning_time": self.planning_time,
+            "idle_time": self.idle_time,
+            "motion_time": self.motion_time,
+            "observation_time": self.observation_time,
+            "distance": self.distance,
+            "position": self.position,
+            "cycles": self.cycles,
+            "episodes": self.episodes,
+            "observations": [o.as_dict() for o in self.observations],
+            "route": self.route,
+        }

@@ -1,0 +1,74 @@
+"""Strategies: a consistency and a commitment criterion, and the built-in ones by name.
+
+=============  ===============================  =============================================
+strategy       consistency (where to head)      commitment (when to stop refining)
+=============  ===============================  =============================================
+``parallel``   target_min                       the paper's cases 1 / 2-a / 2-b
+``sequential`` stand still                      min C_new + C_exp >= C_FP*
+``oracle``     target_min                       never, until settled or exhausted; its
+                                                planner runs with ``timing="none"``
+``naive``      p*'s first observation point     the paper's cases 1 / 2-a / 2-b
+=============  ===============================  =============================================
+
+Every strategy commits at once when the FSS is empty or holds only FP*'s first observation
+point ("settled"), and when the planner has nothing left to refine ("exhausted").
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal, get_args
+
+from .._planning.settings import Timing
+from .criteria import (
+    Commitment,
+    Consistency,
+    free_commitment,
+    paper_commitment,
+    sequential_commitment,
+    stand_still,
+    towards_p_star,
+    towards_target_min,
+)
+
+__all__ = ["STRATEGIES", "STRATEGY_NAMES", "Strategy", "StrategyName", "get_strategy"]
+
+StrategyName = Literal["parallel", "sequential", "oracle", "naive"]
+"""The names of the built-in strategies (scenario files and the CLI accept these)."""
+
+STRATEGY_NAMES: tuple[StrategyName, ...] = get_args(StrategyName)
+
+
+@dataclass(frozen=True, slots=True)
+class Strategy:
+    """A way of scheduling planning and action: two criteria and, optionally, planner timing.
+
+    Bring your own by combining your criteria, e.g.
+    ``Strategy("cautious", consistency=stand_still, commitment=paper_commitment)``.
+    """
+
+    name: str
+    consistency: Consistency
+    commitment: Commitment
+    planner_timing: Timing | None = None
+    """Overrides the scenario's planner timing (the oracle plans with ``"none"``)."""
+
+
+STRATEGIES: dict[str, Strategy] = {
+    "parallel": Strategy("parallel", towards_target_min, paper_commitment),
+    "sequential": Strategy("sequential", stand_still, sequential_commitment),
+    "oracle": Strategy("oracle", towards_target_min, free_commitment, planner_timing="none"),
+    "naive": Strategy("naive", towards_p_star, paper_commitment),
+}
+"""The built-in strategies by name."""
+
+
+def get_strategy(strategy: str | Strategy) -> Strategy:
+    """A built-in strategy by name (or ``strategy`` itself); ValueError names the choices."""
+    if isinstance(strategy, Strategy):
+        return strategy
+    try:
+        return STRATEGIES[strategy]
+    except KeyError:
+        choices = ", ".join(STRATEGIES)
+        raise ValueError(f"unknown strategy {strategy!r}; expected one of {choices}") from None

@@ -1,0 +1,119 @@
+"""The optimal reference as a result: the cost, the first look and the bounds around them."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..._model.world import Belief, World, detour_cost, feasible_cost, pass_cost, prob_passable
+from ..settings import PlannerSettings
+from .policy import OptimalPolicy
+from .resolution import Resolution
+
+__all__ = ["OptimalResult", "optimal_plan"]
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class OptimalResult:
+    """The optimal plan's expected cost from one robot position and belief."""
+
+    optimal_cost: float
+    """Expected time [s] of the optimal plan with zero planning time."""
+    first_observation: float
+    """The optimal plan's first observation point [m], on the candidate grid."""
+    first_index: int
+    """Its index in the candidate grid."""
+    position: float
+    """Robot position [m] from which the costs count."""
+    belief: Belief
+    """The robot's belief at the root."""
+    candidates: tuple[float, ...]
+    """The root's candidate first observation points: grid points at or ahead of the robot."""
+    candidate_costs: tuple[float, ...]
+    """Expected cost [s] of observing first at each candidate, then acting optimally."""
+    feasible_cost: float
+    """F at the root: go to x*, observe exactly, act (an upper bound of ``optimal_cost``)."""
+    perfect_information_cost: float
+    """p pass(x) + (1 - p) detour(x) at the root: knowing w for free (a lower bound)."""
+    resolution: Resolution
+    """The grid sizes used."""
+    reobserve: bool
+    """Whether a look in place after an observation was allowed (the true optimum) or not."""
+    coarse_cost: float | None
+    """The same cost at half the resolution (None when not computed)."""
+    error_estimate: float | None
+    """|optimal_cost - coarse_cost| / optimal_cost, a conservative relative error estimate."""
+
+    def to_dict(self) -> dict[str, object]:
+        """A JSON-ready dictionary of every field."""
+        return {
+            "optimal_cost": self.optimal_cost,
+            "first_observation": self.first_observation,
+            "first_index": self.first_index,
+            "position": self.position,
+            "belief": {"mu": self.belief.mu, "sigma": self.belief.sigma},
+            "candidates": list(self.candidates),
+            "candidate_costs": list(self.candidate_costs),
+            "feasible_cost": self.feasible_cost,
+            "perfect_information_cost": self.perfect_information_cost,
+            "resolution": self.resolution.to_dict(),
+            "reobserve": self.reobserve,
+            "coarse_cost": self.coarse_cost,
+            "error_estimate": self.error_estimate,
+        }
+
+    def to_json(self, *, indent: int | None = 2) -> str:
+        """:meth:`to_dict` as JSON text."""
+        return json.dumps(self.to_dict(), indent=indent)
+
+
+def optimal_plan(
+    world: World,
+    *,
+    belief: Belief | None = None,
+    position: float | None = None,
+    resolution: Resolution | None = None,
+    estimate_error: bool = True,
+    reobserve: bool = True,
+    settings: PlannerSettings | None = None,
+) -> OptimalResult:
+    """The optimal plan with zero planning time, from ``position`` (default x0) and ``belief``.
+
+    ``belief`` defaults to the prior; ``settings`` gives the candidate grid (default
+    :class:`~pacexec.PlannerSettings`'s). With ``estimate_error`` the programme is solved
+    again at half the resolution (about 1/8 of the work) to fill ``coarse_cost`` and
+    ``error_estimate``.
+    """
+    root = world.prior if belief is None else belief
+    origin = world.x0 if position is None else float(position)
+    res = resolution or Resolution()
+    policy = OptimalPolicy(world, root, res, reobserve=reobserve, settings=settings)
+    first, costs = policy.root_costs(origin)
+    best = int(np.argmin(costs))
+    cost = float(costs[best])
+    coarse: float | None = None
+    error: float | None = None
+    if estimate_error:
+        half = OptimalPolicy(world, root, res.scaled(0.5), reobserve=reobserve, settings=settings)
+        coarse = float(half.root_costs(origin)[1].min())
+        error = abs(cost - coarse) / cost
+    p = float(prob_passable(world, root.mu, root.sigma))
+    informed = p * float(pass_cost(world, origin)) + (1.0 - p) * float(detour_cost(world, origin))
+    grid = policy.grid
+    return OptimalResult(
+        optimal_cost=cost,
+        first_observation=float(grid[first + best]),
+        first_index=first + best,
+        position=origin,
+        belief=root,
+        candidates=tuple(float(x) for x in grid[first:]),
+        candidate_costs=tuple(float(c) for c in costs),
+        feasible_cost=float(feasible_cost(world, origin, p)),
+        perfect_information_cost=informed,
+        resolution=res,
+        reobserve=reobserve,
+        coarse_cost=coarse,
+        error_estimate=error,
+    )

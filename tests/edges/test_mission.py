@@ -1,0 +1,120 @@
+"""Simulated missions wired from scenarios: the real planner, the wall clock, the factory."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from pacexec._clock import run
+from pacexec._edges.mission import Mission, anytime_planner, run_mission_sync
+from pacexec._edges.scenario import Scenario
+from pacexec._edges.trace import MemorySink, Trace
+from pacexec._model import World
+from pacexec._planning import AnytimePlanner, Planner, PlannerSettings
+from pacexec.testing import ScriptedPlanner
+from tests.support import Flight, check_invariants, decisions, report
+
+
+class TestPlannerFactory:
+    def test_the_oracle_asks_for_a_planner_that_takes_no_time(self) -> None:
+        timings: list[str] = []
+
+        def factory(world: World, timing: str, scenario: Scenario) -> Planner:
+            timings.append(timing)
+            return ScriptedPlanner([[report(0, (), 10.0, cycle_time=0.0)]])
+
+        result = run_mission_sync(Scenario(), strategy="oracle", planner=factory)
+        run_mission_sync(Scenario(), strategy="parallel", planner=factory)
+
+        assert timings == ["none", "modelled"]
+        assert result.planning_time == 0.0
+
+    def test_the_default_factory_gives_the_planner_the_scenarios_settings(self) -> None:
+        wanted = PlannerSettings(n_grid=11, n_bins=4, tau=0.01, factor=2.0, min_reach=1e-3)
+        scenario = Scenario(planner=wanted)
+
+        planner = anytime_planner(scenario.world, "none", scenario)
+
+        assert isinstance(planner, AnytimePlanner)
+        assert planner.settings == wanted.model_copy(update={"timing": "none"})
+        assert planner.timing == "none"
+        mission = Mission(scenario, strategy="parallel")
+        assert isinstance(mission.planner, AnytimePlanner)
+        assert mission.planner.settings == wanted
+
+
+class TestMission:
+    """Missions built from scenarios."""
+
+    def test_a_missions_width_and_noise_come_from_the_seed(self) -> None:
+        a = Mission(Scenario(seed=3), planner=lambda w, t, s: ScriptedPlanner([]))
+        b = Mission(Scenario(seed=3), planner=lambda w, t, s: ScriptedPlanner([]))
+        c = Mission(Scenario(seed=4), planner=lambda w, t, s: ScriptedPlanner([]))
+
+        assert a.true_width == b.true_width != c.true_width
+        assert a.width_sampled
+
+
+def fly_mission(scenario: Scenario, strategy: str, clock: str = "virtual") -> Flight:
+    """Run a scenario's mission with the real planner."""
+    sink = MemorySink()
+    mission = Mission(scenario, strategy=strategy, trace=Trace(sink))
+    result = run(mission.run(), clock=clock)  # type: ignore[arg-type]
+    return Flight(result, sink.events, ScriptedPlanner([]), mission.robot)
+
+
+class TestRealPlanner:
+    """The executive with pacexec's anytime planner."""
+
+    @settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+    @given(
+        p=st.floats(0.05, 0.95),
+        tau=st.sampled_from([0.0, 0.005, 0.05, 0.2]),
+        v_max=st.sampled_from([0.25, 0.5, 2.0]),
+        seed=st.integers(0, 2**31),
+        strategy=st.sampled_from(["parallel", "sequential", "oracle"]),
+    )
+    def test_every_invariant_holds_over_scenarios_and_seeds(
+        self, p: float, tau: float, v_max: float, seed: int, strategy: str
+    ) -> None:
+        world = World(p_passable=p, v_max=v_max)
+        scenario = Scenario(world=world, planner=PlannerSettings(tau=tau), seed=seed)
+        flight = fly_mission(scenario, strategy)
+
+        check_invariants(flight, world, strategy)
+
+    def test_the_same_inputs_give_the_same_trace(self) -> None:
+        a = fly_mission(Scenario(seed=11), "parallel")
+        b = fly_mission(Scenario(seed=11), "parallel")
+
+        assert a.events == b.events
+
+    def test_the_oracle_plans_in_no_time_and_refines_to_the_end(self) -> None:
+        flight = fly_mission(Scenario(seed=2), "oracle")
+
+        assert flight.result.planning_time == 0.0
+        cases = [e["case"] for e in flight.events if e["event"] == "commit"]
+        assert set(cases) <= {"commit-at-once", "exhausted"}
+
+
+class TestWallClock:
+    """On the wall clock the same scenario makes the same decisions in the same order."""
+
+    def test_decisions_match_the_virtual_clock_while_the_robot_moves_during_planning(
+        self,
+    ) -> None:
+        from pacexec._edges.scenario import load_scenario
+
+        scenario = load_scenario(Path(__file__).resolve().parents[2] / "scenarios" / "tiny.yaml")
+        virtual = fly_mission(scenario, "parallel", "virtual")
+        wall = fly_mission(scenario, "parallel", "wall")
+
+        assert decisions(wall.events) == decisions(virtual.events)
+        assert len(decisions(virtual.events)) >= 6
+        assert wall.result.clock == "wall"
+        assert wall.result.mission_time == pytest.approx(virtual.result.mission_time, abs=0.25)
+        # The planner computed off the loop: the robot drove during part of the planning.
+        assert wall.result.idle_time < wall.result.planning_time - 0.05
