@@ -22,7 +22,17 @@ Compared, event by event (the traces' JSON lines):
   virtual mission (``time.perf_counter`` around ``run_mission_sync``, best of ``--repeat``).
 
 Targets: identical decisions, instants within 20 ms (``--max-dt``), virtual runs at least
-1000 times faster than real time (``--min-speedup``). Exits 1 when one is missed.
+1000 times faster than real time (``--min-speedup``) for a planner charged the shipped 50 ms an
+evaluation, scaled by the scenario's tau below that (:func:`speedup_target`). Exits 1 when one
+is missed.
+
+Why the speed-up target scales: the virtual clock skips every wait, but not the planner's
+real computation, which is the same work on either clock. A mission's virtual run therefore
+takes about (evaluations x real seconds an evaluation), and its speed-up is at most
+tau / (real seconds an evaluation), whatever the loop does. ``scenarios/tiny.yaml`` models a
+planner 170 times faster (tau = 0.3 ms) to make a 2 s mission with several cycles, so its
+target is 1000 x 0.3 / 50 = 6x (measured: about 80x); with ``timing: measured`` the clock is
+charged the real CPU time itself, and there is no speed-up target.
 """
 
 from __future__ import annotations
@@ -53,7 +63,7 @@ ROOT = Path(__file__).resolve().parent.parent
 TIMED = frozenset(
     {
         "t", "x", "eta", "d_to_min", "penalty", "mission_time", "motion_time", "idle_time",
-        "planning_time", "observation_time", "distance", "position", "clock",
+        "planning_time", "observation_time", "waiting_time", "distance", "position", "clock",
     }
 )  # fmt: skip
 
@@ -115,6 +125,18 @@ def speed(scenario_path: str, strategy: str, seed: int, repeat: int) -> tuple[fl
     return best, mission
 
 
+#: The tau [s] that ``--min-speedup`` is meant for (the shipped planner speed).
+SHIPPED_TAU = 0.05
+
+
+def speedup_target(scenario_path: str, min_speedup: float) -> float:
+    """``min_speedup`` scaled by the scenario's tau below the shipped one; 0 for measured timing."""
+    settings = load_scenario(scenario_path).planner
+    if settings.timing != "modelled":
+        return 0.0
+    return min_speedup * min(1.0, settings.tau / SHIPPED_TAU)
+
+
 def compare(
     wall: list[dict[str, Any]], virtual: list[dict[str, Any]]
 ) -> tuple[str | None, float, float]:
@@ -153,7 +175,12 @@ def main(argv: list[str] | None = None) -> int:
         help="also run every wall mission with a task waking the loop this often [s] (0: not)",
     )
     parser.add_argument("--max-dt", type=float, default=0.020, help="target: largest |dt| [s]")
-    parser.add_argument("--min-speedup", type=float, default=1000.0, help="target: virtual speed")
+    parser.add_argument(
+        "--min-speedup",
+        type=float,
+        default=1000.0,
+        help="target: virtual speed at tau 50 ms (scaled by the scenario's tau below that)",
+    )
     args = parser.parse_args(argv)
     missions = [(s, seed) for seed in args.seeds for s in args.strategies]
     modes: list[float | None] = [None] if args.tick <= 0 else [None, args.tick]
@@ -197,16 +224,26 @@ def main(argv: list[str] | None = None) -> int:
             if differs is not None:
                 failures.append(f"{m} ({loop_name}): decisions differ at {differs}")
     shipped = worst_dt[None]
+    target = speedup_target(args.scenario, args.min_speedup)
+    scaled = (
+        ""
+        if target == args.min_speedup
+        else (
+            f": {args.min_speedup:g}x scaled by the scenario's tau"
+            if target
+            else ": measured timing"
+        )
+    )
     print(
         f"\nlargest |dt| {shipped * 1e3:.2f} ms as shipped (target <= {args.max_dt * 1e3:g} ms)"
         + (f", {worst_dt[args.tick] * 1e3:.2f} ms with the wake-up" if args.tick > 0 else "")
-        + f"; slowest virtual speed-up {slowest:,.0f}x (target >= {args.min_speedup:g}x); "
+        + f"; slowest virtual speed-up {slowest:,.0f}x (target >= {target:g}x{scaled}); "
         f"{elapsed:.0f} s in all"
     )
     if shipped > args.max_dt:
         failures.append(f"largest |dt| {shipped * 1e3:.2f} ms > {args.max_dt * 1e3:g} ms")
-    if slowest < args.min_speedup:
-        failures.append(f"virtual speed-up {slowest:.0f}x < {args.min_speedup:g}x")
+    if slowest < target:
+        failures.append(f"virtual speed-up {slowest:.0f}x < {target:g}x")
     for failure in failures:
         print(f"MISSED: {failure}")
     return 1 if failures else 0

@@ -29,6 +29,7 @@ import asyncio
 import contextlib
 import itertools
 import json
+import math
 import sys
 from types import TracebackType
 from typing import Any
@@ -104,7 +105,12 @@ class RobotServer:
                 if self.drop_after is not None and requests > self.drop_after:
                     print(f"server: dropping the connection at request {requests}")
                     break
-                task = asyncio.create_task(self._answer(json.loads(line), writer))
+                request = _json_object(line)
+                if isinstance(request, str):  # not a request: said to the client, and logged
+                    print(f"server: rejected a request: {request}")
+                    _send(writer, {"id": None, "error": request})
+                    continue
+                task = asyncio.create_task(self._answer(request, writer))
                 answering.add(task)
                 task.add_done_callback(answering.discard)
         finally:
@@ -123,24 +129,25 @@ class RobotServer:
             reply = {"id": request.get("id"), **await self._do(request)}
         except Exception as exc:  # the client gets the error, the server goes on
             reply = {"id": request.get("id"), "error": f"{type(exc).__name__}: {exc}"}
-        writer.write((json.dumps(reply) + "\n").encode())
+        _send(writer, reply)
         with contextlib.suppress(ConnectionError):
             await writer.drain()
 
     async def _do(self, request: dict[str, Any]) -> dict[str, float]:
-        robot, op = self.robot, request["op"]
+        robot, op = self.robot, request.get("op")
         if op == "position":
             return {"x": await robot.position()}
         if op == "move":
-            eta = await robot.move_to(float(request["target"]), float(request["speed"]))
+            target, speed = _number(request, "target"), _number(request, "speed")
+            eta = await robot.move_to(target, speed)
             return {"eta_in": eta - asyncio.get_running_loop().time()}
         if op == "stop":
             return {"x": await robot.stop()}
         if op == "arrived":
             return {"x": await robot.arrived()}
         if op == "observe":
-            return {"z": await robot.observe(float(request["duration"]))}
-        raise ValueError(f"unknown op {op!r}")
+            return {"z": await robot.observe(_number(request, "duration"))}
+        raise ValueError(f"unknown op {op!r:.40}")
 
 
 # -- the user's robot class (pacexec's side of the link) -----------------------------------
@@ -191,24 +198,24 @@ class TcpRobot:
 
     async def position(self) -> float:
         """Where the robot is."""
-        return float((await self._request("position"))["x"])
+        return _number(await self._request("position"), "x")
 
     async def move_to(self, target: float, speed: float) -> float:
         """Start a move; the server's ETA, as a time on this loop's clock."""
         reply = await self._request("move", target=target, speed=speed)
-        return asyncio.get_running_loop().time() + float(reply["eta_in"])
+        return asyncio.get_running_loop().time() + _number(reply, "eta_in")
 
     async def stop(self) -> float:
         """Stop; where the robot stopped."""
-        return float((await self._request("stop"))["x"])
+        return _number(await self._request("stop"), "x")
 
     async def arrived(self) -> float:
         """Wait for the move to end; where it ended."""
-        return float((await self._request("arrived"))["x"])
+        return _number(await self._request("arrived"), "x")
 
     async def observe(self, duration: float) -> float:
         """Observe the gate; the measured width."""
-        return float((await self._request("observe", duration=duration))["z"])
+        return _number(await self._request("observe", duration=duration), "z")
 
     # -- the link --------------------------------------------------------------------------
 
@@ -229,10 +236,18 @@ class TcpRobot:
         return reply
 
     async def _listen(self) -> None:
+        """Match replies to requests; a reply that is not a JSON object breaks the link.
+
+        Such a reply cannot be matched to its request, so every pending and later call fails
+        at once, saying why, rather than waiting out its deadline.
+        """
         try:
             while line := await self._reader.readline():
-                reply = json.loads(line)
-                waiting = self._pending.get(reply.get("id"))
+                reply = _json_object(line)
+                if isinstance(reply, str):
+                    raise ValueError(f"the robot server sent {reply}")
+                ident = reply.get("id")
+                waiting = self._pending.get(ident) if isinstance(ident, int) else None
                 if waiting is not None and not waiting.done():
                     waiting.set_result(reply)
             self._lost = ConnectionResetError("the robot server closed the connection")
@@ -241,6 +256,32 @@ class TcpRobot:
         for waiting in self._pending.values():
             if not waiting.done():
                 waiting.set_exception(self._lost)
+
+
+# -- the wire format: JSON objects, finite numbers ------------------------------------------
+
+
+def _json_object(line: bytes) -> dict[str, Any] | str:
+    """The JSON object on ``line``, or what is wrong with it (a short line to log or send)."""
+    try:
+        document = json.loads(line)
+    except ValueError as exc:
+        return f"not JSON ({exc}): {line[:60]!r}"
+    if not isinstance(document, dict):
+        return f"not a JSON object: {line[:60]!r}"
+    return document
+
+
+def _number(message: dict[str, Any], key: str) -> float:
+    """``message[key]`` as a finite float, or ValueError saying what came instead."""
+    value = message.get(key)
+    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+        raise ValueError(f"expected a finite number as {key!r}, got {value!r:.60}")
+    return float(value)
+
+
+def _send(writer: asyncio.StreamWriter, message: dict[str, Any]) -> None:
+    writer.write((json.dumps(message) + "\n").encode())
 
 
 # -- the mission ---------------------------------------------------------------------------

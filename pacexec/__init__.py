@@ -31,7 +31,8 @@ Edges (``pacexec._edges``)
     :class:`Scenario`, :func:`load_scenario`, :func:`parse_scenario`, :func:`scenario_schema`,
     :class:`ExecutiveSettings`, :class:`Mission`, :func:`run_mission`,
     :func:`run_mission_sync`, :class:`Trace` (an event sink) with :class:`TraceSink`,
-    :class:`FileSink`, :class:`MemorySink`, :func:`read_trace`; the CLI
+    :class:`FileSink`, :class:`MemorySink`, :func:`read_trace`; :class:`LoggingSink` (events
+    to stdlib logging) and :class:`Tee` (events to several sinks); the CLI
     (``python -m pacexec``)
 Errors (``pacexec._errors``, below every layer)
     :class:`PacexecError` and its subclasses
@@ -62,6 +63,8 @@ from ._clock import is_virtual as is_virtual
 from ._clock import run as run
 
 # Edges
+from ._edges.eventlog import LoggingSink as LoggingSink
+from ._edges.eventlog import Tee as Tee
 from ._edges.mission import Mission as Mission
 from ._edges.mission import run_mission as run_mission
 from ._edges.mission import run_mission_sync as run_mission_sync
@@ -162,6 +165,7 @@ __all__ = [
     "InjectedFault",
     "KnnPredictor",
     "LivelockError",
+    "LoggingSink",
     "MemorySink",
     "Mission",
     "MissionError",
@@ -180,6 +184,7 @@ __all__ = [
     "ScenarioError",
     "SimulatedRobot",
     "Strategy",
+    "Tee",
     "Trace",
     "TraceSink",
     "UnsupportedOnVirtualClock",

@@ -4,7 +4,8 @@ The hierarchy::
 
     PacexecError                      base of everything below
     ├── ClockError                    the event loop cannot go on
-    │   ├── DeadlockError             nothing ready, no timer, no outside work: nobody can wake
+    │   ├── DeadlockError             nobody can wake: nothing ready, no timer, no outside work;
+    │   │                             or outside work holding time for hold_timeout, silent
     │   ├── LivelockError             too many loop iterations without time advancing
     │   └── UnsupportedOnVirtualClock real I/O (sockets, subprocesses, signals) on the virtual clock
     ├── ScenarioError (ValueError)    a scenario file or value is wrong; names the field
@@ -21,6 +22,7 @@ Messages say what was expected and what came instead.
 from __future__ import annotations
 
 __all__ = [
+    "EXCERPT",
     "ClockError",
     "DataSetError",
     "DeadlockError",
@@ -33,7 +35,21 @@ __all__ = [
     "PlannerError",
     "ScenarioError",
     "UnsupportedOnVirtualClock",
+    "excerpt",
 ]
+
+#: The characters of an offending value an error message echoes (:func:`excerpt`).
+EXCERPT = 60
+#: The longest line a :class:`ScenarioError` prints; the middle of a longer one is cut.
+MAX_LINE = 1000
+
+
+def excerpt(value: object, limit: int = EXCERPT) -> str:
+    """``repr(value)``, or its first ``limit`` characters and its length if it is longer."""
+    text = repr(value)
+    if len(text) <= limit:
+        return text
+    return f"{text[:limit]}... ({len(text):,} characters)"
 
 
 class PacexecError(Exception):
@@ -48,7 +64,9 @@ class DeadlockError(ClockError):
     """Nothing is ready, no timer is pending and no outside work is outstanding.
 
     On a wall clock the program would hang for ever; the virtual clock says so at once. The
-    message names every waiting task and the line where it awaits.
+    message names every waiting task and the line where it awaits. Also raised when outside
+    work holds time still without calling back for the loop's ``hold_timeout`` (real seconds):
+    most likely it waits for the loop itself; the message names each hold.
     """
 
 
@@ -74,8 +92,11 @@ class ScenarioError(PacexecError, ValueError):
         self.source = source
         where = f"{source}: " if source else ""
         what = f"{field}: " if field else ""
-        # One line, whatever a key or a value held.
+        # One line, whatever a key or a value held, and a short one.
         line = f"{where}{what}{problem}".replace("\r", "\\r").replace("\n", "\\n")
+        if len(line) > MAX_LINE:
+            half = MAX_LINE // 2
+            line = f"{line[:half]} ... ({len(line) - 2 * half:,} characters cut) ... {line[-half:]}"
         super().__init__(line)
 
 

@@ -30,7 +30,56 @@ def run_example(*argv: str, timeout: float = 60.0) -> subprocess.CompletedProces
 def test_every_example_is_run_here() -> None:
     names = {path.name for path in EXAMPLES.glob("*.py")}
 
-    assert names == {"tcp_robot.py", "robot_app.py", "test_my_robot.py"}
+    assert names == {
+        "tcp_robot.py",
+        "robot_app.py",
+        "test_my_robot.py",
+        "skeleton_robot.py",
+        "fit_vision.py",
+    }
+
+
+class TestSkeletonRobot:
+    """The guide's smallest robot of one's own (docs/robot.md) runs a whole mission."""
+
+    def test_it_completes_a_mission_with_every_second_accounted_for(self) -> None:
+        proc = run_example("examples/skeleton_robot.py")
+
+        assert (proc.returncode, proc.stderr) == (0, "")
+        assert proc.stdout.splitlines() == [
+            "mission normal: route gate in 11.80 s (motion 7.70, observation 2.00, idle 2.10, "
+            "waiting 0.00) on the virtual clock",
+            "  looked from x=2.12 m: 0.903 m, passable",
+        ]
+
+
+class TestFitVision:
+    """The guide's worked fit of the noise model recovers the synthetic camera."""
+
+    def test_the_fit_finds_the_synthetic_truth_within_its_errors(self) -> None:
+        proc = run_example("examples/fit_vision.py")
+        lines = proc.stdout.splitlines()
+
+        assert (proc.returncode, proc.stderr) == (0, "")
+        assert lines[0] == "vision_errors.csv: 175 looks from 7 distances"
+        a, a_se = (float(v) for v in re.findall(r"[0-9.]+", lines[1])[:2])
+        n, n_se = (float(v) for v in re.findall(r"[0-9.]+", lines[2])[:2])
+        assert abs(a - 0.01) < 3 * a_se
+        assert abs(n - 2.0) < 3 * n_se
+
+    def test_its_world_lines_are_a_valid_scenario(self) -> None:
+        import pacexec
+
+        out = run_example("examples/fit_vision.py").stdout
+        world = pacexec.parse_scenario(out.split("as a scenario's world section:\n")[1]).world
+
+        assert (world.vision_a, world.t_obs) == (0.01088, 2.0)
+
+    def test_the_shipped_table_is_what_make_data_writes(self, tmp_path: Path) -> None:
+        proc = run_example("examples/fit_vision.py", "--make-data", str(tmp_path / "v.csv"))
+
+        assert proc.returncode == 0
+        assert (tmp_path / "v.csv").read_bytes() == (EXAMPLES / "vision_errors.csv").read_bytes()
 
 
 class TestTcpRobot:

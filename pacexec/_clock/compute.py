@@ -3,9 +3,12 @@
 from __future__ import annotations
 
 import asyncio
+import contextlib
 import math
+import signal
+import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from typing import TypeVar
 
 from .loop import VirtualEventLoop
@@ -34,9 +37,11 @@ async def compute(
     :func:`time.thread_time` in the thread that ran it (so not deterministic).
 
     On the virtual clock ``fn`` runs inline, time frozen meanwhile, then the clock advances by
-    the charge. On the wall clock ``fn`` runs in a worker thread, so other tasks keep running,
-    then the call waits out what remains of the charge. If ``fn`` raises, so does this call,
-    uncharged. Cancellation while waiting propagates (a worker thread still runs ``fn`` out).
+    the charge; Ctrl-C raises :class:`KeyboardInterrupt` inside ``fn`` at once (under
+    :class:`asyncio.Runner`, whose own handler would wait for ``fn`` to return). On the wall
+    clock ``fn`` runs in a worker thread, so other tasks keep running, then the call waits out
+    what remains of the charge. If ``fn`` raises, so does this call, uncharged. Cancellation
+    while waiting propagates (a worker thread still runs ``fn`` out).
     """
     if (cost is None) == (factor is None):
         raise TypeError(f"compute() takes exactly one of cost and factor, got {cost=}, {factor=}")
@@ -44,7 +49,8 @@ async def compute(
     fixed = _checked("cost", cost) if cost is not None else 0.0  # seconds
     loop = asyncio.get_running_loop()
     if isinstance(loop, VirtualEventLoop):
-        result, cpu = _measured(fn)
+        with _interruptible():
+            result, cpu = _measured(fn)
         await asyncio.sleep(fixed + scale * cpu)
         return result
     began = loop.time()
@@ -53,6 +59,28 @@ async def compute(
     if remaining > 0:
         await asyncio.sleep(remaining)
     return result
+
+
+@contextlib.contextmanager
+def _interruptible() -> Iterator[None]:
+    """Ctrl-C interrupts the code inside at once, in place of asyncio.Runner's handler.
+
+    That handler only cancels the main task, which happens when the loop next runs: after a
+    long computation inline. Python's own handler raises KeyboardInterrupt between two
+    bytecodes; the loop and the Runner then end the mission as on a second Ctrl-C.
+    """
+    handler = signal.getsignal(signal.SIGINT)
+    runner = getattr(getattr(handler, "func", handler), "__self__", None)  # a partial in 3.11
+    if threading.current_thread() is not threading.main_thread() or not isinstance(
+        runner, asyncio.Runner
+    ):
+        yield  # not the Runner's (another thread, or the program's own handler): left alone
+        return
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, handler)
 
 
 def _measured(fn: Callable[[], T]) -> tuple[T, float]:

@@ -33,6 +33,11 @@ Outside work
     outstanding time stands still: when nothing is ready the loop blocks in real time (on a
     :class:`threading.Event`, no spinning) until it calls back or is released. Outside work
     therefore costs **no virtual time**; charge it with :func:`charge` or :func:`compute`.
+    Work that holds time and itself waits for the loop (a job that calls
+    ``asyncio.run_coroutine_threadsafe(coro, loop).result()`` for a coroutine that sleeps)
+    would wait for ever: when outside work makes no call back for ``hold_timeout`` seconds of
+    real time (:data:`DEFAULT_HOLD_TIMEOUT`; None: no limit) the loop raises
+    :class:`~pacexec.DeadlockError` naming each hold, where it was made, and the waiting tasks.
 Livelock
     More than ``max_idle_iterations`` loop iterations in a row without time advancing (tasks
     that only ``sleep(0)`` while waiting for time to pass) raise :class:`~pacexec.LivelockError`.
@@ -64,13 +69,23 @@ from typing import TYPE_CHECKING, Any, NoReturn, TypeVar, TypeVarTuple
 
 from .._errors import DeadlockError, LivelockError, UnsupportedOnVirtualClock
 
-__all__ = ["DEFAULT_MAX_IDLE_ITERATIONS", "Hold", "VirtualEventLoop", "hold", "is_virtual"]
+__all__ = [
+    "DEFAULT_HOLD_TIMEOUT",
+    "DEFAULT_MAX_IDLE_ITERATIONS",
+    "Hold",
+    "VirtualEventLoop",
+    "hold",
+    "is_virtual",
+]
 
 T = TypeVar("T")
 _Ts = TypeVarTuple("_Ts")
 
 DEFAULT_MAX_IDLE_ITERATIONS = 1_000_000
 """Loop iterations in a row at one instant before :class:`~pacexec.LivelockError`."""
+
+DEFAULT_HOLD_TIMEOUT = 60.0
+"""Real seconds outside work may hold time without a call back before a DeadlockError."""
 
 _NS = 1_000_000_000
 # What needs a selector, a child watcher or a signal: refused on the virtual clock.
@@ -97,17 +112,19 @@ class Hold:
     Make it in the loop's thread before the work starts (:meth:`VirtualEventLoop.hold` or
     :func:`hold`); use it as a context manager around the ``await`` of the work's result, or
     call :meth:`release` (from any thread, as often as you like). A hold on a loop that is not
-    virtual (``loop=None``) does nothing.
+    virtual (``loop=None``) does nothing. ``what`` names the work in a DeadlockError (default:
+    the line that made the hold).
     """
 
-    __slots__ = ("_loop", "_released")
+    __slots__ = ("_loop", "_released", "what")
 
-    def __init__(self, loop: VirtualEventLoop | None) -> None:
+    def __init__(self, loop: VirtualEventLoop | None, what: str | None = None) -> None:
         self._loop = loop
         self._released = loop is None
+        self.what = what or ("" if loop is None else f"a hold made at {_caller()}")
         if loop is not None:
             with loop._hold_lock:
-                loop._holds += 1
+                loop._holds.add(self)
 
     def release(self, _future: object = None) -> None:
         """Let time move again once no other hold is left; also usable as a done callback."""
@@ -118,7 +135,7 @@ class Hold:
             if self._released:
                 return
             self._released = True
-            loop._holds -= 1
+            loop._holds.discard(self)
         loop._wakeup.set()
 
     def __enter__(self) -> Hold:
@@ -190,7 +207,8 @@ class VirtualEventLoop(asyncio.BaseEventLoop):
 
     Use it through :func:`run`, ``asyncio.Runner(loop_factory=VirtualEventLoop)`` or directly
     (``loop.run_until_complete(...)``, then ``loop.close()``). ``start`` is the first instant in
-    seconds; ``max_idle_iterations`` is the livelock limit.
+    seconds; ``max_idle_iterations`` is the livelock limit; ``hold_timeout`` the real seconds
+    outside work may hold time without calling back (None: for ever).
     """
 
     if TYPE_CHECKING:  # BaseEventLoop's private state, which typeshed leaves out
@@ -203,7 +221,11 @@ class VirtualEventLoop(asyncio.BaseEventLoop):
         def _check_callback(self, callback: object, method: str) -> None: ...
 
     def __init__(
-        self, start: float = 0.0, *, max_idle_iterations: int = DEFAULT_MAX_IDLE_ITERATIONS
+        self,
+        start: float = 0.0,
+        *,
+        max_idle_iterations: int = DEFAULT_MAX_IDLE_ITERATIONS,
+        hold_timeout: float | None = DEFAULT_HOLD_TIMEOUT,
     ) -> None:
         super().__init__()
         self._now = _seconds_to_ns(start)
@@ -212,12 +234,18 @@ class VirtualEventLoop(asyncio.BaseEventLoop):
         self._cancelled_timers = 0  # cancelled timers still in the heap
         self._max_idle = max_idle_iterations
         self._idle = 0  # iterations since time last moved
-        self._holds = 0  # outside work outstanding
+        self._holds: set[Hold] = set()  # outside work outstanding
         self._hold_lock = threading.Lock()
+        self._hold_timeout = hold_timeout
         self._wakeup = threading.Event()  # set by call_soon_threadsafe and Hold.release
         if max_idle_iterations < 1:
             self.close()
             raise ValueError(f"max_idle_iterations must be at least 1, got {max_idle_iterations}")
+        if hold_timeout is not None and not 0.0 < hold_timeout < math.inf:
+            self.close()
+            raise ValueError(
+                f"hold_timeout must be positive and finite or None, got {hold_timeout}"
+            )
 
     # -- the clock -----------------------------------------------------------------------------
 
@@ -332,7 +360,8 @@ class VirtualEventLoop(asyncio.BaseEventLoop):
     def _advance(self) -> None:
         """Nothing is ready: wait for outside work, else jump to the next timer, else raise."""
         while self._holds and not self._ready:
-            self._wakeup.wait()
+            if not self._wakeup.wait(self._hold_timeout):
+                raise DeadlockError(self._stalled_report())
             self._wakeup.clear()
         if self._ready:
             return
@@ -362,20 +391,22 @@ class VirtualEventLoop(asyncio.BaseEventLoop):
 
     # -- outside work --------------------------------------------------------------------------
 
-    def hold(self) -> Hold:
+    def hold(self, what: str | None = None) -> Hold:
         """Register outside work: time stands still until the returned hold is released."""
-        return Hold(self)
+        return Hold(self, what)
 
     def run_in_executor(
         self, executor: Any, func: Callable[[*_Ts], T], *args: *_Ts
     ) -> asyncio.Future[T]:
         """``BaseEventLoop.run_in_executor``, holding time still until the job is done."""
+        name = getattr(func, "__qualname__", None) or type(func).__name__
+        what = f"the executor job {name}() started at {_caller()}"
         future = super().run_in_executor(executor, func, *args)
-        future.add_done_callback(self.hold().release)
+        future.add_done_callback(self.hold(what).release)
         return future
 
     async def shutdown_default_executor(self, *args: Any, **kwargs: Any) -> None:
-        with self.hold():  # its worker thread calls back with call_soon_threadsafe
+        with self.hold("shutdown_default_executor()"):  # its thread calls back threadsafe
             await super().shutdown_default_executor(*args, **kwargs)
 
     def close(self) -> None:
@@ -393,6 +424,19 @@ class VirtualEventLoop(asyncio.BaseEventLoop):
             f" task(s){''.join(lines)}"
         )
 
+    def _stalled_report(self) -> str:
+        holders = "; ".join(sorted(hold.what for hold in list(self._holds)))
+        tasks = sorted(asyncio.all_tasks(self), key=lambda task: task.get_name())
+        lines = [f"\n  task {t.get_name()!r} awaits at {_where(t.get_coro())}" for t in tasks]
+        return (
+            f"outside work held time at t={self.time()} s for {self._hold_timeout:g} s of real"
+            f" time without calling back: {holders}. If it waits for this loop (e.g."
+            " run_coroutine_threadsafe(coro, loop).result() for a coroutine that sleeps), it"
+            " never ends: time cannot advance while it holds; await the coroutine in the loop"
+            f" instead, or give a larger hold_timeout. Waiting: {len(tasks)} task(s), "
+            f"{len(self._timers) - self._cancelled_timers} timer(s){''.join(lines)}"
+        )
+
     def _livelock_report(self) -> str:
         running = "; ".join(_describe(handle) for handle in itertools.islice(self._ready, 3))
         return (
@@ -400,6 +444,16 @@ class VirtualEventLoop(asyncio.BaseEventLoop):
             f" advancing, more than max_idle_iterations={self._max_idle}; expected the tasks to"
             f" wait for a timer, but callbacks keep running at this instant, among them: {running}"
         )
+
+
+def _caller() -> str:
+    """``file:line`` of the nearest caller outside this module and asyncio."""
+    frame = sys._getframe(1)
+    while frame.f_back is not None and (
+        frame.f_code.co_filename == __file__ or "asyncio" in frame.f_code.co_filename
+    ):
+        frame = frame.f_back
+    return f"{frame.f_code.co_filename}:{frame.f_lineno}"
 
 
 def _where(coro: object) -> str:

@@ -28,8 +28,16 @@ def run(
     """Run ``main`` like :func:`asyncio.run`, on the virtual clock or on asyncio's own loop.
 
     ``start`` and ``max_idle_iterations`` configure the virtual clock; with ``clock="wall"``
-    they must keep their defaults.
+    they must keep their defaults. Like :func:`asyncio.run`, it refuses to start inside a
+    running event loop (``await main`` there instead): one :class:`RuntimeError`, and ``main``
+    is closed, so it warns of nothing.
     """
+    if _running_loop() is not None:
+        _discard(main)
+        raise RuntimeError(
+            "pacexec.run() cannot be called from a running event loop; await the coroutine "
+            "there instead"
+        )
     if clock not in _CLOCKS:
         _discard(main)
         raise ValueError(f"clock must be one of {_CLOCKS}, got {clock!r}")
@@ -78,6 +86,13 @@ def wall_event_loop() -> asyncio.AbstractEventLoop:
     :data:`WALL_MAX_WAIT` seconds (see :class:`_ShortWaitSelector`).
     """
     return asyncio.SelectorEventLoop(_ShortWaitSelector())
+
+
+def _running_loop() -> asyncio.AbstractEventLoop | None:
+    try:
+        return asyncio.get_running_loop()
+    except RuntimeError:
+        return None
 
 
 def _discard(main: object) -> None:

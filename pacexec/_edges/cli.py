@@ -2,8 +2,9 @@
 
 Exit status: 0 on success, 2 on a user's mistake (a bad file or value: one line on stderr that
 names the field, no traceback), 1 otherwise (a mission that ended in a fault: the summary, and
-one line on stderr with its cause; or a bug: a traceback), 130 when interrupted with Ctrl-C
-(after stopping the robot and printing what was done so far).
+one line on stderr with its cause; an output, such as ``--trace /dev/full``, that could not be
+written: one line on stderr, the summary still printed; or a bug: a traceback), 130 when
+interrupted with Ctrl-C (after stopping the robot and printing what was done so far).
 
 Subcommands are looked up in :data:`SUBCOMMANDS` by the first argument; anything else is a
 scenario to run. A new subcommand (``sweep``) is one more entry there.
@@ -13,9 +14,11 @@ from __future__ import annotations
 
 import argparse
 import json
+import logging
 import sys
 import traceback
 from collections.abc import Callable, Sequence
+from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 from typing import Any, NoReturn, TextIO
 
@@ -49,6 +52,7 @@ _RUN_DESCRIPTION = """\
 Run one simulated mission of SCENARIO (a YAML file, see `pacexec schema`) and print a summary.
 
 other commands:
+  pacexec help [COMMAND]      this help, or a command's
   pacexec schema              print the JSON Schema of scenario files
   pacexec optimal SCENARIO    the optimal plan's expected cost with zero planning time (JSON)
   pacexec learn --out FILE    learn the improvement predictor's data set
@@ -62,6 +66,7 @@ def _run_parser() -> _Parser:
         description=_RUN_DESCRIPTION,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
+    parser.add_argument("--version", action="version", version=f"{PROG} {_version()}")
     parser.add_argument("scenario", metavar="SCENARIO", help="scenario file (YAML)")
     parser.add_argument(
         "--strategy",
@@ -83,7 +88,20 @@ def _run_parser() -> _Parser:
     parser.add_argument(
         "--plot", metavar="FILE", help="draw the Fig. 11 time-distance chart (needs pacexec[plot])"
     )
+    parser.add_argument(
+        "-v",
+        "--verbose",
+        action="store_true",
+        help="stream each decision to stderr as it happens, one line an event",
+    )
     return parser
+
+
+def _version() -> str:
+    try:
+        return version("pacexec")
+    except PackageNotFoundError:  # run from a source tree that was never installed
+        return "(not installed)"
 
 
 def _run(argv: Sequence[str], out: TextIO) -> int:
@@ -104,37 +122,98 @@ def _run(argv: Sequence[str], out: TextIO) -> int:
             require_pyplot()
         except ImportError as exc:
             raise UsageError(f"--plot: {exc}") from None
+    _check_outputs(args, scenario)
     sink = _open_trace(args.trace)
+    failed = False  # an output that could not be written: exit status 1
 
     from .._clock import run  # noqa: PLC0415
+    from .eventlog import LoggingSink, Tee  # noqa: PLC0415
     from .trace import Trace  # noqa: PLC0415
 
+    log = _verbose_logger() if args.verbose else None
     results: list[MissionResult] = []
+    faults: dict[str, str] = {}  # strategy -> what its injected faults cost (the summary's line)
+    interrupted = False
     try:
         for name in names:
-            trace = None if sink is None else Trace(sink, strategy=name)
-            mission = Mission(scenario, strategy=name, trace=trace)
+            sinks: list[Any] = [] if sink is None else [Trace(sink, strategy=name)]
+            if log is not None:
+                sinks.append(LoggingSink(log, strategy=name))
+            events = Tee(*sinks) if len(sinks) > 1 else sinks[0] if sinks else None
+            mission = Mission(scenario, strategy=name, trace=events)
             try:
                 results.append(run(mission.run(), clock=clock))
             except KeyboardInterrupt:
                 results.append(mission.partial())
-                _report(results, args, scenario, out)
-                print(f"{PROG}: interrupted", file=sys.stderr)
-                return EXIT_INTERRUPTED
+                interrupted = True
+                break
+            if not args.json and len(names) == 1:
+                faults.update(_fault_line(mission, results[-1]))
     finally:
         if sink is not None:
             sink.close()
-    _report(results, args, scenario, out)
+            if sink.error is not None:
+                failed = True
+                print(f"{PROG}: --trace: {_failed_write(args.trace, sink.error)}", file=sys.stderr)
+            else:
+                _wrote("the trace", args.trace, f"{sink.lines} events")
+        if log is not None:
+            log.handlers.clear()
+    if interrupted:  # the summary so far; the last line on stderr says why it ends here
+        _report(results, args, scenario, out)
+        print(f"{PROG}: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    _report(results, args, scenario, out, faults)
     if args.plot:
         from .plot import plot_missions  # noqa: PLC0415
 
         p = scenario.world.p_passable
         title = f"{Path(args.scenario).name}" + (f" (p_passable {p:g})" if p is not None else "")
-        plot_missions(results, scenario.world, args.plot, title=title)
+        try:
+            chart = plot_missions(results, scenario.world, args.plot, title=title)
+        except OSError as exc:
+            failed = True
+            print(f"{PROG}: --plot: {_failed_write(args.plot, exc)}", file=sys.stderr)
+        else:
+            _wrote("the chart", chart, f"{len(results)} mission{'s' if len(results) != 1 else ''}")
     for r in results:
         if r.outcome != "normal":  # the summary has it too; stderr says it in one line
             print(f"{PROG}: {r.strategy} mission: {r.outcome}: {r.cause}", file=sys.stderr)
-    return EXIT_OK if all(r.outcome == "normal" for r in results) else EXIT_FAILURE
+    normal = all(r.outcome == "normal" for r in results)
+    return EXIT_OK if normal and not failed else EXIT_FAILURE
+
+
+def _check_outputs(args: argparse.Namespace, scenario: Any) -> None:
+    """Every output path and format, before the first mission (a mistake: exit 2)."""
+    from .outputs import PLOT_FORMATS, check_output  # noqa: PLC0415
+
+    inputs = {"the scenario": args.scenario, "planner.data": scenario.planner.data}
+    if args.trace:
+        check_output("--trace", args.trace, inputs=inputs)
+    if args.plot:
+        inputs["the --trace file"] = args.trace
+        check_output("--plot", args.plot, inputs=inputs, formats=PLOT_FORMATS)
+
+
+def _failed_write(path: str, exc: OSError) -> str:
+    return f"cannot write {path}: {exc.strerror or exc}; the mission ran (its summary is printed)"
+
+
+def _verbose_logger() -> logging.Logger:
+    """``-v``: the executive's events as lines on stderr, through stdlib logging."""
+    logger = logging.getLogger(f"{PROG}.cli")
+    logger.handlers.clear()
+    handler = logging.StreamHandler(sys.stderr)
+    handler.setFormatter(logging.Formatter("%(message)s"))
+    logger.addHandler(handler)
+    logger.setLevel(logging.INFO)
+    logger.propagate = False
+    return logger
+
+
+def _wrote(what: str, path: str | Path, detail: str) -> None:
+    """Say on stderr what a run wrote (stdout stays the summary, or its JSON)."""
+    print(f"{PROG}: wrote {what} to {path} ({detail})", file=sys.stderr)
 
 
 def _open_trace(path: str | None) -> Any:
@@ -148,14 +227,27 @@ def _open_trace(path: str | None) -> Any:
         raise UsageError(f"--trace: cannot write {path}: {exc.strerror}") from None
 
 
-def _report(results: Sequence[Any], args: argparse.Namespace, scenario: Any, out: TextIO) -> None:
+def _fault_line(mission: Any, result: Any) -> dict[str, str]:
+    from .fault_cost import describe_faults, fault_cost  # noqa: PLC0415
+
+    cost = fault_cost(mission, result)
+    return {} if cost is None else {result.strategy: describe_faults(cost)}
+
+
+def _report(
+    results: Sequence[Any],
+    args: argparse.Namespace,
+    scenario: Any,
+    out: TextIO,
+    faults: dict[str, str] | None = None,
+) -> None:
     if args.json:
         summaries = [{"scenario": args.scenario, **r.summary()} for r in results]
         document: Any = summaries if args.strategy == "all" else summaries[0]
         print(json.dumps(document, indent=2), file=out)
         return
     if len(results) == 1 and args.strategy != "all":
-        print(_human(results[0], args.scenario, scenario), file=out)
+        print(_human(results[0], args.scenario, scenario, faults or {}), file=out)
     else:
         print(_table(results, args.scenario, scenario), file=out)
 
@@ -177,21 +269,28 @@ def _observed(result: Any) -> str:
     )
 
 
-def _human(result: Any, name: str, scenario: Any) -> str:
+def _human(result: Any, name: str, scenario: Any, faults: dict[str, str]) -> str:
     lines = [
         f"{name}: strategy {result.strategy}, {result.clock} clock, seed {result.seed}",
         f"  {_width_line(result, scenario)}",
         f"  observed   {_observed(result) or 'nothing'}",
         f"  route      {result.route or '-'}; robot at {result.position:.2f} m",
         f"  mission    {result.mission_time:.2f} s = motion {result.motion_time:.2f} + "
-        f"observation {result.observation_time:.2f} + idle {result.idle_time:.2f}",
-        f"  planning   {result.planning_time:.2f} s in {result.cycles} cycles, "
-        f"{result.episodes} episode{'s' if result.episodes != 1 else ''}; "
+        f"observation {result.observation_time:.2f} + idle {result.idle_time:.2f} + "
+        f"waiting {result.waiting_time:.2f}",
+        f"  planning   {result.planning_time:.2f} s in {_plural(result.cycles, 'cycle')}, "
+        f"{_plural(result.episodes, 'episode')}; "
         f"distance {result.distance:.2f} m",
     ]
+    if result.strategy in faults:
+        lines.append(f"  faults     {faults[result.strategy]}")
     if result.outcome != "normal":
         lines.append(f"  outcome    {result.outcome}: {result.cause}")
     return "\n".join(lines)
+
+
+def _plural(count: int, noun: str) -> str:
+    return f"{count} {noun}{'' if count == 1 else 's'}"
 
 
 def _table(results: Sequence[Any], name: str, scenario: Any) -> str:
@@ -214,6 +313,16 @@ def _table(results: Sequence[Any], name: str, scenario: Any) -> str:
 
 
 # -- subcommands ----------------------------------------------------------------------------
+
+
+def _help(argv: Sequence[str], out: TextIO) -> int:
+    """``pacexec help [COMMAND]``: the run's help (listing the commands), or COMMAND's."""
+    if len(argv) > 1 or (argv and argv[0] not in SUBCOMMANDS):
+        raise UsageError(f"help: expected one of {', '.join(SUBCOMMANDS)}, got {' '.join(argv)}")
+    if argv and argv[0] not in ("run", "help"):
+        return SUBCOMMANDS[argv[0]](["--help"], out)
+    print(_run_parser().format_help(), end="", file=out)
+    return EXIT_OK
 
 
 def _schema(argv: Sequence[str], out: TextIO) -> int:
@@ -276,6 +385,7 @@ def _sweep(argv: Sequence[str], out: TextIO) -> int:
 
 SUBCOMMANDS: dict[str, Callable[[Sequence[str], TextIO], int]] = {
     "run": _run,
+    "help": _help,
     "schema": _schema,
     "optimal": _optimal,
     "learn": _learn,

@@ -10,12 +10,11 @@ from collections.abc import Callable
 from typing import Literal
 
 from .._clock import run
-from .._executive import Executive, MissionResult, Strategy, get_strategy
+from .._executive import EventSink, Executive, MissionResult, Strategy, get_strategy
 from .._model.world import World
 from .._planning import Planner, Timing
 from .._robot import FaultyRobot, Robot, SimulatedRobot
 from .scenario import Scenario
-from .trace import Trace
 
 __all__ = ["Mission", "PlannerFactory", "anytime_planner", "run_mission", "run_mission_sync"]
 
@@ -56,7 +55,7 @@ class Mission:
         strategy: str | Strategy | None = None,
         seed: int | None = None,
         true_width: float | None = None,
-        trace: Trace | None = None,
+        trace: EventSink | None = None,
         planner: PlannerFactory | None = None,
     ) -> None:
         self.scenario = scenario.with_overrides(seed=seed, true_width=true_width)
@@ -101,7 +100,7 @@ async def run_mission(
     strategy: str | Strategy | None = None,
     seed: int | None = None,
     true_width: float | None = None,
-    trace: Trace | None = None,
+    trace: EventSink | None = None,
     planner: PlannerFactory | None = None,
 ) -> MissionResult:
     """Run one simulated mission of ``scenario`` on the running loop."""
@@ -118,7 +117,7 @@ def run_mission_sync(
     clock: Literal["virtual", "wall"] | None = None,
     seed: int | None = None,
     true_width: float | None = None,
-    trace: Trace | None = None,
+    trace: EventSink | None = None,
     planner: PlannerFactory | None = None,
 ) -> MissionResult:
     """Run one simulated mission of ``scenario`` on its own loop (``clock``: the scenario's)."""

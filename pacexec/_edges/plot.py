@@ -8,17 +8,26 @@ application's own figures and backend are left alone.
 
 from __future__ import annotations
 
+import importlib
 from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
+
+from .outputs import save_figure
 
 if TYPE_CHECKING:
     from .._executive import MissionResult
     from .._model.world import World
 
-__all__ = ["PlotExtraMissing", "plot_missions", "require_matplotlib", "require_pyplot"]
+__all__ = [
+    "PlotExtraMissing",
+    "mission_figure",
+    "plot_missions",
+    "require_matplotlib",
+    "require_pyplot",
+]
 
-_INSTALL = "pip install 'pacexec[plot]'"
+_INSTALL = "pip install 'pacexec[plot]', or from a clone pip install '.[plot]'"
 
 
 class PlotExtraMissing(ImportError):  # noqa: N818  (it names the situation, like ImportError)
@@ -59,8 +68,18 @@ def plot_missions(
     One panel per mission, side by side. The line is the robot's path (time upwards, position
     along the corridor to the right; the detour's hallway lies left of ``x0``). Each planner
     report is a grey strip from the first to the last FSS point at the time it was read, with
-    a dot per point; stars mark observations. Returns the path written.
+    a dot per point; stars mark observations, labelled with their outcome (each label goes to
+    the first spot around its star where it overlaps no label placed before it). The legend
+    below the panels says so.
+    Returns the path written.
     """
+    return save_figure(mission_figure(results, world, title=title), path)
+
+
+def mission_figure(
+    results: Sequence[MissionResult], world: World, *, title: str | None = None
+) -> Any:
+    """The :class:`matplotlib.figure.Figure` that :func:`plot_missions` saves."""
     matplotlib = require_matplotlib()
     if not results:
         raise ValueError("nothing to plot: no missions")
@@ -69,11 +88,70 @@ def plot_missions(
     for ax, result in zip(axes, results, strict=True):
         _draw_mission(ax, result, world)
     axes[0].set_ylabel("time [s]")
+    fig.legend(handles=_legend_handles(matplotlib), loc="outside lower center",
+               ncols=3 if len(results) > 1 else 1, fontsize=8, frameon=False)  # fmt: skip
     if title:
         fig.suptitle(title)
-    out = Path(path)
-    fig.savefig(out, dpi=110)
-    return out
+    _label_observations(fig, axes, results)
+    return fig
+
+
+#: The look of each element of a chart, shared by the drawing and its legend.
+_ROBOT = {"color": "tab:blue", "lw": 1.6}
+_FSS_STRIP = {"color": "0.6", "lw": 0}
+_FSS_POINT = {"color": "0.35", "ms": 2.5}
+_OBSERVATION = {"color": "tab:red", "ms": 9}
+
+
+def _legend_handles(matplotlib: Any) -> list[Any]:
+    import matplotlib.lines  # noqa: PLC0415
+    import matplotlib.patches  # noqa: PLC0415
+
+    return [
+        matplotlib.lines.Line2D([], [], **_ROBOT, label="robot position"),
+        matplotlib.patches.Patch(
+            facecolor=_FSS_STRIP["color"], label="FSS at a planner report (dots: its points)"
+        ),
+        matplotlib.lines.Line2D(
+            [], [], marker="*", ls="none", **_OBSERVATION, label="observation and its outcome"
+        ),
+    ]
+
+
+#: Where an observation's label may go, in order of preference: (offset [points], ha, va).
+_LABEL_SPOTS = (
+    ((4, -8), "left", "baseline"),  # below right: clear of the path, which leaves up and right
+    ((-6, 0), "right", "center"),
+    ((4, 6), "left", "bottom"),
+    ((-5, 6), "right", "bottom"),
+    ((-5, -8), "right", "top"),
+)
+
+
+def _label_observations(fig: Any, axes: Sequence[Any], results: Sequence[MissionResult]) -> None:
+    """Each observation's outcome beside its star, at the first spot that overlaps no label.
+
+    The figure is laid out first (its final limits and panel sizes), so that each label can be
+    measured where it will be drawn.
+    """
+    agg: Any = importlib.import_module("matplotlib.backends.backend_agg")
+    canvas = agg.FigureCanvasAgg(fig)
+    canvas.draw()
+    renderer = canvas.get_renderer()
+    for ax, result in zip(axes, results, strict=True):
+        placed: list[Any] = []
+        for obs in result.observations:
+            for spot, (offset, ha, va) in enumerate(_LABEL_SPOTS):
+                text = ax.annotate(
+                    obs.classification, (obs.position, obs.time), fontsize=7, xytext=offset,
+                    textcoords="offset points", ha=ha, va=va,
+                )  # fmt: skip
+                box = text.get_window_extent(renderer)
+                if not any(box.overlaps(other) for other in placed):
+                    break
+                if spot < len(_LABEL_SPOTS) - 1:  # nowhere free: the last spot stays
+                    text.remove()
+            placed.append(box)
 
 
 def _draw_mission(ax: Any, result: MissionResult, world: World) -> None:
@@ -88,17 +166,13 @@ def _draw_mission(ax: Any, result: MissionResult, world: World) -> None:
     for record in result.cycle_log:
         if record.fss:
             lo, hi = min(record.fss), max(record.fss)
-            ax.fill_between([lo, hi], record.time - strip, record.time + strip, color="0.6", lw=0)
-            ax.plot(record.fss, [record.time] * len(record.fss), ".", color="0.35", ms=2.5)
+            ax.fill_between([lo, hi], record.time - strip, record.time + strip, **_FSS_STRIP)
+            ax.plot(record.fss, [record.time] * len(record.fss), ".", **_FSS_POINT)
     times = [t for t, _x in result.path]
     positions = [x for _t, x in result.path]
-    ax.plot(positions, times, color="tab:blue", lw=1.6, label="robot")
+    ax.plot(positions, times, **_ROBOT, label="robot")
     for obs in result.observations:
-        ax.plot(obs.position, obs.time, "*", color="tab:red", ms=9)
-        ax.annotate(
-            obs.classification, (obs.position, obs.time), fontsize=7, xytext=(4, -8),
-            textcoords="offset points",
-        )  # fmt: skip
+        ax.plot(obs.position, obs.time, "*", **_OBSERVATION)
     # The corridor fills the panel; a detour leaves it to the left, into the hallway.
     left, right = world.x0 - 0.05 * (world.x_gate - world.x0), world.x_gate + world.l_after
     ax.set_xlim(left, right + 0.02 * (right - left))

@@ -11,7 +11,11 @@ the offending key (``world.v_max``) or empty for the whole document (YAML syntax
 line and column; an empty or missing file says so), with a one-line message that says what was
 expected. Everything is checked before a mission starts:
 
-- YAML syntax, duplicate keys, an empty document, a document that is not a mapping;
+- YAML syntax, duplicate keys, keys that are lists or mappings, an empty document, a document
+  that is not a mapping;
+- size, before anything is built: at most :data:`MAX_DOCUMENT` characters, :data:`MAX_VALUES`
+  values once YAML aliases are expanded (an alias bomb is refused in milliseconds) and
+  :data:`MAX_DEPTH` levels of nesting; error lines quote at most the start of a long value;
 - unknown keys, at every level;
 - types, strictly: ``v_max: yes`` (a YAML boolean) or ``seed: "3"`` (a string) are wrong types,
   not numbers; an integer is a fine float; ``1e-4`` is a number, as in YAML 1.2;
@@ -20,7 +24,8 @@ expected. Everything is checked before a mission starts:
 - consistency: ``x0 < x_star <= x_gate``; ``mu0`` or ``p_passable``, not both; a fault that
   hangs needs ``executive.call_timeout``;
 - limits that keep a mission finite: no drive, observation, first planning cycle, deadline or
-  injected delay may last longer than :data:`MAX_SECONDS`;
+  injected delay may last longer than :data:`MAX_SECONDS`, and the planner's first refinement
+  cycle may need at most ``MAX_EVALUATIONS`` evaluations (its real computation time);
 - ``planner.data`` (by :func:`load_scenario` and :func:`parse_scenario`): the file must be a
   learned data set made for the scenario's ``n_grid`` and ``n_bins``.
 """
@@ -28,6 +33,7 @@ expected. Everything is checked before a mission starts:
 from __future__ import annotations
 
 import re
+from collections.abc import Hashable
 from pathlib import Path
 from typing import Any, Literal, Self
 
@@ -36,10 +42,10 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 from pydantic_core import PydanticCustomError
 
-from .._errors import DataSetError, ScenarioError
+from .._errors import EXCERPT, DataSetError, ScenarioError, excerpt
 from .._executive import Fallback, StrategyName
 from .._model.world import MAX_SECONDS, World
-from .._planning.settings import PlannerSettings
+from .._planning.settings import MAX_EVALUATIONS, PlannerSettings
 from .._robot.faults import FaultPlan
 
 __all__ = [
@@ -176,6 +182,18 @@ def _limit_problems(scenario: Scenario) -> list[tuple[str, str]]:
         scenario.planner.check(world)
     except ValueError as exc:
         problems.append(("planner.n_grid", str(exc)))
+    evaluations = scenario.planner.first_refinement()
+    if evaluations > MAX_EVALUATIONS:
+        problems.append(
+            (
+                "planner",
+                f"n_bins {scenario.planner.n_bins} and n_grid {scenario.planner.n_grid} make a "
+                f"first refinement cycle of K n_grid (n_grid - 1) / 2 = {evaluations:.3g} "
+                f"evaluations (at about 5 us each, {evaluations * 5e-6:.3g} s of real "
+                "computation); expected at most "
+                f"{MAX_EVALUATIONS:.3g} (fewer bins or grid points)",
+            )
+        )
     timeout = scenario.executive.call_timeout
     for i, rule in enumerate(scenario.faults.rules):
         if not rule.delay <= MAX_SECONDS:
@@ -198,17 +216,58 @@ def scenario_schema() -> dict[str, Any]:
 # -- YAML ----------------------------------------------------------------------------------
 
 
+#: The longest scenario document read [characters]; the shipped ones are about 1,000.
+MAX_DOCUMENT = 100_000
+#: The most values (scalars, lists, mappings) a document may hold with its aliases expanded.
+MAX_VALUES = 10_000
+#: The deepest nesting of lists and mappings a document may have.
+MAX_DEPTH = 20
+
+
+class _TooBig(yaml.MarkedYAMLError):
+    """A document beyond :data:`MAX_VALUES` or :data:`MAX_DEPTH` (refused before it is built)."""
+
+
+_TOO_DEEP = f"nested deeper than {MAX_DEPTH} levels; expected at most {MAX_DEPTH}"
+_TOO_MANY = (
+    f"the document holds more than {MAX_VALUES:,} values once its aliases are expanded; "
+    f"expected at most {MAX_VALUES:,}"
+)
+
+
 class _Loader(yaml.SafeLoader):
-    """A safe loader that refuses duplicate keys (PyYAML silently keeps the last one)."""
+    """A safe loader that refuses duplicate keys (PyYAML silently keeps the last one).
+
+    It stops at :data:`MAX_DEPTH` levels of nesting while composing: PyYAML's scanner takes
+    time quadratic in the depth of ``[[[...`` (two seconds at 2,000 levels), and its composer
+    recursion would end in a RecursionError.
+    """
+
+    _depth = 0
+
+    def compose_node(self, parent: yaml.Node | None, index: int) -> yaml.Node | None:
+        self._depth += 1
+        try:
+            if self._depth > MAX_DEPTH:
+                mark = self.peek_event().start_mark  # type: ignore[no-untyped-call]
+                raise _TooBig(None, None, _TOO_DEEP, mark)
+            return super().compose_node(parent, index)
+        finally:
+            self._depth -= 1
 
 
 def _mapping_without_duplicates(loader: _Loader, node: yaml.MappingNode) -> dict[Any, Any]:
     seen: set[Any] = set()
     for key_node, _value in node.value:
         key = loader.construct_object(key_node, deep=True)
+        if not isinstance(key, Hashable):
+            raise yaml.constructor.ConstructorError(
+                None, None, f"expected a name as a key, got a {type(key).__name__}",
+                key_node.start_mark,
+            )  # fmt: skip
         if key in seen:
             raise yaml.constructor.ConstructorError(
-                None, None, f"duplicate key {key!r}", key_node.start_mark
+                None, None, f"duplicate key {excerpt(key)}", key_node.start_mark
             )
         seen.add(key)
     return loader.construct_mapping(node, deep=True)
@@ -223,10 +282,63 @@ _Loader.add_implicit_resolver(
 )
 
 
+def _load_yaml(text: str) -> Any:
+    """``yaml.load`` with :class:`_Loader`, refusing a document too big once aliases expand.
+
+    The node graph is measured before any Python object is built: an alias bomb (nine levels
+    of nine aliases is 471 bytes and 10^9 values) costs what its nodes cost, not its expansion.
+    """
+    loader = _Loader(text)
+    try:
+        node = loader.get_single_node()
+        if node is None:
+            return None
+        _measure(node, 1, {}, set())
+        return loader.construct_document(node)
+    finally:
+        loader.dispose()
+
+
+def _measure(node: yaml.Node, depth: int, sizes: dict[int, tuple[int, int]], path: set[int]) -> int:
+    """The values under ``node`` (itself included), with aliases expanded; raises _TooBig.
+
+    ``sizes`` memoises (values, height) by node, so shared nodes are measured once; ``path``
+    holds the nodes above, so a recursive alias counts nothing here (the constructor says it).
+    """
+    key = id(node)
+    if key in path:
+        return 0
+    if key not in sizes:
+        if depth > MAX_DEPTH:
+            raise _TooBig(None, None, _TOO_DEEP, node.start_mark)
+        children: list[yaml.Node] = []
+        if isinstance(node, yaml.SequenceNode):
+            children = node.value
+        elif isinstance(node, yaml.MappingNode):
+            children = [part for pair in node.value for part in pair]
+        path.add(key)
+        values, height = 1, 0
+        for child in children:
+            values += _measure(child, depth + 1, sizes, path)
+            height = max(height, sizes.get(id(child), (0, 0))[1])
+            if values > MAX_VALUES:
+                raise _TooBig(None, None, _TOO_MANY, node.start_mark)
+        path.discard(key)
+        sizes[key] = (values, height + 1)
+    values, height = sizes[key]
+    if depth + height - 1 > MAX_DEPTH:  # a shared node met deeper than where it was measured
+        raise _TooBig(None, None, _TOO_DEEP, node.start_mark)
+    return values
+
+
 def parse_scenario(text: str, *, source: str | None = None) -> Scenario:
     """Parse and validate a YAML scenario document; ScenarioError names what is wrong."""
+    if len(text) > MAX_DOCUMENT:
+        raise ScenarioError(
+            "", f"{len(text):,} characters; expected at most {MAX_DOCUMENT:,}", source=source
+        )
     try:
-        document = yaml.load(text, Loader=_Loader)  # a SafeLoader subclass
+        document = _load_yaml(text)
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         where = f"line {mark.line + 1}, column {mark.column + 1}: " if mark else ""
@@ -307,7 +419,9 @@ def _scenario_error(exc: ValidationError, source: str | None) -> ScenarioError:
     """The first error of ``exc`` as a one-line ScenarioError (the count of the others)."""
     errors = exc.errors(include_url=False)
     first = errors[0]
-    path = ".".join(str(part) for part in first["loc"])
+    path = ".".join(
+        str(part) if len(str(part)) <= EXCERPT else excerpt(part) for part in first["loc"]
+    )
     kind = first["type"]
     if kind == _LIMIT:
         path = str(first.get("ctx", {}).get("field", path))
@@ -318,7 +432,7 @@ def _scenario_error(exc: ValidationError, source: str | None) -> ScenarioError:
     else:
         problem = str(first["msg"]).removeprefix("Value error, ")
         if kind not in {"value_error", "missing", _LIMIT} and "input" in first:
-            problem += f", got {first['input']!r}"
+            problem += f", got {excerpt(first['input'])}"
     if len(errors) > 1:
         problem += f" (and {len(errors) - 1} more problem{'s' if len(errors) > 2 else ''})"
     return ScenarioError(path, problem, source=source)

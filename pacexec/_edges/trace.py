@@ -15,7 +15,9 @@ object with ``event(name, **fields)``); the rest is structlog's usual chain, one
    keys and compact separators.
 
 Each line is written whole and flushed at once, so a trace cut short by an interrupted run is
-still valid JSON lines.
+still valid JSON lines. A :class:`FileSink` writes them to a temporary file beside its path,
+renamed onto the path when the sink closes (also after Ctrl-C); a failed write is kept in
+:attr:`FileSink.error` for the caller, never raised into the mission.
 """
 
 from __future__ import annotations
@@ -25,10 +27,12 @@ import math
 from collections.abc import Callable, Mapping
 from pathlib import Path
 from types import TracebackType
-from typing import IO, Any, Protocol, Self
+from typing import Any, Protocol, Self
 
 import structlog
 from structlog.typing import EventDict, Processor, WrappedLogger
+
+from .outputs import AtomicOutput
 
 __all__ = [
     "FLOAT_DIGITS",
@@ -74,19 +78,46 @@ class MemorySink:
 
 
 class FileSink:
-    """Appends lines to a text file, flushing each whole line as soon as it is written."""
+    """Writes lines to a text file, flushing each whole line as soon as it is written.
+
+    A regular file is written atomically (:class:`~pacexec._edges.outputs.AtomicOutput`): the
+    lines go to a temporary file beside ``path``, moved onto it by :meth:`close`, so the file
+    appears whole, also after an interrupted run (every line written so far). A device or a
+    FIFO (``/dev/stdout``) is written in place.
+
+    A failed write (a full disk, ``/dev/full``) does not reach the mission: the sink keeps the
+    error in :attr:`error`, drops the lines that follow and leaves ``path`` as it was; the
+    caller reports it after the mission. :attr:`lines` counts the lines written.
+    """
 
     def __init__(self, path: str | Path) -> None:
         self.path = Path(path)
-        self._file: IO[str] = self.path.open("w", encoding="utf-8", newline="\n")
+        self._output = AtomicOutput(self.path, newline="\n")
+        self.error: OSError | None = None
+        self.lines = 0
 
     def write_line(self, line: str) -> None:
-        # One write of the whole line, then flush: an interrupted run leaves whole lines only.
-        self._file.write(line + "\n")
-        self._file.flush()
+        if self.error is not None:
+            return
+        try:  # one write of the whole line, then flush: the file holds whole lines only
+            self._output.file.write(line + "\n")
+            self._output.file.flush()
+        except OSError as exc:
+            self._fail(exc)
+        else:
+            self.lines += 1
 
     def close(self) -> None:
-        self._file.close()
+        if self.error is not None:
+            return
+        try:
+            self._output.commit()
+        except OSError as exc:
+            self._fail(exc)
+
+    def _fail(self, exc: OSError) -> None:
+        self.error = exc
+        self._output.discard()
 
     def __enter__(self) -> Self:
         return self

@@ -1,9 +1,19 @@
 """The mission's books: where the robot went, when it moved, planned and looked, and the result.
 
-All times are mission times [s] from the running loop. ``mission_time = motion_time +
-observation_time + idle_time`` where idle is the time the robot stands while a planning episode
-runs; ``planning_time`` is the time from the start of each episode to its commit, and the part
-of it spent moving is the planning hidden behind acting.
+All times are mission times [s] from the running loop, and every second of a mission is in
+exactly one of four terms::
+
+    mission_time = motion_time + observation_time + idle_time + waiting_time
+
+- ``motion_time``: a move was in progress (also while a robot call redirecting it was pending:
+  the robot drives on meanwhile);
+- ``observation_time``: the robot stood observing, failed tries included;
+- ``idle_time``: the robot stood while a planning episode ran (``planning_time``, from the
+  start of each episode to its commit, minus the part of it spent moving: the planning hidden
+  behind acting);
+- ``waiting_time``: the robot stood doing none of these: waiting for a robot call that answered
+  late, for a stop, for a retry. Zero in a mission without faults on the virtual clock; the
+  time injected faults cost while the robot stood shows up here (and in observation time).
 """
 
 from __future__ import annotations
@@ -17,6 +27,9 @@ __all__ = ["Ledger", "Move"]
 
 Interval = tuple[float, float]
 
+#: A waiting time smaller than this [s] is float rounding of the other terms, not time.
+_EPSILON = 1e-9
+
 
 @dataclass(frozen=True, slots=True)
 class Move:
@@ -25,6 +38,18 @@ class Move:
     t_start: float
     x_start: float
     eta: float
+    target: float | None = None
+    """Where the move heads (None: unknown; the robot is then taken to stay at ``x_start``)."""
+
+    def position_at(self, t: float) -> float:
+        """Where the move has taken the robot at mission time ``t`` (constant speed to ``eta``)."""
+        if self.target is None or t <= self.t_start:
+            return self.x_start
+        if t >= self.eta:
+            return self.target
+        return self.x_start + (self.target - self.x_start) * (t - self.t_start) / (
+            self.eta - self.t_start
+        )
 
 
 @dataclass(slots=True)
@@ -54,6 +79,21 @@ class Ledger:
     def end_planning(self, began: float, now: float) -> None:
         self.planning.append((began, now))
         self.planning_since = None
+
+    def redirect(self, x: float, t_read: float, now: float) -> float:
+        """Close the move in progress for a new one commanded at ``now``; return its position.
+
+        ``x`` is the robot's position read at ``t_read``, before the command was sent. A command
+        that took time to answer left the old move running meanwhile: it is booked up to
+        ``now`` (or its end), and the robot taken to be as far along it as it had got.
+        """
+        move = self.move
+        if move is None or now <= t_read:
+            self.close_move(x, now)
+            return x
+        along = Move(t_read, x, max(move.eta, t_read), move.target).position_at(now)
+        self.close_move(along, now)
+        return along
 
     def close_move(self, x: float, now: float) -> None:
         """Account for the move in progress (if any) as it stands at position ``x`` now."""
@@ -87,6 +127,10 @@ class Ledger:
         motion = sum(b - a for a, b in self.moves)
         planning_time = sum(b - a for a, b in planning)
         hidden = sum(max(min(b, d) - max(a, c), 0.0) for a, b in planning for c, d in self.moves)
+        idle = planning_time - hidden
+        # The rest of the mission: standing, neither planning nor observing (see the module).
+        waiting = now - motion - self.observation_time - idle
+        waiting = 0.0 if abs(waiting) < _EPSILON else waiting
         path = list(self.path)
         if not path or path[-1][0] < now:
             path.append((now, self.position))
@@ -99,9 +143,10 @@ class Ledger:
             cause=cause,
             mission_time=now,
             planning_time=planning_time,
-            idle_time=planning_time - hidden,
+            idle_time=idle,
             motion_time=motion,
             observation_time=self.observation_time,
+            waiting_time=waiting,
             distance=self.distance,
             position=self.position,
             cycles=len(self.cycle_log),

@@ -48,15 +48,19 @@ class Motion:
         if target == self.target:
             return
         x = await self.read_position()
-        self.ledger.close_move(x, self.now())
-        self.target = target
+        t_read = self.now()
         if target is None:
+            self.ledger.close_move(x, t_read)
+            self.target = target
             x = await self.calls.stop()
             self.sink.event("stop", x=x, reason=reason)
             return
+        self.target = target
         eta = await self.calls.move_to(target, self.v_max) - self.t0
         now = self.now()
-        self.ledger.move = Move(now, x, max(eta, now))
+        # The old move drove on while the command was on its way (a slow link, a late answer).
+        start = self.ledger.redirect(x, t_read, now)
+        self.ledger.move = Move(now, start, max(eta, now), target)
         self.sink.event("retarget", x=x, target=target, speed=self.v_max, eta=eta, reason=reason)
 
     async def drive(self, target: float, *, reason: str) -> float:

@@ -69,6 +69,9 @@ class MissionResult:
     """Time the robot stood still while a planning episode ran."""
     motion_time: float
     observation_time: float
+    waiting_time: float = 0.0
+    """Time the robot stood neither planning nor observing (robot calls answering late, stops,
+    retries): ``mission_time = motion_time + observation_time + idle_time + waiting_time``."""
     distance: float
     position: float
     """Where the robot was at the end (the destination's line coordinate when normal)."""
@@ -95,6 +98,7 @@ class MissionResult:
             "idle_time": self.idle_time,
             "motion_time": self.motion_time,
             "observation_time": self.observation_time,
+            "waiting_time": self.waiting_time,
             "distance": self.distance,
             "position": self.position,
             "cycles": self.cycles,

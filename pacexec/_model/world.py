@@ -86,24 +86,34 @@ class World(BaseModel):
 
     model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
 
-    x0: float = Field(0.0, description="start of the robot [m]")
-    x_star: float = Field(10.0, description="zero-uncertainty point, just before the gate [m]")
-    x_gate: float = Field(10.5, description="position of the gate [m]")
-    l_after: float = Field(5.0, ge=0.0, description="distance from the gate to the destination [m]")
+    x0: float = Field(default=0.0, description="start of the robot [m]")
+    x_star: float = Field(
+        default=10.0, description="zero-uncertainty point, just before the gate [m]"
+    )
+    x_gate: float = Field(default=10.5, description="position of the gate [m]")
+    l_after: float = Field(
+        default=5.0, ge=0.0, description="distance from the gate to the destination [m]"
+    )
     l_detour: float = Field(
-        30.0, gt=0.0, description="distance from x0 through the hallway to the destination [m]"
+        default=30.0,
+        gt=0.0,
+        description="distance from x0 through the hallway to the destination [m]",
     )
-    v_max: float = Field(0.5, gt=0.0, description="top speed of the robot [m/s]")
-    t_obs: float = Field(2.0, ge=0.0, description="time of one observation [s]")
-    robot_width: float = Field(0.7, gt=0.0, description="robot width W [m]")
-    sigma0: float = Field(0.2, gt=0.0, description="prior standard deviation of the gate width [m]")
-    mu0: float | None = Field(None, gt=0.0, description="prior mean of the gate width [m]")
+    v_max: float = Field(default=0.5, gt=0.0, description="top speed of the robot [m/s]")
+    t_obs: float = Field(default=2.0, ge=0.0, description="time of one observation [s]")
+    robot_width: float = Field(default=0.7, gt=0.0, description="robot width W [m]")
+    sigma0: float = Field(
+        default=0.2, gt=0.0, description="prior standard deviation of the gate width [m]"
+    )
+    mu0: float | None = Field(default=None, gt=0.0, description="prior mean of the gate width [m]")
     p_passable: float | None = Field(
-        None, gt=0.0, lt=1.0, description="prior probability that the gate is passable"
+        default=None, gt=0.0, lt=1.0, description="prior probability that the gate is passable"
     )
-    vision_a: float = Field(0.01, gt=0.0, description="vision noise coefficient a [m^(1-n)]")
-    vision_n: float = Field(2.0, ge=0.0, description="vision noise exponent n")
-    k: float = Field(2.0, gt=0.0, description="confidence multiplier of the classification")
+    vision_a: float = Field(
+        default=0.01, gt=0.0, description="vision noise coefficient a [m^(1-n)]"
+    )
+    vision_n: float = Field(default=2.0, ge=0.0, description="vision noise exponent n")
+    k: float = Field(default=2.0, gt=0.0, description="confidence multiplier of the classification")
 
     @model_validator(mode="before")
     @classmethod

@@ -17,7 +17,7 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from .._model.world import MAX_SECONDS, World, check_vision_on_grid
 
-__all__ = ["MAX_FACTOR", "TIMINGS", "PlannerSettings", "Timing"]
+__all__ = ["MAX_EVALUATIONS", "MAX_FACTOR", "TIMINGS", "PlannerSettings", "Timing"]
 
 Timing = Literal["modelled", "measured", "none"]
 """How a cycle is charged: ``tau`` x evaluations, measured CPU time x ``factor``, or nothing."""
@@ -26,6 +26,11 @@ TIMINGS: tuple[Timing, ...] = get_args(Timing)
 
 #: The limit of a measured planner's slowdown factor.
 MAX_FACTOR = 1e6
+
+#: The most (bin x action) evaluations a scenario's first refinement cycle may predict
+#: (:meth:`PlannerSettings.first_refinement`). Measured at 3-10 us an evaluation (more for
+#: larger grids), that is a cycle of a few seconds to half a minute; the defaults need 1,680.
+MAX_EVALUATIONS = 2_000_000
 
 
 class PlannerSettings(BaseModel):
@@ -37,10 +42,14 @@ class PlannerSettings(BaseModel):
 
     model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
 
-    n_grid: int = Field(21, ge=2, le=10_001, description="candidate observation points on [x0, x*]")
-    n_bins: int = Field(8, ge=1, le=1024, description="bins K of an expanded unknown state")
+    n_grid: int = Field(
+        default=21, ge=2, le=10_001, description="candidate observation points on [x0, x*]"
+    )
+    n_bins: int = Field(default=8, ge=1, le=1024, description="bins K of an expanded unknown state")
     tau: float = Field(
-        0.05, ge=0.0, description="modelled compute time of one (bin x action) evaluation [s]"
+        default=0.05,
+        ge=0.0,
+        description="modelled compute time of one (bin x action) evaluation [s]",
     )
     timing: Timing = Field(
         default="modelled",
@@ -71,6 +80,15 @@ class PlannerSettings(BaseModel):
                 f"expected at most {MAX_SECONDS:g} s"
             )
         return self
+
+    def first_refinement(self) -> int:
+        """Evaluations of the first refinement (cycle 1) at most: every candidate expanded.
+
+        Cycle 0 costs K evaluations a candidate; expanding the open node of the candidate at
+        grid index i costs K x (n_grid - 1 - i), so cycle 1 costs K n_grid (n_grid - 1) / 2
+        when every candidate is still in the FSS (later cycles cost more, by K a level).
+        """
+        return self.n_bins * self.n_grid * (self.n_grid - 1) // 2
 
     def grid(self, world: World) -> NDArray[np.float64]:
         """Candidate observation points, evenly spaced on [x0, x*], x* included."""

@@ -7,6 +7,7 @@ its observations are the model's vision, seeded by the generator it is given.
 from __future__ import annotations
 
 import asyncio
+import math
 
 import numpy as np
 
@@ -72,8 +73,10 @@ class SimulatedRobot:
         return self._now_position()
 
     async def move_to(self, target: float, speed: float) -> float:
-        if not speed > 0.0:
-            raise ValueError(f"speed must be positive; got {speed}")
+        if not 0.0 < speed < math.inf:
+            raise ValueError(f"speed must be positive and finite; got {speed!r}")
+        if not math.isfinite(target):
+            raise ValueError(f"target must be a finite position; got {target!r}")
         if self._observing:
             raise RuntimeError("move_to() while observing")
         now = self._loop().time()
@@ -100,6 +103,8 @@ class SimulatedRobot:
         return await asyncio.shield(self._arrival)
 
     async def observe(self, duration: float) -> float:
+        if not 0.0 <= duration < math.inf:
+            raise ValueError(f"duration must be finite and >= 0; got {duration!r}")
         now = self._loop().time()
         if self._moving(now):
             raise ObservationError(

@@ -39,6 +39,7 @@ SUMMARY_KEYS = {
     "idle_time",
     "motion_time",
     "observation_time",
+    "waiting_time",
     "distance",
     "position",
     "cycles",
@@ -222,7 +223,7 @@ class TestMistakes:
         status, _, err = cli(capsys, TINY, "--trace", str(tmp_path / "no" / "such" / "t.jsonl"))
 
         assert status == 2
-        assert err.startswith("pacexec: error: --trace: cannot write")
+        assert err == f"pacexec: error: --trace: no such folder: {tmp_path / 'no' / 'such'}\n"
 
 
 class TestExitStatus:
@@ -265,7 +266,8 @@ class TestExitStatus:
             env={**os.environ, "PYTHONPATH": str(ROOT)},
         )
         deadline = time.monotonic() + 30.0
-        while not (trace.exists() and trace.read_text().count("\n") >= 2):
+        # The trace is written beside its path until it is whole (then renamed onto it).
+        while sum(t.read_text().count("\n") for t in tmp_path.glob(".t.jsonl.*.tmp")) < 2:
             assert time.monotonic() < deadline, "the mission did not start"
             assert proc.poll() is None, proc.communicate()
             time.sleep(0.05)

@@ -72,6 +72,6 @@ class TestPlotExtra:
         assert status == 2
         assert err == (
             "pacexec: error: --plot: charts need the plot extra (matplotlib): "
-            "pip install 'pacexec[plot]'\n"
+            "pip install 'pacexec[plot]', or from a clone pip install '.[plot]'\n"
         )
         assert not (tmp_path / "f.png").exists()

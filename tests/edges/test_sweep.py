@@ -440,7 +440,7 @@ class TestCommand:
         assert status == 2
         assert capsys.readouterr().err == (
             "pacexec: error: --plot: charts need the plot extra (matplotlib): "
-            "pip install 'pacexec[plot]'\n"
+            "pip install 'pacexec[plot]', or from a clone pip install '.[plot]'\n"
         )
         assert not (tmp_path / "s").exists()
 

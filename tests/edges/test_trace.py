@@ -35,7 +35,7 @@ WHOLE_TRACE = (
     '{"event":"route","reason":"impassable","route":"detour","strategy":"parallel","t":4.25}\n'
     '{"eta":84.25,"event":"retarget","reason":"detour","speed":0.5,"strategy":"parallel","t":4.25,"target":-30.0,"x":10.0}\n'
     '{"event":"arrival","strategy":"parallel","t":84.25,"target":-30.0,"x":-30.0}\n'
-    '{"cause":null,"clock":"virtual","cycles":1,"distance":41.0,"episodes":1,"event":"end","idle_time":0.25,"mission_time":84.25,"motion_time":82.0,"observation_time":2.0,"outcome":"normal","planning_time":0.25,"position":-30.0,"route":"detour","seed":1,"strategy":"parallel","t":84.25,"true_width":0.5}\n'
+    '{"cause":null,"clock":"virtual","cycles":1,"distance":41.0,"episodes":1,"event":"end","idle_time":0.25,"mission_time":84.25,"motion_time":82.0,"observation_time":2.0,"outcome":"normal","planning_time":0.25,"position":-30.0,"route":"detour","seed":1,"strategy":"parallel","t":84.25,"true_width":0.5,"waiting_time":0.0}\n'
 )  # fmt: skip
 
 
@@ -178,14 +178,18 @@ class TestStructlogIsolation:
 class TestFileSink:
     """Each line is written whole and flushed: an interrupted run leaves valid JSON lines."""
 
-    def test_each_event_is_on_disk_as_soon_as_it_is_written(self, tmp_path: Path) -> None:
+    def test_each_event_is_on_disk_at_once_and_the_file_appears_whole(self, tmp_path: Path) -> None:
         path = tmp_path / "trace.jsonl"
+        path.write_text("an older trace\n")
         with FileSink(path) as sink:
             trace = Trace(sink)
             trace.event("first", n=1)
-            assert path.read_text() == '{"event":"first","n":1}\n'
+            [temp] = tmp_path.glob(".trace.jsonl.*.tmp")
+            assert temp.read_text() == '{"event":"first","n":1}\n'
+            assert path.read_text() == "an older trace\n"
             trace.event("second", n=2)
-            assert read_trace(path) == [{"event": "first", "n": 1}, {"event": "second", "n": 2}]
+        assert read_trace(path) == [{"event": "first", "n": 1}, {"event": "second", "n": 2}]
+        assert sorted(p.name for p in tmp_path.iterdir()) == ["trace.jsonl"]
 
     def test_an_interrupted_mission_leaves_a_valid_trace_ending_in_cancelled(
         self, tmp_path: Path

@@ -117,7 +117,7 @@ class TestScheduler:
         E("end", t=33.5, cause=None, clock="virtual", cycles=1, distance=15.5, episodes=1,
             idle_time=0.5, mission_time=33.5, motion_time=31.0, observation_time=2.0,
             outcome="normal", planning_time=0.5, position=15.5, route="gate", seed=None,
-            strategy="parallel", true_width=None),
+            strategy="parallel", true_width=None, waiting_time=0.0),
         ]
 
     def test_case_1_heads_for_target_min_while_planning_goes_on(self) -> None:
@@ -151,7 +151,7 @@ class TestScheduler:
         E("end", t=34.0, cause=None, clock="virtual", cycles=2, distance=15.5, episodes=1,
             idle_time=1.0, mission_time=34.0, motion_time=31.0, observation_time=2.0,
             outcome="normal", planning_time=5.0, position=15.5, route="gate", seed=None,
-            strategy="parallel", true_width=None),
+            strategy="parallel", true_width=None, waiting_time=0.0),
         ]
 
     def test_case_2a_goes_to_target_min_and_waits_there(self) -> None:
@@ -185,7 +185,7 @@ class TestScheduler:
         E("end", t=40.0, cause=None, clock="virtual", cycles=2, distance=15.5, episodes=1,
             idle_time=7.0, mission_time=40.0, motion_time=31.0, observation_time=2.0,
             outcome="normal", planning_time=11.0, position=15.5, route="gate", seed=None,
-            strategy="parallel", true_width=None),
+            strategy="parallel", true_width=None, waiting_time=0.0),
         ]
         assert flight.result.idle_time == 1.0 + 6.0  # cycle 0, then waiting at 2.0 from t=5
 
@@ -212,7 +212,7 @@ class TestScheduler:
         E("end", t=34.0, cause=None, clock="virtual", cycles=1, distance=15.5, episodes=1,
             idle_time=1.0, mission_time=34.0, motion_time=31.0, observation_time=2.0,
             outcome="normal", planning_time=1.0, position=15.5, route="gate", seed=None,
-            strategy="parallel", true_width=None),
+            strategy="parallel", true_width=None, waiting_time=0.0),
         ]
 
     def test_an_exhausted_planner_commits(self) -> None:
@@ -239,7 +239,7 @@ class TestScheduler:
         E("end", t=34.0, cause=None, clock="virtual", cycles=1, distance=15.5, episodes=1,
             idle_time=1.0, mission_time=34.0, motion_time=31.0, observation_time=2.0,
             outcome="normal", planning_time=1.0, position=15.5, route="gate", seed=None,
-            strategy="parallel", true_width=None),
+            strategy="parallel", true_width=None, waiting_time=0.0),
         ]
 # fmt: on
 

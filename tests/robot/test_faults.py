@@ -235,7 +235,7 @@ class TestObservationFaults:
             E("end", t=34.0, cause=None, clock="virtual", cycles=1, distance=15.5, episodes=1,
               idle_time=1.0, mission_time=34.0, motion_time=31.0, observation_time=2.0,
               outcome="normal", planning_time=1.0, position=15.5, route="gate", seed=None,
-              strategy="parallel", true_width=None),
+              strategy="parallel", true_width=None, waiting_time=0.0),
         ]  # fmt: skip
 
     def test_observe_fallback_stop_stops_instead(self) -> None:
@@ -330,7 +330,7 @@ class TestConnectionDrop:
             E("end", t=2.0, cause=cause, clock="virtual", cycles=2, distance=0.5, episodes=1,
               idle_time=1.0, mission_time=2.0, motion_time=1.0, observation_time=0.0,
               outcome="fault", planning_time=2.0, position=0.5, route=None, seed=None,
-              strategy="parallel", true_width=None),
+              strategy="parallel", true_width=None, waiting_time=0.0),
         ]  # fmt: skip
         assert flight.robot.distance == 0.5  # stopped by its own side of the link
 
@@ -387,7 +387,7 @@ class TestCancellation:
             E("end", t=2.75, cause="the mission was cancelled", clock="virtual", cycles=2,
               distance=0.875, episodes=1, idle_time=1.0, mission_time=2.75, motion_time=1.75,
               observation_time=0.0, outcome="cancelled", planning_time=2.5, position=0.875,
-              route=None, seed=None, strategy="parallel", true_width=None),
+              route=None, seed=None, strategy="parallel", true_width=None, waiting_time=0.0),
         ]  # fmt: skip
         assert executive.partial().outcome == "cancelled"
 
@@ -682,7 +682,10 @@ class TestCommandLine:
         trace = tmp_path / "t.jsonl"
         code, out, err = self.cli(capsys, str(TINY), "--trace", str(trace))
 
-        assert (code, err) == (130, "pacexec: interrupted\n")
+        assert (code, err) == (
+            130,
+            f"pacexec: wrote the trace to {trace} (4 events)\npacexec: interrupted\n",
+        )
         assert "  outcome    cancelled: the mission was cancelled" in out
         assert tail(read_trace(trace))[0][::2] == ("stop", "cancelled")
         assert tail(read_trace(trace))[1][::2] == ("end", "cancelled")

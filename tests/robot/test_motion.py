@@ -136,7 +136,7 @@ class TestSimulatedRobot:
         async def body() -> None:
             await robot().move_to(5.0, 0.0)
 
-        with pytest.raises(ValueError, match=r"speed must be positive; got 0\.0"):
+        with pytest.raises(ValueError, match=r"speed must be positive and finite; got 0\.0"):
             on_virtual_clock(body)
 
     def test_its_odometer_counts_every_move_to_its_end(self) -> None:

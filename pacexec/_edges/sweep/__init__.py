@@ -21,9 +21,11 @@ noisy than the means. The scenario's own ``seed``, ``true_width``, ``clock`` and
 
 The reference at each p is the optimal plan's expected cost with zero planning time
 (:func:`~pacexec.optimal_plan`), an expectation over the prior. A strategy's ratio to it is its
-mean over the sampled worlds with the gate's true passability as a control variate (its
-expectation is exactly p; most of a mission time's spread is gate versus detour), divided by
-the reference; its 95 % interval is several times narrower than the plain mean's.
+mean over the sampled worlds stratified by the gate's true passability (the strata's
+probabilities are exactly p and 1 - p; most of a mission time's spread is gate versus detour),
+divided by the reference: unbiased at every sample size, ``n/a`` when no sampled world fell in
+a stratum, and its 95 % interval several times narrower than the plain mean's
+(:meth:`MeanCI.stratified`). The table warns of a ratio below 1 beyond its interval.
 The Gaussian prior allows a width ``<= 0`` (at p = 0.05 about 3 % of the worlds); such a gate
 is simply impassable, and the worlds are kept so that the sample follows the prior that the
 optimal reference integrates over (a sampled width is not validated as a given one would be).
@@ -35,7 +37,10 @@ wherever and in whatever order they ran. With ``--out DIR`` each finished task i
 ``DIR/results.jsonl`` as one whole line (flushed at once); a sweep started again with the same
 folder skips the tasks found there (resume), and refuses a folder that holds a sweep of other
 parameters (``DIR/sweep.json``: a digest of the scenario but its p, of the seed, the strategies
-and pacexec's version). More samples or other p values reuse what is there. The digest cannot
+and pacexec's version; every line carries it too, so a folder without ``sweep.json`` cannot
+adopt another sweep's rows). A last line torn by a crash is dropped and its task run again; a
+line that is not a record refuses the folder in one line (:mod:`.store`). More samples or other
+p values reuse what is there. The digest cannot
 see a change of pacexec's code within a version: after changing the planner, use a new folder.
 
 Modules, in the order a sweep uses them:

@@ -21,9 +21,11 @@ class SweepPoint:
     mission_time: dict[str, MeanCI]
     """Plain sample means per strategy."""
     controlled: dict[str, MeanCI]
-    """The same expectations with the gate's true passability as a control variate (its
-    expectation is exactly p): most of a mission time's spread is detour versus gate, so these
-    intervals are several times narrower. Ratios to the optimal reference use these."""
+    """The same expectations stratified by the gate's true passability, whose probability is
+    exactly p (:meth:`MeanCI.stratified`; the control-variate estimate with passability as the
+    control, made unbiased at every sample size): most of a mission time's spread is detour
+    versus gate, so these intervals are several times narrower. NaN when no sampled world fell
+    in a stratum. Ratios to the optimal reference use these."""
     saved: MeanCI | None
     """sequential - parallel, paired by world (None unless both strategies ran)."""
     optimal_cost: float
@@ -36,8 +38,18 @@ class SweepPoint:
         return next(iter(self.mission_time.values())).n
 
     def ratio_to_optimal(self, strategy: str) -> MeanCI:
-        """Mean mission time (controlled) over the optimal reference, with its 95% interval."""
+        """Mean mission time (stratified) over the optimal reference, with its 95% interval."""
         return self.controlled[strategy].scaled(1.0 / self.optimal_cost)
+
+    def below_optimum(self, strategy: str) -> bool:
+        """Whether the ratio to the optimum lies below 1 beyond its 95% interval.
+
+        The optimum is the least expected mission time (free planning), so a strategy's mean
+        can fall below it only by chance (for a 95% interval, about 1 in 40 per cell) or
+        through a bug; the table warns of every such cell.
+        """
+        ratio = self.ratio_to_optimal(strategy)
+        return ratio.mean + ratio.half_width < 1.0
 
 
 def optimal_costs(scenario: Scenario, p_values: Iterable[float]) -> dict[float, float]:
@@ -71,9 +83,9 @@ def aggregate(
         at_p = [r for r in ordered if r.p == p]
         times = {s: MeanCI.of(r.mission(s).mission_time for r in at_p) for s in spec.strategies}
         width = spec.scenario.world.robot_width
-        passable = [float(r.true_width > width) for r in at_p]
+        passable = [r.true_width > width for r in at_p]
         controlled = {
-            s: MeanCI.controlled((r.mission(s).mission_time for r in at_p), passable, p)
+            s: MeanCI.stratified((r.mission(s).mission_time for r in at_p), passable, p)
             for s in spec.strategies
         }
         saved = None

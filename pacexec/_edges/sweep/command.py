@@ -8,8 +8,9 @@ from pathlib import Path
 from typing import TextIO
 
 from ..._errors import ScenarioError
+from ..outputs import PLOT_FORMATS, check_output
 from ..plot import require_matplotlib
-from ..scenario import load_scenario
+from ..scenario import Scenario, load_scenario
 from .figure import plot_saving
 from .run import run_sweep
 from .runners import dask_runner, process_pool_runner
@@ -66,17 +67,6 @@ def add_sweep_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def _writable(option: str, value: str | None) -> Path | None:
-    if value is None:
-        return None
-    path = Path(value)
-    if not path.parent.is_dir():
-        raise ScenarioError(option, f"no such folder: {path.parent}")
-    if path.is_dir():
-        raise ScenarioError(option, f"{path} is a folder, expected a file")
-    return path
-
-
 def sweep_command(args: argparse.Namespace, out: TextIO) -> int:
     """Run ``pacexec sweep`` from parsed arguments; mistakes raise ScenarioError (exit 2)."""
     # Everything a user can get wrong is checked before the first task runs.
@@ -95,14 +85,13 @@ def sweep_command(args: argparse.Namespace, out: TextIO) -> int:
         if args.scheduler is not None
         else process_pool_runner(args.workers)
     )
-    csv_path = _writable("--csv", args.csv)
-    plot_path = _writable("--plot", args.plot)
+    folder = Path(args.out) if args.out is not None else None
+    csv_path, plot_path = _check_outputs(args, scenario, folder)
     if plot_path is not None:
         try:
             require_matplotlib()
         except ImportError as exc:
             raise ScenarioError("--plot", str(exc)) from None
-    folder = Path(args.out) if args.out is not None else None
     if folder is not None:
         ResultStore(folder, spec)  # refuses a folder of another sweep now, not after the run
     try:
@@ -113,18 +102,40 @@ def sweep_command(args: argparse.Namespace, out: TextIO) -> int:
         raise
     strategies = list(spec.strategies)
     # The files first: a reader that closes the pipe early (`| head`) must not cost them.
-    if csv_path is not None:
-        write_csv(done.points, strategies, csv_path)
-    if plot_path is not None:
-        plot_saving(
-            done.points,
-            plot_path,
-            title=f"{Path(args.scenario).name}: N = {spec.samples} worlds per p, seed {spec.seed}",
-        )
+    failed = False  # an output that could not be written (a full disk): exit status 1
+    try:
+        if csv_path is not None:
+            write_csv(done.points, strategies, csv_path)
+        if plot_path is not None:
+            title = f"{Path(args.scenario).name}: N = {spec.samples} worlds per p, seed {spec.seed}"
+            plot_saving(done.points, plot_path, title=title)
+    except OSError as exc:
+        failed = True
+        print(f"pacexec sweep: cannot write {exc.filename or 'an output'}: {exc.strerror or exc}"
+              "; the table is printed", file=sys.stderr)  # fmt: skip
     print(
         f"{args.scenario}: {len(spec.p_values)} p values x {spec.samples} worlds, seed "
         f"{spec.seed}, {len(spec.tasks())} tasks ({done.ran} run, {done.resumed} resumed)",
         file=out,
     )
     print(format_table(done.points, strategies), file=out)
-    return 1 if any(pt.faults for pt in done.points) else 0
+    return 1 if failed or any(pt.faults for pt in done.points) else 0
+
+
+def _check_outputs(
+    args: argparse.Namespace, scenario: Scenario, folder: Path | None
+) -> tuple[Path | None, Path | None]:
+    """The --csv and --plot paths, checked before the first task (a mistake: exit 2)."""
+    inputs: dict[str, str | Path | None] = {
+        "the scenario": args.scenario,
+        "planner.data": scenario.planner.data,
+        "the store's results": None if folder is None else folder / "results.jsonl",
+    }
+    csv_path = None if args.csv is None else check_output("--csv", args.csv, inputs=inputs)
+    inputs["the --csv file"] = csv_path
+    plot_path = (
+        None
+        if args.plot is None
+        else check_output("--plot", args.plot, inputs=inputs, formats=PLOT_FORMATS)
+    )
+    return csv_path, plot_path

@@ -5,6 +5,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from pathlib import Path
 
+from ..outputs import save_figure
 from ..plot import require_matplotlib
 from .aggregation import SweepPoint
 
@@ -65,6 +66,4 @@ def plot_saving(points: Sequence[SweepPoint], path: Path, *, title: str | None =
     ax_ratio.legend(fontsize=8)
     if title:
         fig.suptitle(title, fontsize=10)
-    out = Path(path)
-    fig.savefig(out, dpi=110)
-    return out
+    return save_figure(fig, path)

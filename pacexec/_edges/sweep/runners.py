@@ -10,6 +10,7 @@ import concurrent.futures
 import multiprocessing
 import os
 import signal
+import threading
 from collections.abc import Callable, Iterator, Sequence
 from typing import TYPE_CHECKING, Any
 
@@ -44,9 +45,27 @@ def _run_batch(spec: SweepSpec, tasks: Sequence[SweepTask]) -> list[TaskResult]:
     return [run_task(spec, task) for task in tasks]
 
 
-def _quiet_worker() -> None:
-    """Ctrl-C is the parent's to handle: a worker ignores it (no traceback per worker)."""
+#: How often [s] a pool worker checks that the process that started it is still alive.
+ORPHAN_POLL = 0.25
+
+
+def _pool_worker(parent: int) -> None:
+    """A pool worker's start: Ctrl-C is the parent's, and the worker dies with its parent.
+
+    Ctrl-C is ignored (no traceback per worker). A daemon thread watches the parent: once the
+    worker's parent process is no longer ``parent`` (it died, even by ``kill -9``, and the
+    worker was handed to init), the worker exits at once, whatever task it is running. The
+    resource tracker, whose pipe the workers held open too, then exits by itself.
+    """
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    threading.Thread(target=_watch_parent, args=(parent,), daemon=True).start()
+
+
+def _watch_parent(parent: int) -> None:
+    pause = threading.Event()  # never set: its wait is a sleep that reads no clock
+    while os.getppid() == parent:
+        pause.wait(ORPHAN_POLL)
+    os._exit(70)  # no cleanup to run: the results were the parent's to keep
 
 
 def available_cores() -> int:
@@ -75,7 +94,8 @@ def process_pool_runner(workers: int | None = None, *, batch: int | None = None)
         pool = concurrent.futures.ProcessPoolExecutor(
             max_workers=count,
             mp_context=multiprocessing.get_context("spawn"),
-            initializer=_quiet_worker,
+            initializer=_pool_worker,
+            initargs=(os.getpid(),),
         )
         try:
             futures = [

@@ -8,12 +8,13 @@ import math
 from dataclasses import dataclass
 from importlib.metadata import version
 
-from ..._errors import ScenarioError
+from ..._errors import ScenarioError, excerpt
 from ..._executive import STRATEGY_NAMES
 from ..scenario import Scenario
 
 __all__ = [
     "DEFAULT_P",
+    "MAX_TASKS",
     "RESULTS_FORMAT",
     "STRATEGY_NAMES",
     "SweepSpec",
@@ -22,10 +23,14 @@ __all__ = [
 ]
 
 #: Bumped when the meaning of a stored task result changes; a resume with another version refuses.
-RESULTS_FORMAT = 3
+RESULTS_FORMAT = 4
 
 #: The p values of ``--p`` by default: the paper's Fig. 12 axis.
 DEFAULT_P = "0.05:0.95:0.05"
+
+#: The most tasks (p values x samples) one sweep may have: ten times the README's headline
+#: sweep of 19 x 500 and more. Each task's result is held in memory (about 2 kB).
+MAX_TASKS = 100_000
 
 
 def parse_p_range(text: str) -> tuple[float, ...]:
@@ -36,21 +41,30 @@ def parse_p_range(text: str) -> tuple[float, ...]:
             if not step > 0.0 or stop < start:
                 raise ValueError
             count = math.floor((stop - start) / step + 1e-9) + 1
+            if count > MAX_TASKS:
+                raise OverflowError(count)
             # Rounding to 10 decimals keeps 0.05 * 3 from printing as 0.15000000000000002.
             values = tuple(round(start + i * step, 10) for i in range(count))
         else:
             values = tuple(float(part) for part in text.split(","))
+    except OverflowError as exc:
+        raise ScenarioError(
+            "--p", f"{excerpt(text)} gives {exc.args[0]:.3g} p values; expected at most "
+            f"{MAX_TASKS:,} tasks in all (a larger step)",
+        ) from None  # fmt: skip
     except ValueError:
         raise ScenarioError(
             "--p",
             f"expected start:stop:step (step > 0, stop >= start) or a comma-separated "
-            f"list, got {text!r}",
+            f"list, got {excerpt(text)}",
         ) from None
     bad = [v for v in values if not 0.0 < v < 1.0]
     if bad or not values:
-        raise ScenarioError("--p", f"every p must lie strictly between 0 and 1, got {text!r}")
+        raise ScenarioError(
+            "--p", f"every p must lie strictly between 0 and 1, got {excerpt(text)}"
+        )
     if len(set(values)) != len(values):
-        raise ScenarioError("--p", f"p values must be distinct, got {text!r}")
+        raise ScenarioError("--p", f"p values must be distinct, got {excerpt(text)}")
     return values
 
 
@@ -76,6 +90,13 @@ class SweepSpec:
     def __post_init__(self) -> None:
         if self.samples < 1:
             raise ScenarioError("--samples", f"must be at least 1, got {self.samples}")
+        if len(self.p_values) * self.samples > MAX_TASKS:
+            raise ScenarioError(
+                "--samples",
+                f"{len(self.p_values)} p values x {self.samples:,} worlds = "
+                f"{len(self.p_values) * self.samples:,} tasks; expected at most {MAX_TASKS:,} "
+                "(fewer samples or p values)",
+            )
         if self.seed < 0:
             raise ScenarioError("--seed", f"must be >= 0, got {self.seed}")
         unknown = [s for s in self.strategies if s not in STRATEGY_NAMES]

@@ -1,11 +1,26 @@
-"""The store that makes a sweep resumable: one finished task a line, and its fingerprint."""
+"""The store that makes a sweep resumable: one finished task a line, each with its sweep's digest.
+
+``results.jsonl`` holds one JSON object a line: a task's result and ``spec``, the fingerprint
+of the sweep that made it (:meth:`SweepSpec.fingerprint`), so the results say which sweep they
+belong to whatever the folder holds beside them; ``sweep.json`` repeats the fingerprint for a
+reader. Reading the store (:meth:`ResultStore.load`):
+
+- a last line without its newline is a record torn by a crash (a write cut short at any byte):
+  it is dropped, the file cut back to its last whole line, and stderr says so; its task runs
+  again;
+- a whole line that is not a task record (garbage, a line from an appended torn one), or the
+  record of another sweep, refuses the store in one line (:class:`ScenarioError`, exit 2) that
+  names the file and the line: nothing is run, nothing is overwritten.
+"""
 
 from __future__ import annotations
 
 import json
+import sys
 from pathlib import Path
+from typing import TextIO
 
-from ..._errors import ScenarioError
+from ..._errors import ScenarioError, excerpt
 from .results import TaskResult
 from .spec import SweepSpec
 
@@ -19,19 +34,20 @@ class ResultStore:
         self.folder = folder
         self.path = folder / "results.jsonl"
         header = folder / "sweep.json"
-        fingerprint = spec.fingerprint()
+        self.fingerprint = fingerprint = spec.fingerprint()
         if folder.exists() and not folder.is_dir():
             raise ScenarioError("--out", f"{folder} is not a folder")
         if header.exists():
             try:
                 stored = json.loads(header.read_text()).get("fingerprint")
-            except (json.JSONDecodeError, AttributeError):
+            except (json.JSONDecodeError, AttributeError, UnicodeDecodeError):
                 stored = None
             if stored != fingerprint:
                 raise ScenarioError(
                     "--out",
-                    f"{folder} holds a sweep of other parameters (fingerprint {stored}, this "
-                    f"sweep {fingerprint}); choose another folder or delete it",
+                    f"{folder} holds a sweep of other parameters (fingerprint "
+                    f"{excerpt(stored)}, this sweep {fingerprint}); choose another folder or "
+                    "delete it",
                 )
         else:
             try:
@@ -40,20 +56,53 @@ class ResultStore:
             except OSError as exc:
                 raise ScenarioError("--out", f"cannot write {folder}: {exc.strerror}") from None
 
-    def load(self) -> list[TaskResult]:
-        """The finished tasks (a last line cut short by an interrupted run is not one)."""
-        if not self.path.exists():
+    def load(self, *, warnings: TextIO | None = None) -> list[TaskResult]:
+        """The finished tasks of this sweep; a torn last record is dropped (said on stderr)."""
+        try:
+            data = self.path.read_bytes()
+        except FileNotFoundError:
             return []
+        whole = data.rfind(b"\n") + 1  # the bytes up to the last newline
+        if whole < len(data):
+            try:
+                with self.path.open("r+b") as handle:
+                    handle.truncate(whole)
+            except OSError as exc:
+                raise ScenarioError("--out", f"cannot write {self.path}: {exc.strerror}") from None
+            print(
+                f"pacexec sweep: {self.path}: dropped a torn last record ({len(data) - whole} "
+                "bytes, from a run that stopped while writing); its task runs again",
+                file=warnings or sys.stderr,
+            )
         results: dict[tuple[float, int], TaskResult] = {}
-        with self.path.open(encoding="utf-8") as handle:
-            for line in handle:
-                if line.endswith("\n"):
-                    result = TaskResult.from_json(line)
-                    results.setdefault(result.key, result)
+        for number, line in enumerate(data[:whole].splitlines(), start=1):
+            result = self._record(number, line)
+            results.setdefault(result.key, result)
         return list(results.values())
 
+    def _record(self, number: int, line: bytes) -> TaskResult:
+        where = f"{self.path}, line {number}"
+        try:
+            document = json.loads(line)
+            spec = document.get("spec") if isinstance(document, dict) else None
+            result = TaskResult.from_json(line.decode()) if spec == self.fingerprint else None
+        except (ValueError, KeyError, TypeError, AttributeError) as exc:
+            raise ScenarioError(
+                "--out",
+                f"{where}: not a task record ({type(exc).__name__}: {excerpt(str(exc))}); "
+                f"got {excerpt(line)}; remove the line, or choose another folder",
+            ) from None
+        if result is None:
+            raise ScenarioError(
+                "--out",
+                f"{where}: a result of another sweep (fingerprint {excerpt(spec)}, this sweep "
+                f"{self.fingerprint}); choose another folder or delete it",
+            )
+        return result
+
     def append(self, result: TaskResult) -> None:
-        """Add one finished task: one whole line, flushed at once."""
+        """Add one finished task: one whole line with this sweep's fingerprint, flushed at once."""
+        document = {"spec": self.fingerprint, **json.loads(result.to_json())}
         with self.path.open("a", encoding="utf-8") as handle:
-            handle.write(result.to_json() + "\n")
+            handle.write(json.dumps(document, sort_keys=True) + "\n")
             handle.flush()

@@ -6,22 +6,24 @@ import csv
 from collections.abc import Sequence
 from pathlib import Path
 
+from ..outputs import AtomicOutput
 from .aggregation import SweepPoint
-from .confidence import CONTROL_MIN_SAMPLES
+from .confidence import STRATA
 
 __all__ = ["format_table", "write_csv"]
 
 
 def write_csv(points: Sequence[SweepPoint], strategies: Sequence[str], path: Path) -> None:
-    """One row per p: per strategy the plain mean and its 95% CI half-width, the controlled
+    """One row per p: per strategy the plain mean and its 95% CI half-width, the stratified
     mean (:attr:`SweepPoint.controlled`) and its half-width, and the ratio to the optimal
-    reference with its half-width; then the paired saving (sequential - parallel) and faults."""
+    reference with its half-width (``nan`` when a stratum has no world); then the paired saving
+    (sequential - parallel), the faults and the worlds in each stratum."""
     header = ["p", "samples", "optimal_cost"]
     for s in strategies:
         header += [f"{s}_mean", f"{s}_ci95", f"{s}_cv_mean", f"{s}_cv_ci95"]
         header += [f"{s}_ratio", f"{s}_ratio_ci95"]
-    header += ["saved_mean", "saved_ci95", "faults"]
-    with path.open("w", newline="", encoding="utf-8") as handle:
+    header += ["saved_mean", "saved_ci95", "faults", *(f"n_{name}" for name in STRATA)]
+    with AtomicOutput(path, newline="") as handle:
         writer = csv.writer(handle, lineterminator="\n")
         writer.writerow(header)
         for pt in points:
@@ -33,11 +35,22 @@ def write_csv(points: Sequence[SweepPoint], strategies: Sequence[str], path: Pat
             saved = pt.saved
             row += [f"{saved.mean:.6f}", f"{saved.half_width:.6f}"] if saved else ["", ""]
             row.append(pt.faults)
+            row += list(_strata(pt))
             writer.writerow(row)
 
 
+def _strata(pt: SweepPoint) -> tuple[int, int]:
+    strata = next(iter(pt.controlled.values())).strata
+    return (0, 0) if strata is None else strata
+
+
 def format_table(points: Sequence[SweepPoint], strategies: Sequence[str]) -> str:
-    """Two blocks: mean mission times (95% CI) with the paired saving; ratios to optimal."""
+    """Two blocks: mean mission times (95% CI) with the paired saving; ratios to optimal.
+
+    Both give the stratified means (:attr:`SweepPoint.controlled`): ``n/a`` where a stratum has
+    no world, ``!`` and a warning where a mean lies below the optimum beyond its interval, and
+    a note in plain words for each stratum with fewer than two worlds.
+    """
     has_saved = all(pt.saved is not None for pt in points)
     head = f"{'p':>5} {'optimal':>8}" + "".join(f" {s:>15}" for s in strategies)
     lines = [
@@ -47,22 +60,60 @@ def format_table(points: Sequence[SweepPoint], strategies: Sequence[str]) -> str
     for pt in points:
         line = f"{pt.p:>5g} {pt.optimal_cost:>8.2f}"
         for s in strategies:
-            m = pt.mission_time[s]
-            line += f" {m.mean:>8.2f} ±{m.half_width:>5.2f}"
+            m = pt.controlled[s]
+            below = pt.below_optimum(s)
+            cell = f"{m.mean:>8.2f} ±{m.half_width:>5.2f}" if not m.empty_strata else "n/a"
+            line += f"{'!' if below else ' '}{cell:>15}"
         if pt.saved is not None:
             line += f" {pt.saved.mean:>8.2f} ±{pt.saved.half_width:>5.2f}"
         if pt.faults:
             line += f"  [{pt.faults} faults]"
         lines.append(line)
     lines += [
+        "(means stratified by the gate's true passability, weights p and 1 - p; the saving is "
+        "the paired sample mean)",
         "",
-        "mean mission time / optimal reference ± 95% CI (passability as control variate from "
-        f"{CONTROL_MIN_SAMPLES} worlds a p on)",
-        f"{'p':>5}" + "".join(f" {s:>15}" for s in strategies),
+        "mean mission time / optimal reference ± 95% CI (the optimum: the least expected time, "
+        "planning free);",
+        "worlds: how many sampled were passable/impassable",
+        f"{'p':>5}" + "".join(f" {s:>15}" for s in strategies) + f" {'worlds':>9}",
     ]
+    notes: list[str] = []
     for pt in points:
-        ratios = (pt.ratio_to_optimal(s) for s in strategies)
-        lines.append(
-            f"{pt.p:>5g}" + "".join(f" {r.mean:>8.4f} ±{r.half_width:>5.3f}" for r in ratios)
-        )
-    return "\n".join(lines)
+        line = f"{pt.p:>5g}"
+        for s in strategies:
+            r = pt.ratio_to_optimal(s)
+            if r.empty_strata:
+                line += f" {'n/a':>15}"
+                continue
+            below = pt.below_optimum(s)
+            line += f"{'!' if below else ' '}{r.mean:>8.4f} ±{r.half_width:>5.3f}"
+            if below:
+                notes.append(
+                    f"WARNING: {s} at p {pt.p:g} is {r.mean:.4f} ± {r.half_width:.3f} of the "
+                    "optimum, below 1 beyond its 95% CI: a sampling accident (about 1 in 40 "
+                    "cells) or a bug"
+                )
+        n_pass, n_imp = _strata(pt)
+        lines.append(line + f" {f'{n_pass}/{n_imp}':>9}")
+        notes += _stratum_notes(pt)
+    return "\n".join(lines + notes)
+
+
+def _stratum_notes(pt: SweepPoint) -> list[str]:
+    """Plain words for a stratum without a world, or with one only (no interval then)."""
+    counts = dict(zip(STRATA, _strata(pt), strict=True))
+    weight = {"passable": pt.p, "impassable": 1.0 - pt.p}
+    notes = []
+    for name, count in counts.items():
+        if count == 0:
+            notes.append(
+                f"p {pt.p:g}: no {name} world among the {pt.n} sampled (each is {name} with "
+                f"probability {weight[name]:.2f}): no unbiased ratio (n/a); sample more worlds"
+            )
+        elif count == 1:
+            notes.append(
+                f"p {pt.p:g}: one {name} world only: its spread, and so the interval, is "
+                "unknown (± inf); sample more worlds"
+            )
+    return notes

@@ -18,9 +18,8 @@ from ..._model.world import (
     World,
     check_belief,
     check_on_corridor,
-    detour_cost,
+    look_cost,
     outcomes,
-    pass_cost,
     posterior,
     vision_sigma,
 )
@@ -226,12 +225,7 @@ class OptimalPolicy:
         x = float(self._grid[index])
         s = float(self._noise[index])
         out = outcomes(world, mu, sigma, x)
-        cost: FloatArray = (
-            (x - origin) / world.v_max
-            + world.t_obs
-            + out.p_pass * pass_cost(world, x)
-            + out.p_imp * detour_cost(world, x)
-        )
+        cost = look_cost(world, origin, x, out.p_pass, out.p_imp)
         # Mirror the interval onto the lower tail, where ndtr/ndtri keep their relative
         # precision.
         a = (out.z_lo - mu) / out.pred_sd
@@ -258,13 +252,7 @@ class OptimalPolicy:
         if self._noise[index] == 0.0:
             out = outcomes(world, mu, sigma, float(self._grid[index]))
             x = float(self._grid[index])
-            exact: FloatArray = (
-                (x - origin) / world.v_max
-                + world.t_obs
-                + out.p_pass * pass_cost(world, x)
-                + out.p_imp * detour_cost(world, x)
-            )
-            return exact
+            return look_cost(world, origin, x, out.p_pass, out.p_imp)
         cost, p_unknown, precision, u1 = self._unknown_kernel(origin, index, mu, sigma)
         continuation: FloatArray = self._interpolate(index, precision, u1) @ self._gl_weights
         total: FloatArray = cost + p_unknown * continuation
