@@ -1,7 +1,7 @@
 """Wall clock versus virtual clock: the same missions, the same decisions, at the same instants.
 
 Usage: ``.venv/bin/python benchmarks/wall_vs_virtual.py [--scenario FILE] [--seeds 0 1]
-[--strategies parallel sequential] [--concurrent 2] [--repeat 20]``
+[--strategies parallel sequential hiding] [--concurrent 2] [--repeat 20]``
 
 Each (strategy, seed) mission of the scenario (default ``scenarios/default.yaml``: a mission
 takes 40-120 s of robot time) runs once on asyncio's own loop (``clock="wall"``: real sleeps,
@@ -64,6 +64,7 @@ TIMED = frozenset(
     {
         "t", "x", "eta", "d_to_min", "penalty", "mission_time", "motion_time", "idle_time",
         "planning_time", "observation_time", "waiting_time", "distance", "position", "clock",
+        "began", "ended",
     }
 )  # fmt: skip
 
@@ -165,7 +166,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--scenario", default=str(ROOT / "scenarios" / "default.yaml"))
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1])
-    parser.add_argument("--strategies", nargs="+", default=["parallel", "sequential"])
+    parser.add_argument("--strategies", nargs="+", default=["parallel", "sequential", "hiding"])
     parser.add_argument("--concurrent", type=int, default=2, help="wall missions at once")
     parser.add_argument("--repeat", type=int, default=20, help="virtual runs timed per mission")
     parser.add_argument(

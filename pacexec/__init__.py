@@ -14,7 +14,8 @@ Clock (``pacexec._clock``; the low-level names also in :mod:`pacexec.lowlevel`)
 Model (``pacexec._model``)
     :class:`World`, :class:`Belief`, :data:`Classification`
 Planning (``pacexec._planning``)
-    :class:`AnytimePlanner`, :class:`PlannerSettings`, :class:`KnnPredictor`,
+    :class:`AnytimePlanner`, :class:`SlicedPlanner` (a sliced first cycle, planning while
+    acting), :class:`PlannerSettings`, :class:`KnnPredictor`,
     :class:`DataSet`, :func:`default_predictor`, :func:`optimal_plan`, :class:`OptimalResult`;
     the protocols :class:`Planner`, :class:`PlanningEpisode` and their :class:`CycleReport`
 Robot (``pacexec._robot``)
@@ -24,8 +25,9 @@ Executive (``pacexec._executive``)
     :class:`Executive`, :class:`Strategy`, :data:`STRATEGIES`, :func:`get_strategy`; the
     criteria :class:`Consistency`, :class:`Commitment`, :func:`assess`, :class:`CycleView`,
     :class:`Verdict`, :func:`paper_commitment`, :func:`sequential_commitment`,
-    :func:`free_commitment`, :func:`towards_target_min`, :func:`stand_still`,
-    :func:`towards_p_star`; the results :class:`MissionResult`, :class:`Observation`,
+    :func:`free_commitment`, :func:`hiding_commitment`, :func:`goodwin_commitment`,
+    :func:`towards_target_min`, :func:`stand_still`, :func:`towards_p_star`,
+    :func:`towards_fp_star_goodwin`; the results :class:`MissionResult`, :class:`Observation`,
     :class:`CycleRecord`; the :class:`EventSink` protocol its events go to
 Edges (``pacexec._edges``)
     :class:`Scenario`, :func:`load_scenario`, :func:`parse_scenario`, :func:`scenario_schema`,
@@ -108,9 +110,12 @@ from ._executive import Verdict as Verdict
 from ._executive import assess as assess
 from ._executive import free_commitment as free_commitment
 from ._executive import get_strategy as get_strategy
+from ._executive import goodwin_commitment as goodwin_commitment
+from ._executive import hiding_commitment as hiding_commitment
 from ._executive import paper_commitment as paper_commitment
 from ._executive import sequential_commitment as sequential_commitment
 from ._executive import stand_still as stand_still
+from ._executive import towards_fp_star_goodwin as towards_fp_star_goodwin
 from ._executive import towards_p_star as towards_p_star
 from ._executive import towards_target_min as towards_target_min
 
@@ -127,6 +132,7 @@ from ._planning import KnnPredictor as KnnPredictor
 from ._planning import Planner as Planner
 from ._planning import PlannerSettings as PlannerSettings
 from ._planning import PlanningEpisode as PlanningEpisode
+from ._planning import SlicedPlanner as SlicedPlanner
 from ._planning import default_predictor as default_predictor
 from ._planning.optimal import OptimalResult as OptimalResult
 from ._planning.optimal import optimal_plan as optimal_plan
@@ -183,6 +189,7 @@ __all__ = [
     "Scenario",
     "ScenarioError",
     "SimulatedRobot",
+    "SlicedPlanner",
     "Strategy",
     "Tee",
     "Trace",
@@ -197,6 +204,8 @@ __all__ = [
     "default_predictor",
     "free_commitment",
     "get_strategy",
+    "goodwin_commitment",
+    "hiding_commitment",
     "hold",
     "is_virtual",
     "load_scenario",
@@ -210,6 +219,7 @@ __all__ = [
     "scenario_schema",
     "sequential_commitment",
     "stand_still",
+    "towards_fp_star_goodwin",
     "towards_p_star",
     "towards_target_min",
 ]

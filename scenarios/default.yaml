@@ -1,8 +1,11 @@
 # The default mission: the model page's world (Miura & Shirai 1998, Fig. 7) with every
 # parameter written out, and the paper's middle case, an initial p_passable of 0.4.
-# Shows: the parallel method at work: the robot drives towards the nearest subgoal candidate
-# while the planner narrows the FSS, and commits when more thinking would cost more than it
-# saves. Try `python -m pacexec scenarios/default.yaml --strategy all`.
+# Shows: planning hidden behind acting (the hiding strategy, model page section 7): the first
+# cycle comes in one-candidate slices, so the robot drives towards the nearest subgoal candidate
+# almost at once while the planner narrows the FSS, commits when more thinking would cost more
+# than it saves, and prepares the next episode while it drives and observes. The paper's
+# parallel method is `--strategy parallel`; try `python -m pacexec scenarios/default.yaml
+# --strategy all`.
 description: the model page's defaults, initial p_passable 0.4
 world:
   x0: 0.0           # start of the robot [m]
@@ -20,7 +23,7 @@ world:
   k: 2.0            # confidence multiplier of the classification
 true_width: null    # null: sampled from the prior with the seed
 seed: 0
-strategy: parallel
+strategy: hiding
 clock: virtual
 planner:
   n_grid: 21        # candidate observation points on [x0, x*]

@@ -248,6 +248,9 @@ def _report(
         return
     if len(results) == 1 and args.strategy != "all":
         print(_human(results[0], args.scenario, scenario, faults or {}), file=out)
+        versus = _versus_sequential(results[0], scenario)
+        if versus:
+            print(versus, file=out)
     else:
         print(_table(results, args.scenario, scenario), file=out)
 
@@ -289,6 +292,22 @@ def _human(result: Any, name: str, scenario: Any, faults: dict[str, str]) -> str
     return "\n".join(lines)
 
 
+def _versus_sequential(result: Any, scenario: Any) -> str:
+    """One line: what the sequential method takes on the same world, and the time saved."""
+    if result.strategy == "sequential" or result.outcome != "normal":
+        return ""
+    from .mission import run_mission_sync  # noqa: PLC0415
+
+    baseline = run_mission_sync(
+        scenario, strategy="sequential", clock="virtual", true_width=result.true_width
+    )
+    saved = baseline.mission_time - result.mission_time
+    return (
+        f"  versus     sequential takes {baseline.mission_time:.2f} s on the same world: "
+        f"{result.strategy} saved {saved:.2f} s"
+    )
+
+
 def _plural(count: int, noun: str) -> str:
     return f"{count} {noun}{'' if count == 1 else 's'}"
 
@@ -298,14 +317,14 @@ def _table(results: Sequence[Any], name: str, scenario: Any) -> str:
     lines = [
         f"{name}: {first.clock} clock, seed {first.seed}",
         f"  {_width_line(first, scenario)}",
-        f"  {'strategy':<11}{'mission':>9}{'planning':>10}{'idle':>8}{'distance':>10}"
+        f"  {'strategy':<15}{'mission':>9}{'planning':>10}{'idle':>8}{'distance':>10}"
         f"{'cycles':>8}  {'route':<7}observed",
     ]
     for r in results:
         where = ", ".join(f"{o.position:.2f} {o.classification}" for o in r.observations)
         outcome = "" if r.outcome == "normal" else f"  [{r.outcome}: {r.cause}]"
         lines.append(
-            f"  {r.strategy:<11}{r.mission_time:>8.2f}s{r.planning_time:>9.2f}s"
+            f"  {r.strategy:<15}{r.mission_time:>8.2f}s{r.planning_time:>9.2f}s"
             f"{r.idle_time:>7.2f}s{r.distance:>9.2f}m{r.cycles:>8}  {r.route or '-':<7}"
             f"{where}{outcome}"
         )

@@ -76,6 +76,14 @@ _LINES: dict[str, Callable[[Mapping[str, Any]], str]] = {
     "observation-failed": lambda f: (
         f"observation failed (try {f.get('attempt')} of {f.get('tries')}): {f.get('error')}"
     ),
+    "preparation": lambda f: (
+        f"preparation ran {f.get('began', 0):.2f}-{f.get('ended', 0):.2f} s: "
+        f"{f.get('evaluations')} evaluations, {f.get('bins')} bins"
+    ),
+    "prepared": lambda f: f"prepared: z={f.get('z', 0):.3f} m -> hint {_m(f.get('hint'))}",
+    "prepared-episode": lambda f: (
+        f"episode {f.get('episode')} starts from the prepared hint {_m(f.get('hint'))}"
+    ),
     "fallback": lambda f: f"fallback: the feasible plan, observe at {_m(f.get('target'))}",
     "route": lambda f: f"route {f.get('route')} ({f.get('reason')})",
     "blocked": lambda _f: "blocked at the gate: it is too narrow",

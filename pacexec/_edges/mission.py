@@ -16,7 +16,14 @@ from .._planning import Planner, Timing
 from .._robot import FaultyRobot, Robot, SimulatedRobot
 from .scenario import Scenario
 
-__all__ = ["Mission", "PlannerFactory", "anytime_planner", "run_mission", "run_mission_sync"]
+__all__ = [
+    "Mission",
+    "PlannerFactory",
+    "anytime_planner",
+    "run_mission",
+    "run_mission_sync",
+    "sliced_planner_factory",
+]
 
 
 PlannerFactory = Callable[[World, Timing, Scenario], Planner]
@@ -37,13 +44,39 @@ def anytime_planner(world: World, timing: Timing, scenario: Scenario) -> Planner
     return planner
 
 
+def sliced_planner_factory(
+    guess: Literal["coarse", "nearest"] = "coarse",
+    confirm: Literal["bracket", "likely"] = "bracket",
+) -> PlannerFactory:
+    """A planner factory making :class:`~pacexec.SlicedPlanner` (model page, section 7)."""
+
+    def factory(world: World, timing: Timing, scenario: Scenario) -> Planner:
+        from .._planning.predictor import DataSet, KnnPredictor  # noqa: PLC0415
+        from .._planning.slicing import SlicedPlanner  # noqa: PLC0415
+
+        settings = scenario.planner
+        predictor = None if settings.data is None else KnnPredictor(DataSet.load(settings.data))
+        planner: Planner = SlicedPlanner(
+            world,
+            predictor,
+            settings=settings.model_copy(update={"timing": timing}),
+            guess=guess,
+            confirm=confirm,
+        )
+        return planner
+
+    return factory
+
+
 class Mission:
     """A simulated mission built from a scenario: a :class:`SimulatedRobot`, a planner, an
     :class:`Executive`.
 
     ``seed`` and ``true_width`` override the scenario's; without a true width (in either) the
     width is sampled from the prior with the seed (:meth:`Scenario.random_streams`). ``planner``
-    replaces the factory of the planner (tests pass a scripted one). The scenario's ``faults:``
+    replaces the factory of the planner (tests pass a scripted one); without it a strategy with
+    ``slicing`` plans with :func:`sliced_planner_factory`, the others with
+    :func:`anytime_planner`. The scenario's ``faults:``
     wrap the robot in a :class:`~pacexec.FaultyRobot` (seeded by the plan's seed, else the
     mission's); :attr:`robot` stays the simulated robot itself.
     """
@@ -69,7 +102,10 @@ class Mission:
         if faults.rules:
             robot = FaultyRobot(self.robot, faults, seed=self.scenario.seed)
         timing = self.strategy.planner_timing or self.scenario.planner.timing
-        self.planner = (planner or anytime_planner)(world, timing, self.scenario)
+        factory = planner or anytime_planner
+        if planner is None and self.strategy.slicing:  # model page, section 7
+            factory = sliced_planner_factory(self.strategy.guess)
+        self.planner = factory(world, timing, self.scenario)
         settings = self.scenario.executive
         self.executive = Executive(
             world,

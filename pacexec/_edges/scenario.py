@@ -101,7 +101,7 @@ class Scenario(BaseModel):
         description="true gate width [m]; null: sampled from the prior with the seed",
     )
     seed: int = Field(default=0, ge=0, description="seed of the mission's random numbers")
-    strategy: StrategyName = Field(default="parallel", description="default strategy of the CLI")
+    strategy: StrategyName = Field(default="hiding", description="default strategy of the CLI")
     clock: Literal["virtual", "wall"] = Field(
         default="virtual", description="default clock of the CLI"
     )

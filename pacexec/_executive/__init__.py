@@ -10,9 +10,12 @@ from .criteria import CycleView as CycleView
 from .criteria import Verdict as Verdict
 from .criteria import assess as assess
 from .criteria import free_commitment as free_commitment
+from .criteria import goodwin_commitment as goodwin_commitment
+from .criteria import hiding_commitment as hiding_commitment
 from .criteria import paper_commitment as paper_commitment
 from .criteria import sequential_commitment as sequential_commitment
 from .criteria import stand_still as stand_still
+from .criteria import towards_fp_star_goodwin as towards_fp_star_goodwin
 from .criteria import towards_p_star as towards_p_star
 from .criteria import towards_target_min as towards_target_min
 from .events import EventSink as EventSink

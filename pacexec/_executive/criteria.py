@@ -21,9 +21,12 @@ __all__ = [
     "Verdict",
     "assess",
     "free_commitment",
+    "goodwin_commitment",
+    "hiding_commitment",
     "paper_commitment",
     "sequential_commitment",
     "stand_still",
+    "towards_fp_star_goodwin",
     "towards_p_star",
     "towards_target_min",
 ]
@@ -165,3 +168,82 @@ def towards_p_star(view: CycleView) -> float | None:
     if p_star is None or p_star < view.position - POSITION_TOLERANCE:
         return None
     return p_star
+
+
+# -- hiding planning behind acting (model page, section 7) ---------------------------------
+
+
+def hiding_commitment(view: CycleView) -> Verdict:
+    """The paper's criterion, made safe for the partial reports of a sliced cycle 0.
+
+    A complete report (``pending == 0``) goes to :func:`paper_commitment`. A partial one:
+    commit at once if settled; otherwise never commit while the robot can still advance
+    (``slice-move``) or while FP* is not bracketed (``slice-search``: an unevaluated neighbour
+    may be cheaper); with the robot blocked and FP* bracketed apply 2-a / 2-b with C_exp = the
+    rest of cycle 0 (``slice-2-a`` / ``slice-2-b``), min C_new being over the evaluated FSS
+    members (the unevaluated ones are the far side of a unimodal C_temp).
+    """
+    report = view.report
+    if report.pending == 0:
+        return paper_commitment(view)
+    if view.settled:
+        return Verdict(True, "commit-at-once")
+    if view.d_to_min > POSITION_TOLERANCE:
+        return Verdict(False, "slice-move")
+    if not report.fp_star_bracketed:
+        return Verdict(False, "slice-search")
+    if report.min_c_new + view.penalty <= report.c_fp_star:
+        return Verdict(False, "slice-2-a")
+    return Verdict(True, "slice-2-b")
+
+
+def _goodwin_acts(view: CycleView) -> bool:
+    """Goodwin (1994): is planning while executing FP*'s action the faster improvement?
+
+    Pure planning (standing) improves the expected cost at the rate
+    g = (C_FP* - min C_new) / C_exp per second. Executing FP*'s first action (driving to its
+    observation point) while planning gains 1 s of progress a second, plus g if p* stays
+    ahead of where the robot gets during the next cycle (min(D_all, distance to FP*'s point)),
+    else nothing (assume the best hope is lost once passed). So act when p* stays ahead or
+    g < 1. At FP*'s point the action is the observation, which ends planning: act iff g < 1.
+    """
+    report = view.report
+    gain = max(report.c_fp_star - report.min_c_new, 0.0)
+    rate = gain / report.c_exp_next if report.c_exp_next > 0 else 0.0
+    to_fp = report.fp_star_first - view.position
+    if to_fp <= POSITION_TOLERANCE:
+        return rate < 1.0
+    drive = min(view.d_all, to_fp)
+    p_star = report.p_star
+    return (
+        p_star is not None and p_star >= view.position + drive - POSITION_TOLERANCE
+    ) or rate < 1.0
+
+
+def goodwin_commitment(view: CycleView) -> Verdict:
+    """A Goodwin-style baseline (:func:`_goodwin_acts`).
+
+    When standing to think improves faster (g >= 1 and p* would be passed): stand and refine.
+    Otherwise act: drive to FP*'s point while refining if the next cycle ends before the
+    robot gets there, else commit now (a cycle that ends after the action is useless to it);
+    at FP*'s point, observe (commit). Settled or exhausted: commit. It may pass FSS points
+    (the planner drops what is behind the robot)."""
+    if (early := _settled_or_exhausted(view)) is not None:
+        return early
+    acts = _goodwin_acts(view)
+    to_fp = view.report.fp_star_first - view.position
+    if to_fp <= POSITION_TOLERANCE:
+        return Verdict(True, "goodwin-observe") if acts else Verdict(False, "goodwin-plan")
+    if not acts:
+        return Verdict(False, "goodwin-plan")
+    if view.report.c_exp_next * view.v_max > to_fp:
+        # the next cycle would end after the action: its result comes too late to use
+        return Verdict(True, "goodwin-commit")
+    return Verdict(False, "goodwin-act")
+
+
+def towards_fp_star_goodwin(view: CycleView) -> float | None:
+    """Goodwin's consistency: head for FP*'s first point when acting, else stand still."""
+    if not _goodwin_acts(view):
+        return None
+    return max(view.report.fp_star_first, view.position)

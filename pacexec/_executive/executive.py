@@ -12,6 +12,8 @@ Committing cancels the planner task, drives to FP*'s first observation point at 
 observes; "passable" goes through the gate, "impassable" takes the detour, "unknown" starts a
 new planning episode from there with the posterior. A robot that wrongly believed "passable"
 is stopped by the gate (:class:`~pacexec.SimulatedRobot` ends the move there) and detours.
+With a strategy that ``preparing`` (model page, section 7) the planner prepares the episode
+after an "unknown" outcome while the robot drives and observes (:mod:`.preparing`).
 
 The class below reads as the mission's flow; robot calls and their deadlines are in
 :mod:`.robot_calls`, motion in :mod:`.motion`, the books in :mod:`.ledger`, and every event goes
@@ -70,6 +72,7 @@ from .criteria import CycleView, Verdict, assess
 from .events import EventSink, NullSink, cycle_fields
 from .ledger import Ledger
 from .motion import Motion
+from .preparing import Preparing
 from .results import CycleRecord, MissionResult, Observation, Outcome
 from .robot_calls import RobotCalls
 from .strategies import Strategy, get_strategy
@@ -127,6 +130,10 @@ class Executive:
             RobotCalls(robot, call_timeout), self._books, self._sink, self._now, world.v_max
         )
         self._result: MissionResult | None = None
+        # planning while acting (model page, section 7): .preparing
+        self._preparing = Preparing(
+            planner, self.strategy.preparing, self._books, lambda: self._sink, self._now
+        )
 
     async def run(self) -> MissionResult:
         """Run the mission to its end (or fault); on cancellation stop, trace it, re-raise."""
@@ -139,7 +146,7 @@ class Executive:
         if with_clock is not None:  # a Trace stamps each event with the mission time
             self._sink = self._motion.sink = with_clock(self._now)
         try:
-            await self._mission()
+            await self._preparing.around(self._mission())
         except asyncio.CancelledError as exc:
             await self._end_early("cancelled", "cancelled", str(exc) or "the mission was cancelled")
             raise
@@ -189,6 +196,7 @@ class Executive:
                 )  # fmt: skip
                 await motion.drive(world.x_star, reason="fallback")
                 belief, verdict = await self._observe(belief)
+            await self._preparing.stop(verdict, books.observations)
             if verdict != "unknown":
                 await self._act(verdict)
                 return
@@ -200,7 +208,7 @@ class Executive:
         x = await self._motion.read_position()
         self._event("episode", episode=number, x=x, mu=belief.mu, sigma=belief.sigma)
         try:
-            episode = self.planner.episode(x, belief, number=number)
+            episode = self._preparing.episode(x, belief, number)
         except Exception as exc:
             raise PlannerError(
                 f"the planner raised {type(exc).__name__} starting episode {number}: {exc}"
@@ -221,6 +229,7 @@ class Executive:
                     # Iteration ended without an "exhausted" report: nothing left to refine.
                     view = self._assess(last.report, await self._motion.read_position())
                     self._commit(view, Verdict(True, "exhausted"))
+                    self._preparing.start(episode)
                     return view.observation_point
                 x = await self._motion.read_position()
                 episode.robot_moved(x)
@@ -230,6 +239,7 @@ class Executive:
                 self._log_cycle(view, verdict, target)
                 if verdict.commit:
                     self._commit(view, verdict)
+                    self._preparing.start(episode)
                     return view.observation_point
                 await self._motion.head_for(target, reason="consistency")
         finally:
@@ -255,7 +265,7 @@ class Executive:
                 if attempt >= tries:
                     raise ObservationError(f"{exc} ({tries} tries at x={x:g})") from exc
             finally:
-                self._books.observation_time += self._now() - t_start
+                self._books.observed(t_start, self._now())
         s = float(vision_sigma(world, x))
         mu1, s1 = posterior(belief.mu, belief.sigma, z, s)
         new = Belief(float(mu1), float(s1))

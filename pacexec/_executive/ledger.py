@@ -8,9 +8,10 @@ exactly one of four terms::
 - ``motion_time``: a move was in progress (also while a robot call redirecting it was pending:
   the robot drives on meanwhile);
 - ``observation_time``: the robot stood observing, failed tries included;
-- ``idle_time``: the robot stood while a planning episode ran (``planning_time``, from the
-  start of each episode to its commit, minus the part of it spent moving: the planning hidden
-  behind acting);
+- ``idle_time``: the robot stood, neither moving nor observing, while planning ran
+  (``planning_time``: from the start of each episode to its commit, plus the time a
+  preparation ran while FP* was executed (model page, section 7), minus the part of it spent
+  moving or observing: the planning hidden behind acting);
 - ``waiting_time``: the robot stood doing none of these: waiting for a robot call that answered
   late, for a stop, for a retry. Zero in a mission without faults on the virtual clock; the
   time injected faults cost while the robot stood shows up here (and in observation time).
@@ -64,6 +65,8 @@ class Ledger:
     path: list[tuple[float, float]] = field(default_factory=list)
     distance: float = 0.0
     observation_time: float = 0.0
+    looks: list[Interval] = field(default_factory=list)
+    """When the robot observed (failed tries included)."""
     observations: list[Observation] = field(default_factory=list)
     cycle_log: list[CycleRecord] = field(default_factory=list)
     episodes: int = 0
@@ -79,6 +82,11 @@ class Ledger:
     def end_planning(self, began: float, now: float) -> None:
         self.planning.append((began, now))
         self.planning_since = None
+
+    def observed(self, began: float, now: float) -> None:
+        """Book an observation (or a failed try) from ``began`` to ``now``."""
+        self.observation_time += now - began
+        self.looks.append((began, now))
 
     def redirect(self, x: float, t_read: float, now: float) -> float:
         """Close the move in progress for a new one commanded at ``now``; return its position.
@@ -126,7 +134,9 @@ class Ledger:
             planning.append((self.planning_since, now))
         motion = sum(b - a for a, b in self.moves)
         planning_time = sum(b - a for a, b in planning)
-        hidden = sum(max(min(b, d) - max(a, c), 0.0) for a, b in planning for c, d in self.moves)
+        # idle: planning while the robot neither moves nor observes (the two never overlap)
+        busy = self.moves + self.looks
+        hidden = sum(max(min(b, d) - max(a, c), 0.0) for a, b in planning for c, d in busy)
         idle = planning_time - hidden
         # The rest of the mission: standing, neither planning nor observing (see the module).
         waiting = now - motion - self.observation_time - idle

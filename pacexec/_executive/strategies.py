@@ -8,6 +8,14 @@ strategy       consistency (where to head)      commitment (when to stop refinin
 ``oracle``     target_min                       never, until settled or exhausted; its
                                                 planner runs with ``timing="none"``
 ``naive``      p*'s first observation point     the paper's cases 1 / 2-a / 2-b
+``hiding``     target_min, after every slice    :func:`hiding_commitment`; sliced cycle 0
+               of a sliced cycle 0              and planning while acting (model page, 7)
+``sliced``     the same                         the same; no preparation (lever 1 alone)
+``prepared``   the same                         the same; nearest-first slices, prepared
+                                                hints (lever 2 on plain slicing)
+``sliced-      the same                         the same; nearest-first slices, nothing
+nearest``                                       prepared
+``goodwin``    FP*'s first point or stand       Goodwin (1994): rates of improvement
 =============  ===============================  =============================================
 
 Every strategy commits at once when the FSS is empty or holds only FP*'s first observation
@@ -24,16 +32,29 @@ from .criteria import (
     Commitment,
     Consistency,
     free_commitment,
+    goodwin_commitment,
+    hiding_commitment,
     paper_commitment,
     sequential_commitment,
     stand_still,
+    towards_fp_star_goodwin,
     towards_p_star,
     towards_target_min,
 )
 
 __all__ = ["STRATEGIES", "STRATEGY_NAMES", "Strategy", "StrategyName", "get_strategy"]
 
-StrategyName = Literal["parallel", "sequential", "oracle", "naive"]
+StrategyName = Literal[
+    "parallel",
+    "sequential",
+    "oracle",
+    "naive",
+    "hiding",
+    "sliced",
+    "prepared",
+    "sliced-nearest",
+    "goodwin",
+]
 """The names of the built-in strategies (scenario files and the CLI accept these)."""
 
 STRATEGY_NAMES: tuple[StrategyName, ...] = get_args(StrategyName)
@@ -52,6 +73,15 @@ class Strategy:
     commitment: Commitment
     planner_timing: Timing | None = None
     """Overrides the scenario's planner timing (the oracle plans with ``"none"``)."""
+    slicing: bool = False
+    """Plan with a sliced cycle 0 (:class:`~pacexec.SlicedPlanner`; model page, section 7): a
+    report after each candidate. Needs the default planner factory."""
+    preparing: bool = False
+    """Prepare the episode after an "unknown" outcome while FP* is executed (planning while
+    acting, :mod:`pacexec._planning.prepare`); needs a planner with ``preparation`` (the
+    sliced one)."""
+    guess: Literal["coarse", "nearest"] = "coarse"
+    """How a sliced cycle 0 without a prepared hint finds its likely incumbent."""
 
 
 STRATEGIES: dict[str, Strategy] = {
@@ -59,6 +89,23 @@ STRATEGIES: dict[str, Strategy] = {
     "sequential": Strategy("sequential", stand_still, sequential_commitment),
     "oracle": Strategy("oracle", towards_target_min, free_commitment, planner_timing="none"),
     "naive": Strategy("naive", towards_p_star, paper_commitment),
+    # model page, section 7: both levers, each alone, and a Goodwin-style baseline
+    "hiding": Strategy(
+        "hiding", towards_target_min, hiding_commitment, slicing=True, preparing=True
+    ),
+    "sliced": Strategy("sliced", towards_target_min, hiding_commitment, slicing=True),
+    "prepared": Strategy(
+        "prepared",
+        towards_target_min,
+        hiding_commitment,
+        slicing=True,
+        preparing=True,
+        guess="nearest",
+    ),
+    "sliced-nearest": Strategy(
+        "sliced-nearest", towards_target_min, hiding_commitment, slicing=True, guess="nearest"
+    ),
+    "goodwin": Strategy("goodwin", towards_fp_star_goodwin, goodwin_commitment),
 }
 """The built-in strategies by name."""
 

@@ -1,5 +1,6 @@
-"""Layer 3, planning: the anytime planner, its plan trees, the learned improvement predictor,
-the optimal reference, and the report protocol the executive reads.
+"""Layer 3, planning: the anytime planner (and its sliced variant, model page section 7), its
+plan trees, the learned improvement predictor, the optimal reference, and the report protocol
+the executive reads.
 
 A planner is async only at its seam: it awaits once per cycle (charging the cycle's compute
 time to the clock) and yields a :class:`CycleReport`.
@@ -25,3 +26,5 @@ from .scripted import cycle_report as cycle_report
 from .settings import TIMINGS as TIMINGS
 from .settings import PlannerSettings as PlannerSettings
 from .settings import Timing as Timing
+from .slicing import SlicedEpisode as SlicedEpisode
+from .slicing import SlicedPlanner as SlicedPlanner

@@ -47,6 +47,12 @@ class CycleReport:
     """Compute time charged for this cycle [s]."""
     exhausted: bool
     """True when no open node is left to expand in any FSS candidate."""
+    pending: int = 0
+    """Candidates of a sliced cycle 0 not evaluated yet (model page, section 7); they count as
+    in the FSS. 0 for a complete cycle (every report of a planner that does not slice)."""
+    fp_star_bracketed: bool = True
+    """Whether FP* is bracketed in a sliced cycle 0: its grid neighbours are evaluated (or
+    absent), so it is a local minimum of C_temp. Always True when ``pending`` is 0."""
 
 
 @runtime_checkable

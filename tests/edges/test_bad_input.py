@@ -80,7 +80,8 @@ CASES = [
     pytest.param("description: 2024-01-01\n", "description: Input should be a valid string, "
                  "got datetime.date(2024, 1, 1)", id="date-for-a-string"),
     pytest.param("strategy: hasty\n", "strategy: Input should be 'parallel', 'sequential', "
-                 "'oracle' or 'naive', got 'hasty'", id="unknown-strategy"),
+                 "'oracle', 'naive', 'hiding', 'sliced', 'prepared', 'sliced-nearest' or "
+                 "'goodwin', got 'hasty'", id="unknown-strategy"),
     pytest.param("clock: sundial\n", "clock: Input should be 'virtual' or 'wall', got "
                  "'sundial'", id="unknown-clock"),
     # out-of-range values

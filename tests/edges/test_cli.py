@@ -17,6 +17,7 @@ from pacexec._edges import mission
 from pacexec._edges.cli import main
 from pacexec._edges.scenario import Scenario
 from pacexec._edges.trace import read_trace
+from pacexec._executive import STRATEGIES
 from pacexec._model import World
 from pacexec._planning import Planner
 from pacexec.testing import ScriptedPlanner
@@ -63,14 +64,17 @@ class TestRun:
 
         assert (status, err) == (0, "")
         lines = out.splitlines()
-        assert lines[0] == f"{TINY}: strategy parallel, virtual clock, seed 0"
+        assert lines[0] == f"{TINY}: strategy hiding, virtual clock, seed 0"
         assert lines[1] == "  true gate width 0.900 m (given; passable for a 0.7 m robot)"
         assert [line.split()[0] for line in lines[2:]] == [
             "observed",
             "route",
             "mission",
             "planning",
+            "versus",
         ]
+        assert lines[-1].startswith("  versus     sequential takes ")
+        assert lines[-1].endswith(" s on the same world: hiding saved 0.00 s")
 
     def test_json_gives_the_whole_summary(self, capsys: pytest.CaptureFixture[str]) -> None:
         status, out, _ = cli(capsys, DEFAULT, "--json", "--strategy", "sequential")
@@ -100,12 +104,7 @@ class TestRun:
         status, out, _ = cli(capsys, DEFAULT, "--strategy", "all", "--json")
 
         assert status == 0
-        assert [s["strategy"] for s in json.loads(out)] == [
-            "parallel",
-            "sequential",
-            "oracle",
-            "naive",
-        ]
+        assert [s["strategy"] for s in json.loads(out)] == list(STRATEGIES)
 
     def test_all_prints_a_table_by_default(self, capsys: pytest.CaptureFixture[str]) -> None:
         status, out, _ = cli(capsys, TINY, "--strategy", "all")
@@ -121,12 +120,7 @@ class TestRun:
             "route",
             "observed",
         ]
-        assert [line.split()[0] for line in out.splitlines()[3:]] == [
-            "parallel",
-            "sequential",
-            "oracle",
-            "naive",
-        ]
+        assert [line.split()[0] for line in out.splitlines()[3:]] == list(STRATEGIES)
 
     def test_seed_and_true_width_override_the_scenario(
         self, capsys: pytest.CaptureFixture[str]
@@ -145,7 +139,7 @@ class TestRun:
 
         assert status == 0
         ends = [e for e in events if e["event"] == "end"]
-        assert [e["strategy"] for e in ends] == ["parallel", "sequential", "oracle", "naive"]
+        assert [e["strategy"] for e in ends] == list(STRATEGIES)
         assert all("strategy" in e and "t" in e for e in events)
 
     def test_the_same_run_gives_the_same_trace_bytes(
@@ -236,7 +230,7 @@ class TestExitStatus:
             return ScriptedPlanner([[report(0, (5.0,), 10.0, c_exp=1.0)]], fail=ValueError("bug"))
 
         monkeypatch.setattr(mission, "anytime_planner", broken)
-        status, out, _ = cli(capsys, TINY)
+        status, out, _ = cli(capsys, TINY, "--strategy", "parallel")
 
         assert status == 1
         assert "  outcome    fault: PlannerError: the planner raised ValueError: bug" in out
@@ -248,7 +242,7 @@ class TestExitStatus:
             raise ZeroDivisionError("oops")
 
         monkeypatch.setattr(mission, "anytime_planner", broken)
-        status, _, err = cli(capsys, TINY)
+        status, _, err = cli(capsys, TINY, "--strategy", "parallel")
 
         assert status == 1
         assert "Traceback" in err

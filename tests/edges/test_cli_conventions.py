@@ -53,7 +53,7 @@ class TestSummary:
     def test_every_second_of_the_faults_mission_is_accounted_for(
         self, capsys: pytest.CaptureFixture[str]
     ) -> None:
-        status, out, _ = cli(capsys, FAULTS)
+        status, out, _ = cli(capsys, FAULTS, "--strategy", "parallel")
         lines = out.splitlines()
 
         assert status == 0
@@ -74,7 +74,7 @@ class TestSummary:
             "    - {call: observe, nth: 1, effect: hang}\n"
             "    - {call: move_to, nth: 1, effect: delay, delay: 1.5}\n"
         )
-        status, out, _ = cli(capsys, str(scenario))
+        status, out, _ = cli(capsys, str(scenario), "--strategy", "parallel")
         [mission] = [line for line in out.splitlines() if line.startswith("  mission")]
         [faults] = [line for line in out.splitlines() if line.startswith("  faults")]
 
@@ -107,7 +107,7 @@ class TestVerbose:
     def test_v_streams_one_line_an_event_to_stderr(
         self, capsys: pytest.CaptureFixture[str]
     ) -> None:
-        status, out, err = cli(capsys, TINY, "-v")
+        status, out, err = cli(capsys, TINY, "-v", "--strategy", "parallel")
         lines = err.splitlines()
 
         assert status == 0
@@ -138,7 +138,7 @@ class TestVerbose:
         still_running = proc.poll() is None
         _, rest = proc.communicate(timeout=60)
 
-        assert first.endswith("mission: strategy parallel, wall clock\n")
+        assert first.endswith("mission: strategy hiding, wall clock\n")  # the default
         assert still_running  # the first line came before the mission ended
         assert proc.returncode == 0
         assert rest.splitlines()[-1].split("]")[1].strip().startswith("end: normal, route gate")

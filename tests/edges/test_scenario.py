@@ -27,7 +27,7 @@ class TestParsing:
 
         assert scenario == Scenario()
         assert scenario.world == World()
-        assert (scenario.seed, scenario.true_width, scenario.strategy) == (0, None, "parallel")
+        assert (scenario.seed, scenario.true_width, scenario.strategy) == (0, None, "hiding")
         assert (scenario.clock, scenario.planner.timing) == ("virtual", "modelled")
         planner = scenario.planner
         assert planner == PlannerSettings()

@@ -11,6 +11,7 @@ from pacexec._edges.cli import main
 from pacexec._edges.mission import run_mission_sync
 from pacexec._edges.scenario import load_scenario
 from pacexec._edges.trace import MemorySink, Trace
+from pacexec._executive import STRATEGIES
 
 SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
 FILES = sorted(SCENARIOS.glob("*.yaml"))
@@ -32,7 +33,7 @@ class TestEveryScenario:
         results = json.loads(capsys.readouterr().out)
 
         assert status == 0
-        assert [r["outcome"] for r in results] == ["normal"] * 4
+        assert [r["outcome"] for r in results] == ["normal"] * len(STRATEGIES)
 
     @pytest.mark.parametrize("path", FILES, ids=[f.name for f in FILES])
     def test_it_says_what_it_shows(self, path: Path) -> None:

@@ -29,6 +29,7 @@ from pacexec._edges.sweep import (
     TaskResult,
     aggregate,
     dask_runner,
+    format_table,
     parse_p_range,
     process_pool_runner,
     run_inline,
@@ -209,6 +210,26 @@ class TestAggregate:
         assert point.saved == MeanCI.of([1.0, 3.0, 2.0])
         assert point.mission_time["parallel"] == MeanCI.of([40.0, 100.0, 50.0])
         assert point.ratio_to_optimal("parallel") == point.controlled["parallel"].scaled(1 / 50)
+
+    def test_every_strategy_s_saving_over_sequential_is_paired_by_world(self) -> None:
+        spec = small_spec(samples=2, p_values=(0.2,), strategies=("sequential", "hiding"))
+        results = [
+            result_of(0.2, 0, 0.9, sequential=41.0, hiding=33.0),
+            result_of(0.2, 1, 0.5, sequential=103.0, hiding=96.0),
+        ]
+
+        [point] = aggregate(spec, results, {0.2: 50.0})
+
+        assert point.saved is None  # no parallel: no sequential - parallel
+        assert point.saved_vs_sequential == {"hiding": MeanCI.of([8.0, 7.0])}
+        assert set(point.idle) == {"sequential", "hiding"}
+        table = format_table([point], spec.strategies)
+        assert "time saved over sequential [s], paired ± 95% CI" in table
+        assert "mean idle time [s] (robot standing while planning)" in table
+
+    def test_the_default_spec_runs_the_paper_s_four(self) -> None:
+        spec = SweepSpec(SCENARIO, (0.2,), 1)
+        assert spec.strategies == ("parallel", "sequential", "oracle", "naive")
 
     def test_the_order_of_results_does_not_change_a_bit(self) -> None:
         spec = small_spec(samples=4)
@@ -394,7 +415,8 @@ class TestCommand:
         assert lines[0].endswith(": 2 p values x 2 worlds, seed 0, 4 tasks (4 run, 0 resumed)")
         assert lines[1] == "mean mission time [s] ± 95% CI"
         assert lines[2].split() == [
-            "p", "optimal", "parallel", "sequential", "oracle", "naive", "saved", "seq-par",
+            "p", "optimal", "parallel", "sequential", "oracle", "naive",
+            "hiding", "sliced", "prepared", "sliced-nearest", "goodwin", "saved", "seq-par",
         ]  # fmt: skip
         assert [line.split()[0] for line in lines[3:5]] == ["0.3", "0.7"]
         with csv_path.open() as handle:
@@ -404,6 +426,9 @@ class TestCommand:
             ("0.7", "2", "0"),
         ]
         assert math.isfinite(float(rows[0]["parallel_ratio"]))
+        assert math.isfinite(float(rows[0]["hiding_idle"]))
+        assert math.isfinite(float(rows[0]["hiding_saved_vs_seq"]))
+        assert "sequential_saved_vs_seq" not in rows[0]
         assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
     @pytest.mark.parametrize(

@@ -407,8 +407,11 @@ class TestOutcomes:
 class TestStrategies:
     """The built-in strategies share everything but their two criteria."""
 
-    def test_the_four_built_in_strategies_are_selectable_by_name(self) -> None:
-        assert list(STRATEGIES) == ["parallel", "sequential", "oracle", "naive"]
+    def test_the_built_in_strategies_are_selectable_by_name(self) -> None:
+        assert list(STRATEGIES) == [
+            *("parallel", "sequential", "oracle", "naive"),
+            *("hiding", "sliced", "prepared", "sliced-nearest", "goodwin"),
+        ]
         assert get_strategy("naive") is STRATEGIES["naive"]
         assert STRATEGIES["oracle"].planner_timing == "none"
 

@@ -59,6 +59,24 @@ class TestLedger:
 
         assert (result.idle_time, result.motion_time, result.waiting_time) == (2.0, 2.0, 2.0)
 
+    def test_planning_while_the_robot_moves_or_observes_is_not_idle(self) -> None:
+        # a preparation (model page, section 7) runs from the commit through the drive and
+        # the observation: only the part where the robot stands doing neither is idle
+        books = Ledger(position=0.0)
+        books.start(0.0)
+        books.planning += [(0.0, 1.0), (1.0, 6.0)]  # an episode, then a preparation
+        books.moves.append((1.0, 3.0))
+        books.observed(4.0, 6.0)
+
+        result = books.result(
+            strategy="s", clock="virtual", seed=None, true_width=None, outcome="normal",
+            cause=None, now=6.0,
+        )  # fmt: skip
+
+        assert (result.planning_time, result.idle_time) == (6.0, 2.0)  # 0-1 and 3-4 s
+        assert (result.observation_time, result.waiting_time) == (2.0, 0.0)
+        assert books.looks == [(4.0, 6.0)]
+
 
 class TestEveryMission:
     @pytest.mark.parametrize("path", SCENARIOS, ids=lambda p: p.stem)

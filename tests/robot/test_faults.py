@@ -584,19 +584,19 @@ class TestCommandLine:
             (
                 "  - {call: observe, probability: 1.0}\n",
                 1,
-                "pacexec: parallel mission: fault: ObservationError: robot.observe() raised "
+                "pacexec: hiding mission: fault: ObservationError: robot.observe() raised "
                 "InjectedFault: injected fault: observe() call 6 (3 tries at x=1)\n",
             ),
             (
                 "  - {call: move_to, nth: 1, effect: drop}\n",
                 1,
-                "pacexec: parallel mission: fault: MotionError: robot.move_to() raised "
+                "pacexec: hiding mission: fault: MotionError: robot.move_to() raised "
                 "ConnectionResetError: connection dropped (injected) at move_to() call 1\n",
             ),
             (
                 "  - {call: arrived, nth: 1, effect: hang}\nexecutive: {call_timeout: 0.5}\n",
                 1,
-                "pacexec: parallel mission: fault: MotionError: robot.arrived() did not answer "
+                "pacexec: hiding mission: fault: MotionError: robot.arrived() did not answer "
                 "within ",
             ),
             ("  - {call: observe, nth: 1, times: 2}\n", 0, ""),
@@ -680,7 +680,9 @@ class TestCommandLine:
 
         monkeypatch.setattr(mission, "anytime_planner", factory)
         trace = tmp_path / "t.jsonl"
-        code, out, err = self.cli(capsys, str(TINY), "--trace", str(trace))
+        code, out, err = self.cli(
+            capsys, str(TINY), "--trace", str(trace), "--strategy", "parallel"
+        )
 
         assert (code, err) == (
             130,

@@ -79,6 +79,7 @@ from .runners import dask_runner as dask_runner
 from .runners import process_pool_runner as process_pool_runner
 from .runners import run_inline as run_inline
 from .spec import DEFAULT_P as DEFAULT_P
+from .spec import PAPER_STRATEGIES as PAPER_STRATEGIES
 from .spec import STRATEGY_NAMES as STRATEGY_NAMES
 from .spec import SweepSpec as SweepSpec
 from .spec import SweepTask as SweepTask
@@ -91,6 +92,7 @@ from .tasks import task_world as task_world
 
 __all__ = [
     "DEFAULT_P",
+    "PAPER_STRATEGIES",
     "STRATEGY_NAMES",
     "SWEEP_DESCRIPTION",
     "MeanCI",

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Iterable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from ..scenario import Scenario
 from .confidence import MeanCI
@@ -32,6 +32,10 @@ class SweepPoint:
     """The optimal plan's expected cost with zero planning time (:func:`~pacexec.optimal_plan`)."""
     faults: int
     """Missions at this p that did not end normally (their times are still counted)."""
+    idle: dict[str, MeanCI] = field(default_factory=dict)
+    """Mean idle time per strategy (the robot standing while planning runs; plain means)."""
+    saved_vs_sequential: dict[str, MeanCI] = field(default_factory=dict)
+    """sequential - strategy, paired by world, for every strategy (when sequential ran)."""
 
     @property
     def n(self) -> int:
@@ -95,5 +99,15 @@ def aggregate(
                 for r in at_p
             )
         faults = sum(m.outcome != "normal" for r in at_p for m in r.missions)
-        points.append(SweepPoint(p, times, controlled, saved, reference[p], faults))
+        idle = {s: MeanCI.of(r.mission(s).idle_time for r in at_p) for s in spec.strategies}
+        versus: dict[str, MeanCI] = {}
+        if "sequential" in spec.strategies:
+            versus = {
+                s: MeanCI.of(
+                    r.mission("sequential").mission_time - r.mission(s).mission_time for r in at_p
+                )
+                for s in spec.strategies
+                if s != "sequential"
+            }
+        points.append(SweepPoint(p, times, controlled, saved, reference[p], faults, idle, versus))
     return points

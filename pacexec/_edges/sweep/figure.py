@@ -4,10 +4,12 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 from ..outputs import save_figure
 from ..plot import require_matplotlib
 from .aggregation import SweepPoint
+from .confidence import MeanCI
 
 __all__ = ["plot_saving"]
 
@@ -15,10 +17,11 @@ __all__ = ["plot_saving"]
 def plot_saving(points: Sequence[SweepPoint], path: Path, *, title: str | None = None) -> Path:
     """Fig. 12: the time saved by parallel over sequential against p, with the reference gap.
 
-    Left: the paired saving (95% CI) and ``sequential - optimal`` (the controlled mean), about
-    the most a scheduler could save over the sequential method. Right: each strategy's mean
-    mission time over the optimal reference (:meth:`SweepPoint.ratio_to_optimal`). Drawn on a
-    :class:`matplotlib.figure.Figure` (pyplot's state is left alone).
+    Left: the paired saving (95% CI; hiding's too, when it ran) and ``sequential - optimal``
+    (the controlled mean), about the most a scheduler could save over the sequential method.
+    Right: each strategy's mean mission time over the optimal reference
+    (:meth:`SweepPoint.ratio_to_optimal`). Drawn on a :class:`matplotlib.figure.Figure`
+    (pyplot's state is left alone).
     """
     matplotlib = require_matplotlib()
     fig = matplotlib.figure.Figure(figsize=(10, 4), layout="constrained")
@@ -27,15 +30,10 @@ def plot_saving(points: Sequence[SweepPoint], path: Path, *, title: str | None =
     strategies = list(points[0].mission_time)
     if all(pt.saved is not None for pt in points):
         saved = [pt.saved for pt in points if pt.saved is not None]
-        ax_saved.errorbar(
-            p,
-            [s.mean for s in saved],
-            yerr=[s.half_width for s in saved],
-            marker="o",
-            ms=4,
-            capsize=3,
-            label="saved: sequential − parallel (95% CI)",
-        )
+        _saving(ax_saved, p, saved, "o", "saved: sequential − parallel (95% CI)")
+        if all("hiding" in pt.saved_vs_sequential for pt in points):
+            hiding = [pt.saved_vs_sequential["hiding"] for pt in points]
+            _saving(ax_saved, p, hiding, "s", "saved: sequential − hiding (95% CI)")
         gap = [pt.controlled["sequential"].mean - pt.optimal_cost for pt in points]
         ax_saved.plot(p, gap, "k--", lw=1, label="sequential − optimal (the most to save)")
         ax_saved.axhline(0.0, color="0.5", lw=0.6)
@@ -67,3 +65,16 @@ def plot_saving(points: Sequence[SweepPoint], path: Path, *, title: str | None =
     if title:
         fig.suptitle(title, fontsize=10)
     return save_figure(fig, path)
+
+
+def _saving(ax: Any, p: list[float], values: Sequence[MeanCI], marker: str, label: str) -> None:
+    """One paired saving against p, with its 95% CI as error bars."""
+    ax.errorbar(
+        p,
+        [v.mean for v in values],
+        yerr=[v.half_width for v in values],
+        marker=marker,
+        ms=4,
+        capsize=3,
+        label=label,
+    )

@@ -15,6 +15,7 @@ from ..scenario import Scenario
 __all__ = [
     "DEFAULT_P",
     "MAX_TASKS",
+    "PAPER_STRATEGIES",
     "RESULTS_FORMAT",
     "STRATEGY_NAMES",
     "SweepSpec",
@@ -27,6 +28,11 @@ RESULTS_FORMAT = 4
 
 #: The p values of ``--p`` by default: the paper's Fig. 12 axis.
 DEFAULT_P = "0.05:0.95:0.05"
+
+#: The paper's strategies and the references: what :class:`SweepSpec` runs by default (so the
+#: stored sweeps of ``benchmarks/fig12.py`` stay valid); ``pacexec sweep`` runs every built-in
+#: strategy (:data:`STRATEGY_NAMES`) by default.
+PAPER_STRATEGIES: tuple[str, ...] = ("parallel", "sequential", "oracle", "naive")
 
 #: The most tasks (p values x samples) one sweep may have: ten times the README's headline
 #: sweep of 19 x 500 and more. Each task's result is held in memory (about 2 kB).
@@ -84,8 +90,8 @@ class SweepSpec:
     p_values: tuple[float, ...]
     samples: int
     seed: int = 0
-    strategies: tuple[str, ...] = STRATEGY_NAMES
-    """By default every built-in strategy, in the executive's order."""
+    strategies: tuple[str, ...] = PAPER_STRATEGIES
+    """By default the paper's four (:data:`PAPER_STRATEGIES`); any of the built-in ones."""
 
     def __post_init__(self) -> None:
         if self.samples < 1:

@@ -3,12 +3,12 @@
 from __future__ import annotations
 
 import csv
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 from ..outputs import AtomicOutput
 from .aggregation import SweepPoint
-from .confidence import STRATA
+from .confidence import STRATA, MeanCI
 
 __all__ = ["format_table", "write_csv"]
 
@@ -17,12 +17,19 @@ def write_csv(points: Sequence[SweepPoint], strategies: Sequence[str], path: Pat
     """One row per p: per strategy the plain mean and its 95% CI half-width, the stratified
     mean (:attr:`SweepPoint.controlled`) and its half-width, and the ratio to the optimal
     reference with its half-width (``nan`` when a stratum has no world); then the paired saving
-    (sequential - parallel), the faults and the worlds in each stratum."""
+    (sequential - parallel), the faults and the worlds in each stratum; then per strategy the
+    mean idle time and its half-width, and per strategy but sequential the paired saving over
+    sequential and its half-width (when sequential ran)."""
     header = ["p", "samples", "optimal_cost"]
     for s in strategies:
         header += [f"{s}_mean", f"{s}_ci95", f"{s}_cv_mean", f"{s}_cv_ci95"]
         header += [f"{s}_ratio", f"{s}_ratio_ci95"]
     header += ["saved_mean", "saved_ci95", "faults", *(f"n_{name}" for name in STRATA)]
+    for s in strategies:
+        header += [f"{s}_idle", f"{s}_idle_ci95"]
+    versus = _versus(points, strategies)
+    for s in versus:
+        header += [f"{s}_saved_vs_seq", f"{s}_saved_vs_seq_ci95"]
     with AtomicOutput(path, newline="") as handle:
         writer = csv.writer(handle, lineterminator="\n")
         writer.writerow(header)
@@ -36,7 +43,18 @@ def write_csv(points: Sequence[SweepPoint], strategies: Sequence[str], path: Pat
             row += [f"{saved.mean:.6f}", f"{saved.half_width:.6f}"] if saved else ["", ""]
             row.append(pt.faults)
             row += list(_strata(pt))
+            for s in strategies:
+                i = pt.idle.get(s)
+                row += [f"{i.mean:.6f}", f"{i.half_width:.6f}"] if i else ["", ""]
+            for s in versus:
+                v = pt.saved_vs_sequential[s]
+                row += [f"{v.mean:.6f}", f"{v.half_width:.6f}"]
             writer.writerow(row)
+
+
+def _versus(points: Sequence[SweepPoint], strategies: Sequence[str]) -> list[str]:
+    """The strategies with a paired saving over sequential (all but sequential, if it ran)."""
+    return [s for s in strategies if points and s in points[0].saved_vs_sequential]
 
 
 def _strata(pt: SweepPoint) -> tuple[int, int]:
@@ -45,7 +63,8 @@ def _strata(pt: SweepPoint) -> tuple[int, int]:
 
 
 def format_table(points: Sequence[SweepPoint], strategies: Sequence[str]) -> str:
-    """Two blocks: mean mission times (95% CI) with the paired saving; ratios to optimal.
+    """Mean mission times (95% CI) with the paired saving; ratios to optimal; mean idle
+    times; each strategy's paired saving over sequential (when it ran).
 
     Both give the stratified means (:attr:`SweepPoint.controlled`): ``n/a`` where a stratum has
     no world, ``!`` and a warning where a mean lies below the optimum beyond its interval, and
@@ -97,7 +116,36 @@ def format_table(points: Sequence[SweepPoint], strategies: Sequence[str]) -> str
         n_pass, n_imp = _strata(pt)
         lines.append(line + f" {f'{n_pass}/{n_imp}':>9}")
         notes += _stratum_notes(pt)
-    return "\n".join(lines + notes)
+    return "\n".join(lines + _idle_and_versus(points, strategies) + notes)
+
+
+def _idle_and_versus(points: Sequence[SweepPoint], strategies: Sequence[str]) -> list[str]:
+    """The mean idle times, and each strategy's paired saving over sequential (plain means)."""
+    lines: list[str] = []
+    if points and all(pt.idle for pt in points):
+        title = "mean idle time [s] (robot standing while planning)"
+        lines += _block(title, points, strategies, lambda pt, s: pt.idle[s])
+    versus = _versus(points, strategies)
+    if versus:
+        title = "time saved over sequential [s], paired ± 95% CI"
+        lines += _block(title, points, versus, lambda pt, s: pt.saved_vs_sequential[s])
+    return lines
+
+
+def _block(
+    title: str,
+    points: Sequence[SweepPoint],
+    names: Sequence[str],
+    cell: Callable[[SweepPoint, str], MeanCI],
+) -> list[str]:
+    """A titled table: one row a p, one ``mean ± half-width`` column a name."""
+    lines = ["", title, f"{'p':>5}" + "".join(f" {s:>15}" for s in names)]
+    for pt in points:
+        values = (cell(pt, s) for s in names)
+        lines.append(
+            f"{pt.p:>5g}" + "".join(f" {v.mean:>8.2f} ±{v.half_width:>5.2f}" for v in values)
+        )
+    return lines
 
 
 def _stratum_notes(pt: SweepPoint) -> list[str]:

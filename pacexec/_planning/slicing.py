@@ -1,0 +1,353 @@
+"""Acting while planning: cycle 0 of an episode evaluated in slices (model page, section 7).
+
+:class:`SlicedPlanner` is an :class:`~pacexec._planning.planner.AnytimePlanner` whose episodes
+(:class:`SlicedEpisode`) run cycle 0 as a sequence of **slices**, each evaluating **one
+candidate** (K evaluations, tau K = 0.4 s at the shipped speed) and ending with a
+:class:`~pacexec._planning.report.CycleReport`. Cycles 1, 2, ... are the planner's own, unchanged.
+
+Why one candidate a slice: a candidate is the smallest unit whose C_temp can be known exactly
+(its K bins together make F of its open node); at the shipped speed it is 0.4 s of modelled
+compute, in which the robot drives 0.2 m, less than the grid spacing (0.5 m), so the robot can
+advance past each candidate about as soon as that candidate is dropped, and a report comes at
+least every ~0.5 s (the issue's bound), which keeps the consistency criterion's target fresh.
+
+The rules of a slice (exact by construction):
+
+- A candidate not evaluated yet counts as in the FSS (so the robot never passes it); an
+  evaluated one leaves the FSS when C_new >= C_FP* and never returns (C_FP* only falls as more
+  candidates are known). x* (the root's feasible plan) is known from the start, in closed form:
+  it is the initial FP*.
+- FP* is recomputed among the evaluated candidates as the whole cycle does it: the smallest x
+  with the least C_temp, if strictly cheaper than x*'s plan, else x*. When the last candidate
+  has been evaluated, the report is made by the planner's own end-of-cycle code from the same
+  state, so the finished sliced cycle gives exactly the whole cycle's FSS, FP*, C_temp, dC,
+  C_new and report (``tests/planning/test_slicing.py``), and charges exactly the same number of
+  evaluations (K x candidates, x* included).
+- Mid-cycle reports: ``fss`` holds the unevaluated candidates too; ``p_star`` and
+  ``min_c_new`` are over the evaluated FSS members only (None / inf when there is none);
+  ``c_exp_next`` is the modelled cost of the rest of cycle 0 (the remaining slices), which is
+  what refining more would cost next; ``pending`` counts the unevaluated candidates and
+  ``fp_star_bracketed`` says whether FP*'s grid neighbours are evaluated; ``exhausted`` is
+  False. A commitment criterion should not commit on a partial report unless it is settled
+  or FP* is bracketed (see :func:`pacexec._executive.criteria.hiding_commitment`).
+
+The order, which only decides *when* things are known, never *what* (measured in
+``benchmarks/RESULTS.md``, "Hiding planning behind acting"):
+
+1. **The nearest candidate** (at x0, or the robot's own point after an "unknown"): the robot
+   cannot move before it is known and dropped; when x*'s plan alone drops it (high p), the
+   robot moves after one slice.
+2. **The likely incumbent.** A *coarse pass* (:func:`.coarse.coarse_costs`) prices every
+   candidate with its unknown outcome as one bin (the posterior's p given "unknown" taken as
+   (p - P(passable)) / P(unknown), i.e. classifications taken as right): two normal CDFs a
+   candidate instead of the ~2K + 2 of one evaluation. Its argmin is the exact cycle-0
+   incumbent in 96 % of 3,000 random (p, sigma, origin) and within one grid point in the rest.
+   It runs in this second slice, charged ``ceil(2 n / (2K + 2))`` evaluations (3 at the
+   shipped grid: 0.15 s) out of x*'s K, which x* itself does not need; the rest of x*'s budget
+   is charged with the last slice, so the cycle's total is unchanged. A ``hint`` (a prepared
+   incumbent, :mod:`pacexec._planning.prepare`) replaces the coarse pass (x*'s whole budget
+   goes last).
+   Evaluating the incumbent lowers C_FP* at once, so the near candidates, whose C_new is above
+   it, leave the FSS as soon as they are evaluated.
+3. Then **nearest first** while the robot could reach the nearest unevaluated candidate
+   within three slices and no evaluated candidate still in the FSS stops it before that one;
+   otherwise **bracketing**: the unevaluated grid neighbours of FP* (following a cheaper
+   neighbour), so that FP* becomes a confirmed local minimum (C_temp is unimodal along the
+   grid on every world we tried), which is what lets a criterion commit before the end of
+   cycle 0 when the robot is blocked anyway.
+
+With ``guess="nearest"`` and no hint the order is nearest first only (the issue's first try).
+On the virtual clock with ``timing="modelled"`` every slice charges its K evaluations; the
+forest is built at the first slice (its values are revealed one candidate a slice). With
+``timing="measured"`` the first slice is charged the CPU time of building the forest and the
+others next to nothing, which is what really happens.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Literal
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .._model.world import POSITION_TOLERANCE, Belief, World
+from .coarse import Schedule, coarse_evaluations, coarse_incumbent
+from .plan import Plan
+from .planner import AnytimeEpisode, AnytimePlanner
+from .predictor import ImprovementPredictor
+from .report import CycleReport
+from .settings import PlannerSettings
+
+if TYPE_CHECKING:
+    from .prepare import Preparation
+
+__all__ = ["Confirm", "Guess", "SlicedEpisode", "SlicedPlanner"]
+
+FloatArray = NDArray[np.float64]
+BoolArray = NDArray[np.bool_]
+
+Guess = Literal["coarse", "nearest"]
+"""How a sliced cycle 0 finds its likely incumbent without a hint."""
+Confirm = Literal["bracket", "likely"]
+"""When a partial report calls FP* bracketed (see :class:`SlicedPlanner`)."""
+
+
+# -- the planner -----------------------------------------------------------------------------
+
+
+class SlicedPlanner(AnytimePlanner):
+    """An :class:`AnytimePlanner` whose cycle 0 runs in slices (see the module docstring).
+
+    ``guess`` says how an episode without a hint finds its likely incumbent: ``"coarse"``
+    (the coarse pass) or ``"nearest"`` (none: nearest first). ``confirm`` says when a partial
+    report calls FP* bracketed (``fp_star_bracketed``): ``"bracket"`` (the default) when its
+    grid neighbours are evaluated; ``"likely"`` also when FP* is the episode's likely
+    incumbent (the coarse pass's or the prepared hint), evaluated: a variant measured in
+    ``benchmarks/RESULTS.md`` (``benchmarks/confirm_variant.py``), which commits sooner when
+    the robot is blocked, and whose mid-cycle FP* is not the finished cycle's in the worlds
+    where the likely incumbent is one grid point off.
+    """
+
+    def __init__(
+        self,
+        world: World,
+        predictor: ImprovementPredictor | None = None,
+        *,
+        settings: PlannerSettings | None = None,
+        guess: Guess = "coarse",
+        confirm: Confirm = "bracket",
+    ) -> None:
+        super().__init__(world, predictor, settings=settings)
+        if guess not in ("coarse", "nearest"):
+            raise ValueError(f"guess must be coarse or nearest; got {guess!r}")
+        if confirm not in ("bracket", "likely"):
+            raise ValueError(f"confirm must be bracket or likely; got {confirm!r}")
+        self.guess: Guess = guess
+        self.confirm: Confirm = confirm
+
+    def episode(
+        self, position: float, belief: Belief, *, number: int = 1, hint: float | None = None
+    ) -> SlicedEpisode:
+        """Start an episode; ``hint`` is a likely first observation point of FP* (or None)."""
+        return SlicedEpisode(self, float(position), belief, number, hint)
+
+    def preparation(self, episode: object) -> Preparation | None:
+        """What to prepare while the robot executes ``episode``'s FP* (planning while acting).
+
+        None unless ``episode`` is one of this planner's with a cycle run.
+        """
+        from .prepare import Preparation  # noqa: PLC0415
+
+        if not isinstance(episode, SlicedEpisode) or episode.fp_star_plan is None:
+            return None
+        return Preparation.of(self, episode.fp_star_plan)
+
+    def __repr__(self) -> str:
+        return f"Sliced{super().__repr__()[:-1]}, guess={self.guess!r})"
+
+
+class SlicedEpisode(AnytimeEpisode):
+    """An episode whose cycle 0 is a sequence of one-candidate slices (module docstring)."""
+
+    def __init__(
+        self,
+        planner: SlicedPlanner,
+        origin: float,
+        belief: Belief,
+        number: int,
+        hint: float | None = None,
+    ) -> None:
+        super().__init__(planner, origin, belief, number)
+        self._sliced_planner = planner
+        self.hint = None if hint is None else float(hint)
+        self.slices = 0
+        """Slices of cycle 0 run so far."""
+        self.order: list[float] = []
+        """First observation points in the order cycle 0 evaluated them."""
+        self._evaluated: BoolArray = np.empty(0, dtype=bool)
+        self._guess: int | None = None
+        self._leftover = 0  # evaluations of x*'s budget still to charge (with the last slice)
+        self._fp_plan: Plan | None = None
+        self._schedule = Schedule()
+
+    async def _charge(self, work: Callable[[], None], cost: float) -> float:
+        """Modelled timing keeps to a schedule (:class:`Schedule`); the others as usual."""
+        if self._planner.settings.timing != "modelled":
+            return await super()._charge(work, cost)
+        await self._schedule.charge(work, cost)
+        return cost
+
+    async def __anext__(self) -> CycleReport:
+        world, settings = self._world, self._planner.settings
+        grid = settings.grid(world)
+        n_candidates = int(np.count_nonzero(grid >= self.origin - POSITION_TOLERANCE))
+        if self._done or self._cycle > 0 or n_candidates <= 1:  # refinement, or at x*
+            whole = await super().__anext__()
+            self._fp_plan = self.incumbent()
+            return whole
+        k = settings.n_bins
+        first = self._forest is None
+        if self._forest is not None:
+            self._alive &= self._forest.cand_x >= self._position - POSITION_TOLERANCE
+        remaining = n_candidates - 1 if first else int(np.count_nonzero(~self._evaluated))
+        # the coarse pass runs in the slice that needs the guess: the second one
+        coarse = self.slices == 1 and self.hint is None and self._sliced_planner.guess == "coarse"
+        extra = coarse_evaluations(settings, n_candidates - 1) if coarse else 0
+        if coarse:
+            self._leftover = max(k - extra, 0)
+        elif first:
+            self._leftover = k
+        last = remaining == 1
+        evaluations = k + extra + (self._leftover if last else 0)
+
+        # Which candidate a slice evaluates is decided in the loop's thread, from the robot
+        # position of the last report read (the same on the wall clock, where work runs in a
+        # worker thread while the executive reads reports): before the slice, or for the
+        # coarse slice right after its pass.
+        chosen = None if (first or coarse) else self._next(False)
+        found: list[int] = []
+
+        def work() -> None:
+            if first:
+                self._initial()
+                forest = self._forest
+                assert forest is not None
+                self._evaluated = np.zeros(forest.n_candidates, dtype=bool)
+                self._evaluated[-1] = True  # x*: the root's feasible plan, closed form
+                if self.hint is not None:
+                    self._guess = int(np.argmin(np.abs(forest.cand_x - self.hint)))
+                found.append(self._next(True))
+            elif coarse:
+                forest = self._forest
+                assert forest is not None
+                guess_x = coarse_incumbent(world, self.origin, self.belief, settings)
+                found.append(int(np.argmin(np.abs(forest.cand_x - guess_x))))
+
+        charged = await self._charge(work, settings.tau * evaluations)
+        if first:
+            self._evaluate(found[0])
+        elif coarse:
+            self._guess = found[0]
+            self._evaluate(self._next(False))
+        else:
+            assert chosen is not None
+            self._evaluate(chosen)
+        self.slices += 1
+        if bool(np.all(self._evaluated)):
+            # The whole cycle's own end: same incumbent rule from x*, same FSS test.
+            self._incumbent = len(self._evaluated) - 1
+            report = self._finish(charged)
+            self._cycle += 1
+            if report.exhausted:
+                self._done = True
+        else:
+            report = self._partial(charged)
+        self._fp_plan = self.incumbent()
+        return report
+
+    @property
+    def fp_star_plan(self) -> Plan | None:
+        """FP*'s plan tree as of the last report (None before it).
+
+        Taken when the report is made: between reports the forest may already hold the next
+        cycle's work (on the virtual clock a cycle's work runs when it starts, and is revealed
+        when its time is charged), which a preparation must not see.
+        """
+        return self._fp_plan
+
+    # -- slices -------------------------------------------------------------------------------
+
+    def _next(self, first: bool) -> int:
+        """The next candidate to evaluate (the order of the module docstring)."""
+        forest = self._forest
+        assert forest is not None
+        todo = np.flatnonzero(~self._evaluated)
+        alive_todo = todo[self._alive[todo]]
+        pool = alive_todo if alive_todo.size else todo  # passed ones (inconsistent robots) last
+        nearest = int(pool[0])
+        g = self._guess
+        if first or g is None:
+            return nearest
+        if not self._evaluated[g] and self._alive[g]:
+            return g
+        world, settings = self._world, self._planner.settings
+        # Keep ahead of the robot: the nearest first if the robot could reach it within three
+        # slices (the position is the one of the last report read, up to a slice old).
+        reach = 3.0 * world.v_max * settings.tau * settings.n_bins
+        kept_before = self._fss[:nearest] & self._evaluated[:nearest] & self._alive[:nearest]
+        close = forest.cand_x[nearest] - self._position <= reach + POSITION_TOLERANCE
+        if close and not bool(np.any(kept_before)):
+            return nearest
+        inc = self._best_evaluated()
+        for j in (inc - 1, inc + 1):
+            if 0 <= j < len(self._evaluated) and not self._evaluated[j] and self._alive[j]:
+                return j
+        return nearest
+
+    def _evaluate(self, c: int) -> None:
+        forest = self._forest
+        assert forest is not None
+        self._evaluated[c] = True
+        self.order.append(float(forest.cand_x[c]))
+
+    def _best_evaluated(self) -> int:
+        """FP* among the evaluated live candidates, by the whole cycle's rule."""
+        forest = self._forest
+        assert forest is not None
+        n = forest.n_candidates
+        known = np.flatnonzero(self._evaluated[:-1] & self._alive[:-1])
+        if known.size:
+            best = int(known[np.argmin(forest.c_temp[known])])
+            if forest.c_temp[best] < forest.c_temp[n - 1]:
+                return best
+        return n - 1
+
+    def _bracketed(self, inc: int) -> bool:
+        if self._sliced_planner.confirm == "likely" and self._guess == inc:
+            return bool(self._evaluated[inc])
+        n = len(self._evaluated)
+        for j in (inc - 1, inc + 1):
+            if 0 <= j < n and self._alive[j] and not self._evaluated[j]:
+                return False
+        return True
+
+    def _partial(self, charged: float) -> CycleReport:
+        forest = self._forest
+        assert forest is not None
+        settings = self._planner.settings
+        self._alive &= forest.cand_x >= self._position - POSITION_TOLERANCE
+        inc = self._best_evaluated()
+        self._incumbent = inc
+        self._c_fp = float(forest.c_temp[inc])
+        c_new = forest.c_temp - self._dc
+        known = self._evaluated
+        self._fss &= self._alive & ~(known & (c_new >= self._c_fp))
+        fss = np.flatnonzero(self._fss)
+        scored = fss[known[fss]]
+        if scored.size:
+            star = int(scored[np.argmin(c_new[scored])])
+            p_star: float | None = float(forest.cand_x[star])
+            min_c_new = float(c_new[star])
+        else:
+            p_star, min_c_new = None, math.inf
+        pending = int(np.count_nonzero(~known))
+        return CycleReport(
+            episode=self.number,
+            cycle=0,
+            origin=self.origin,
+            fss=tuple(float(x) for x in forest.cand_x[fss]),
+            p_star=p_star,
+            min_c_new=min_c_new,
+            c_fp_star=self._c_fp,
+            fp_star_first=float(forest.cand_x[inc]),
+            c_exp_next=settings.tau * (settings.n_bins * pending + self._leftover),
+            cycle_time=charged,
+            exhausted=False,
+            pending=pending,
+            fp_star_bracketed=self._bracketed(inc),
+        )
+
+    def __repr__(self) -> str:
+        return f"Sliced{super().__repr__()[:-1]}, slices={self.slices})"

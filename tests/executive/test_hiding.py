@@ -1,0 +1,145 @@
+"""Hiding planning behind acting (model page, section 7) in missions: the criteria, the
+preparation hook of the executive, and the accounting."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from pacexec import MemorySink, MissionResult, Trace, load_scenario, run_mission_sync
+from pacexec._edges.scenario import Scenario
+from pacexec._executive import (
+    STRATEGIES,
+    CycleView,
+    assess,
+    goodwin_commitment,
+    hiding_commitment,
+)
+from pacexec._planning.report import CycleReport
+
+ROOT = Path(__file__).resolve().parent.parent.parent
+DEFAULT = load_scenario(ROOT / "scenarios" / "default.yaml")
+SETTINGS = DEFAULT.planner
+EPS = 1e-9
+
+
+def traced(
+    scenario: Scenario, strategy: str, seed: int
+) -> tuple[list[dict[str, Any]], MissionResult]:
+    sink = MemorySink()
+    result = run_mission_sync(scenario, strategy=strategy, seed=seed, trace=Trace(sink))
+    return list(sink.events), result
+
+
+WORLDS = [(p, seed) for p in (0.05, 0.15, 0.3, 0.45, 0.6, 0.9) for seed in range(6)]
+
+
+class TestMissions:
+    @pytest.mark.parametrize("strategy", ["hiding", "sliced", "prepared", "sliced-nearest"])
+    def test_the_robot_never_passes_a_candidate_that_may_still_be_chosen(
+        self, strategy: str
+    ) -> None:
+        for p, seed in WORLDS:
+            events, _ = traced(DEFAULT.with_p_passable(p), strategy, seed)
+            allowed = math.inf
+            for e in events:
+                if e["event"] == "episode":
+                    allowed = math.inf
+                if e["event"] == "cycle":
+                    x = float(e["x"])
+                    assert x <= allowed + EPS, (p, seed, e)
+                    fss = list(e["fss"])
+                    allowed = min([*fss, float(e["fp_star_first"])])
+
+    @pytest.mark.parametrize("strategy", ["hiding", "sliced", "prepared", "goodwin"])
+    def test_every_second_of_planning_is_charged_and_accounted(self, strategy: str) -> None:
+        for p, seed in WORLDS[::3]:
+            events, result = traced(DEFAULT.with_p_passable(p), strategy, seed)
+            r = result
+            cycles = sum(float(e["cycle_time"]) for e in events if e["event"] == "cycle")
+            prep = [e for e in events if e["event"] == "preparation"]
+            prep_time = sum(float(e["ended"]) - float(e["began"]) for e in prep)
+            assert math.isclose(r.planning_time, cycles + prep_time, abs_tol=1e-6)
+            for e in prep:
+                span = float(e["ended"]) - float(e["began"])
+                # a preparation stops when the observation ends: charged up to then
+                assert span <= float(e["charged"]) + SETTINGS.tau * 3 + 1e-9
+            total = r.motion_time + r.observation_time + r.idle_time + r.waiting_time
+            assert math.isclose(total, r.mission_time, abs_tol=1e-6)
+
+    def test_preparing_changes_no_decision_only_when_it_comes(self) -> None:
+        # hiding = sliced + prepared hints. Over these worlds (and 280 in benchmarks/RESULTS.md)
+        # every episode commits to the same observation point; the prepared order makes the
+        # commit come sooner or at the same time, and later by at most a slice when the hint
+        # of z's bin is not z's incumbent (1 world in 280).
+        sooner = 0
+        for p, seed in WORLDS:
+            scenario = DEFAULT.with_p_passable(p)
+            a, ra = traced(scenario, "hiding", seed)
+            b, rb = traced(scenario, "sliced", seed)
+            commits_a = [(e["episode"], e["fp_star_first"]) for e in a if e["event"] == "commit"]
+            commits_b = [(e["episode"], e["fp_star_first"]) for e in b if e["event"] == "commit"]
+            assert commits_a == commits_b, (p, seed)
+            routes = (ra.route, rb.route)
+            assert routes[0] == routes[1]
+            slice_time = SETTINGS.tau * SETTINGS.n_bins
+            time_a, time_b = ra.mission_time, rb.mission_time
+            assert time_a <= time_b + slice_time + EPS
+            sooner += time_a < time_b - EPS
+        assert sooner > 0
+
+    def test_hiding_stands_far_less_than_the_paper_and_is_never_slower(self) -> None:
+        for p, seed in WORLDS[1::2]:
+            scenario = DEFAULT.with_p_passable(p)
+            hiding = run_mission_sync(scenario, strategy="hiding", seed=seed)
+            parallel = run_mission_sync(scenario, strategy="parallel", seed=seed)
+            assert hiding.idle_time < parallel.idle_time
+            assert hiding.outcome == "normal"
+
+
+class TestCriteria:
+    def report(self, **over: Any) -> CycleReport:
+        base = CycleReport(
+            episode=1, cycle=0, origin=0.0, fss=(0.0, 5.0), p_star=5.0, min_c_new=70.0,
+            c_fp_star=72.0, fp_star_first=8.0, c_exp_next=4.0, cycle_time=0.4, exhausted=False,
+            pending=3, fp_star_bracketed=False,
+        )  # fmt: skip
+        return dataclasses.replace(base, **over)
+
+    def view(self, report: CycleReport, x: float = 0.0) -> CycleView:
+        return assess(report, x, 0.5)
+
+    def test_hiding_never_commits_on_a_partial_report_before_fp_star_is_bracketed(self) -> None:
+        assert hiding_commitment(self.view(self.report())).case == "slice-search"
+        assert hiding_commitment(self.view(self.report(fss=(2.0, 5.0)))).case == "slice-move"
+        bracketed = self.report(fp_star_bracketed=True, min_c_new=71.0)
+        # standing 4 s for at best 1 s: the paper's 2-b, on the rest of cycle 0
+        assert hiding_commitment(self.view(bracketed)).case == "slice-2-b"
+        cheap = self.report(fp_star_bracketed=True, c_exp_next=0.4)
+        assert hiding_commitment(self.view(cheap)).case == "slice-2-a"
+        settled = self.report(fss=(8.0,))
+        assert hiding_commitment(self.view(settled)).commit
+
+    def test_a_complete_report_gets_the_papers_criterion(self) -> None:
+        done = self.report(pending=0, fp_star_bracketed=True, fss=(2.0, 5.0), c_exp_next=20.0)
+        assert hiding_commitment(self.view(done)).case == "2-b"
+
+    def test_goodwin_drives_to_fp_star_and_commits_when_the_next_cycle_ends_too_late(
+        self,
+    ) -> None:
+        r = self.report(pending=0, fp_star_bracketed=True, c_exp_next=4.0)
+        v = self.view(r)
+        assert goodwin_commitment(v).case == "goodwin-act"
+        assert STRATEGIES["goodwin"].consistency(v) == 8.0
+        slow = self.report(pending=0, c_exp_next=40.0)
+        assert goodwin_commitment(self.view(slow)).case == "goodwin-commit"
+        at_fp = self.view(self.report(pending=0, fss=(8.0, 9.0)), x=8.0)
+        assert goodwin_commitment(at_fp).case == "goodwin-observe"
+        # thinking pays more than a second a second and p* would be passed: stand and plan
+        eager = self.report(pending=0, p_star=1.0, min_c_new=60.0, c_exp_next=4.0)
+        assert goodwin_commitment(self.view(eager)).case == "goodwin-plan"
+        assert STRATEGIES["goodwin"].consistency(self.view(eager)) is None
