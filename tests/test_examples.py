@@ -111,7 +111,7 @@ class TestTcpRobot:
             "end",
         ]
         assert lines[-2] == (
-            "outcome fault: MotionError: robot.position() raised ConnectionResetError: the robot "
+            "outcome fault: MotionError: robot.move_to() raised ConnectionResetError: the robot "
             "server closed the connection"
         )
 
@@ -128,18 +128,18 @@ class TestRobotApp:
         assert lines[0] == "mission: normal"
         # On the wall clock the instants jitter by milliseconds; the decisions do not.
         assert re.fullmatch(
-            rf"  {clock} clock, 1\.3\d s, route gate, 3 cycles \(2-a, 1, after 3 cycles\)",
+            rf"  {clock} clock, 0\.8\d s, route gate, 3 cycles \(1, 1, 2-b\)",
             lines[1],
         )
         assert lines[2].startswith("telemetry: ")
-        assert lines[3] == "trace: 15 events, the last two: arrival, end"
+        assert lines[3] == "trace: 14 events, the last two: arrival, end"
 
     def test_on_the_virtual_clock_the_output_is_the_same_every_run(self) -> None:
         first = run_example("examples/robot_app.py").stdout
         second = run_example("examples/robot_app.py").stdout
 
         assert first == second
-        assert "telemetry: 28 samples, x from 0.00 to 1.54 m" in first
+        assert "telemetry: 18 samples, x from 0.00 to 1.50 m" in first
 
     def test_the_watchdog_cancels_an_overrunning_mission(self) -> None:
         proc = run_example("examples/robot_app.py", "--budget", "0.7")

@@ -188,7 +188,7 @@ def _limit_problems(scenario: Scenario) -> list[tuple[str, str]]:
             (
                 "planner",
                 f"n_bins {scenario.planner.n_bins} and n_grid {scenario.planner.n_grid} make a "
-                f"first refinement cycle of K n_grid (n_grid - 1) / 2 = {evaluations:.3g} "
+                f"first refinement cycle of K (n_grid (n_grid + 1) / 2 - 1) = {evaluations:.3g} "
                 f"evaluations (at about 5 us each, {evaluations * 5e-6:.3g} s of real "
                 "computation); expected at most "
                 f"{MAX_EVALUATIONS:.3g} (fewer bins or grid points)",

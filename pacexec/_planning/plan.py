@@ -18,25 +18,92 @@ conditional mean of z (a truncated normal's mean, in closed form).
 
 - ``F(node)`` = F(x, p_bar) with p_bar = sum_j w_j p(b_j): the bins' weighted sum of the
   feasible plan, through the very bins its expansion uses (F is linear in p).
-- Expansion: each bin state b_j picks the best next observation point among the grid points in
-  (x, x*]. Observing at x' < x* from b_j costs (x' - x)/v + t_obs + p_pass pass(x') +
-  p_imp detour(x') + p_unknown F(child), the child being the new open node; observing at x*
-  costs F(x, b_j). One such (bin x action) pair is one *evaluation*; expanding a node at grid
-  index i costs K * (n_grid - 1 - i) evaluations.
-- C_temp of a candidate is its expected cost with F at every open node; it is kept
-  incrementally: an expansion lowers it by reach x (F(node) - cost after expansion).
+- Expansion: each bin state b_j evaluates every next observation point among the grid points
+  in [x, x*]. Observing at x' < x* from b_j costs (x' - x)/v + t_obs + p_pass pass(x') +
+  p_imp detour(x') + p_unknown F(child), the child being the new open node; x' = x is a
+  **look again in place** (no travel, a new independent measurement with the same noise
+  s(x), model page section 2); observing at x* costs F(x, b_j). One such (bin x action) pair
+  is one *evaluation*; expanding a node at grid index i costs K * (n_grid - i) evaluations.
+- C_temp of a candidate is its expected cost with F at every open node and every bin state
+  following its current choice; it is recomputed by backing costs up the tree after each
+  expansion (below).
+
+Revisable choices below the root (issue 10)
+-------------------------------------------
+A bin state is an OR node, and the rule is the root's (model page, section 3) applied to
+every OR node, AO*-style:
+
+- At its expansion a state keeps the best point (its **choice**) and every other point a
+  whose predicted refined cost can still beat the best: with q_a its one-step cost, punk_a
+  the probability of a's unknown outcome and dC_a the predicted one-step improvement of that
+  outcome's open node, keep a while reach(state) x (best - (q_a - punk_a dC_a)) > g, with
+  g = ``min_gain`` x F(root): C_new < C_best, weighted by how likely the state is, so that
+  negligible states do not grow the tree (g is a fraction of the episode's feasible plan, so
+  that a world scaled in time behaves alike). Kept points are the state's **live
+  alternatives**; x* is always available.
+- Every refinement step expands the open nodes under live alternatives in lockstep with the
+  plan (so alternatives are compared at equal depth, as the root's FSS candidates are).
+- After each step costs are **backed up** bottom-up: q_a = const_a + punk_a cost(child_a),
+  value(state) = min(F(x, b), q_a over live a), cost(node) = sum_j w_j value_j. The choice is
+  the argmin, so it changes whenever a refined alternative overtakes it (revision). The
+  predicted improvement is backed up too: dC(state) = value - min(F, q_a - punk_a dC_a over
+  live a), dC(node) = sum_j w_j dC(state_j); an alternative that no longer passes the test
+  above (with its backed-up dC) dies for good, with its subtree (never expanded again).
+- A candidate's dC (:meth:`PlanForest.predicted_improvement`) is punk x dC of its root node:
+  the plan's open nodes' reach x prediction plus what its alternatives may gain.
+
+Why this rule: the root's FSS is the paper's device, and the gap it left is exactly the
+states' one-shot choice against the child's F, which favours points near x* (where F is
+already accurate). Keeping the alternatives that the predictor says can still win, and
+refining them as far as the plan, removes that bias without enumerating the full expectimax
+tree; min_gain (default :data:`DEFAULT_MIN_GAIN`, about 1e-4 s on the default worlds) bounds
+the work spent on unlikely states. A guard on memory: a forest never holds much more than
+``max_nodes`` nodes (a step expands its nodes in chunks of about 1M evaluations; a chunk keeps
+only as many new alternatives as the limit leaves room for, best reach x gain first; once the
+limit is reached nothing more is expanded and the open nodes keep F). The default worlds stay
+below it (at most ~310k nodes, p 0.1, 21 points); large grids with many bins meet it (101
+points, K = 16).
+
+Known limit: an alternative dies once its predicted *one-step* improvement cannot beat the
+best, so plans that pay off only after long chains of looks (cheap, precise looks: t_obs 1 s,
+or vision a = 0.005) are still found short of the optimum (+0.7 % and +2.5 % in
+``benchmarks/exhaustion.py``); the paper's FSS criterion has the same myopia at the root.
+Revision never raises a cost: each q only falls (its child's cost only falls), the chosen
+alternative is always live, and a node's cost is min(previous, backed-up) so rounding cannot
+raise it either. Everything is vectorised per tree level (levels = refinement depth);
+bookkeeping visits only nodes under live alternatives of the refined candidates.
 
 Choices made where the model page leaves room
 ---------------------------------------------
 - Ties: a bin state keeps x* (the feasible plan) unless another point is strictly cheaper;
   among other points the nearest (smallest x') wins a tie.
-- The improvement of an expansion is sum_j w_j (F(x, b_j) - best_j), a sum of non-negative
-  terms, so expansion never increases a cost even in floating point.
+- The improvement of an expansion (recorded for learning) is sum_j w_j (F(x, b_j) - best_j)
+  with best_j the best one-step cost, a sum of non-negative terms.
 - Open nodes reached with probability below ``min_reach`` count as closed: they keep F and are
-  never expanded (nor predicted, nor charged).
+  never expanded (nor predicted, nor charged); their reach is the probability of their path
+  with every alternative on it chosen.
+- The predictor was learned in seconds on worlds whose corridor (x* - x0) / v_max takes about
+  20 s (the default world's); the forest queries it in those units (dC_ub divided, the
+  prediction multiplied by the world's corridor time / 20 s), so that a world scaled in time
+  is refined alike (the shipped tiny scenario, the default world with every time / 20, took
+  400k nodes and 2 s an episode without this, 3k nodes and milliseconds with it, exactly the
+  default world's plan; for worlds with the default corridor time it changes nothing).
+- Predictions are clipped to [0, dC_ub]. With ``UpperBoundPredictor(0.0)`` (dC = 0) no
+  alternative is ever kept: the greedy trees of earlier versions (plus looks in place).
 - The feature sigma^2 of a node is s1^2, the variance of the belief the node holds after its
   observation (the same for all its bins); its p(b) is p_bar.
 - Costs count from the episode's origin (the robot's position when the episode began).
+- ``min_gain`` and ``max_nodes`` are keyword arguments of :class:`PlanForest`, not
+  :class:`~pacexec._planning.settings.PlannerSettings` fields: they tune the tree rule, not
+  the model of the planner a scenario describes; ``min_reach`` comes from the settings.
+
+Where the code lives
+--------------------
+This module keeps :class:`PlanForest` (the bookkeeping of one episode) and the rule above; it
+delegates to :mod:`.plan_tree` (the public tree and its export), :mod:`.plan_kernel` (world
+tables, the bin split, the one-step evaluation), :mod:`.plan_rows` (the growable row buffers),
+:mod:`.plan_expand` (one chunk of an expansion) and :mod:`.plan_backup` (the backup and
+revision), and re-exports the public names.
 
 dC_ub bounds an expansion's improvement only as long as observing takes time: the model pays
 a classification's outcome (a wrong "passable" still pays pass), so with t_obs near 0 a plan
@@ -45,8 +112,8 @@ can cost less than perfect information (measured: 0.12 s above dC_ub at t_obs = 
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass, field
+import itertools
+from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
@@ -58,15 +125,20 @@ from .._model.world import (
     World,
     check_belief,
     check_on_corridor,
-    detour_cost,
     look_cost,
-    pass_cost,
     prob_passable,
-    vision_sigma,
 )
+from .plan_backup import backup_trees
+from .plan_expand import expand_chunk
+from .plan_kernel import Tables, dc_upper_bound, expansion_evaluations, safe_ratio, split_bins
+from .plan_rows import AltRows, NodeRows, StateRows, empty_rows
+from .plan_tree import Plan, PlanBin, PlanObservation, PlanUnknown, export_plan
+from .predictor import ImprovementPredictor, UpperBoundPredictor
 from .settings import PlannerSettings
 
 __all__ = [
+    "DEFAULT_MAX_NODES",
+    "DEFAULT_MIN_GAIN",
     "ExpansionRecord",
     "Plan",
     "PlanBin",
@@ -80,274 +152,16 @@ FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.intp]
 BoolArray = NDArray[np.bool_]
 
-_INV_SQRT_2PI = 1.0 / math.sqrt(2.0 * math.pi)
-#: Bin probabilities at or below this count as empty (their conditional mean is the midpoint).
-_TINY = 1e-300
-#: Target number of float64 elements per chunk of the expansion kernel (cache-sized blocks).
-_CHUNK_ELEMENTS = 1 << 15
-
-
-# -- the public plan tree ------------------------------------------------------------------
-
-
-@dataclass(frozen=True, slots=True)
-class PlanObservation:
-    """An OR node: observe at ``x`` holding ``belief`` (the belief before this observation)."""
-
-    x: float
-    """Observation point [m]."""
-    belief: Belief
-    """Belief about the gate width just before observing."""
-    unknown: PlanUnknown | None
-    """The unknown outcome; None when it is impossible (``x`` = x*, an exact measurement)."""
-
-
-@dataclass(frozen=True, slots=True)
-class PlanUnknown:
-    """The unknown outcome of an observation: open (the feasible plan) or expanded into bins."""
-
-    z_lo: float
-    """Lower end of the measurements that leave the state unknown [m]."""
-    z_hi: float
-    """Upper end [m]; the bins split [z_lo, z_hi] into equal widths."""
-    reach: float
-    """Probability of reaching this outcome from the root."""
-    bins: tuple[PlanBin, ...] | None
-    """The K bins in ascending z, or None for an open node (go to x*, observe exactly, act)."""
-
-
-@dataclass(frozen=True, slots=True)
-class PlanBin:
-    """One bin of an expanded unknown outcome, and the observation chosen for its state."""
-
-    probability: float
-    """Probability of the bin given the unknown outcome."""
-    belief: Belief
-    """Posterior at the bin's conditional mean of z."""
-    next: PlanObservation
-    """The best next observation from this state (at x* it is the feasible plan)."""
-
-
-@dataclass(frozen=True, slots=True)
-class Plan:
-    """A fully specified plan from ``origin``: its open nodes follow the feasible plan."""
-
-    origin: float
-    """Robot position [m] from which ``cost`` counts."""
-    cost: float
-    """Expected time [s] of the plan (C_temp: F at every open node)."""
-    root: PlanObservation
-    """The first observation, from the episode's belief."""
-
-
-# -- world tables ------------------------------------------------------------------------
-
-
-@dataclass(frozen=True, slots=True)
-class _Tables:
-    """Per-grid-index constants of one world, so the kernel only gathers."""
-
-    x: FloatArray
-    noise: FloatArray  # s(x); 0 at x*
-    pass_: FloatArray
-    detour: FloatArray
-    child_base: FloatArray  # F(x, p) = child_base + p * dpd
-    dpd: float  # pass(x*) - detour(x*)
-    y_edges: FloatArray  # K+1 edges of [-k, k]
-    y_mid: FloatArray  # K midpoints
-    half_dy: float
-    n: int
-    k_bins: int
-    inv_v: float
-    t_obs: float
-    width: float
-
-    @classmethod
-    def of(cls, world: World, settings: PlannerSettings) -> _Tables:
-        x = settings.grid(world)
-        k_bins = settings.n_bins
-        edges = np.linspace(-world.k, world.k, k_bins + 1)
-        pass_star = float(pass_cost(world, world.x_star))
-        det_star = float(detour_cost(world, world.x_star))
-        base = (world.x_star - x) / world.v_max + world.t_obs + det_star
-        return cls(
-            x=x,
-            noise=vision_sigma(world, x),
-            pass_=pass_cost(world, x),
-            detour=detour_cost(world, x),
-            child_base=base,
-            dpd=pass_star - det_star,
-            y_edges=edges,
-            y_mid=0.5 * (edges[1:] + edges[:-1]),
-            half_dy=world.k / k_bins,
-            n=settings.n_grid,
-            k_bins=k_bins,
-            inv_v=1.0 / world.v_max,
-            t_obs=world.t_obs,
-            width=world.robot_width,
-        )
-
-    def feasible(self, position: FloatArray | float, p: FloatArray) -> FloatArray:
-        """F(position, p) for positions anywhere on [x0, x*]."""
-        x_star = float(self.x[-1])
-        return np.asarray(
-            (x_star - np.asarray(position)) * self.inv_v + self.child_base[-1] + p * self.dpd,
-            dtype=np.float64,
-        )
-
-
-def expansion_evaluations(settings: PlannerSettings, index: IntArray) -> int:
-    """(bin x action) evaluations of expanding open nodes at grid indices ``index``."""
-    return int(settings.n_bins * np.sum(settings.n_grid - 1 - np.asarray(index, dtype=np.intp)))
-
-
-# -- the kernel ----------------------------------------------------------------------------
-
-
-@dataclass(frozen=True, slots=True)
-class _Split:
-    """Outcome probabilities and bins of observations, one row per (state, action)."""
-
-    p_pass: FloatArray  # (M,)
-    p_imp: FloatArray  # (M,)
-    p_unknown: FloatArray  # (M,)
-    mass: FloatArray  # (M, K): unconditional bin probabilities, summing to p_unknown
-    y_bar: FloatArray  # (M, K): standardised posterior margin at each bin's conditional mean
-
-
-def _split(tables: _Tables, d: FloatArray, r: FloatArray) -> _Split:
-    """Split observations with margin ``d`` and noise ratio ``r`` (both (M,)) into K bins.
-
-    u = r (y - d) ~ N(0, 1); the unknown interval is y in [-k, k]. The normal tail on the far
-    side is mirrored (Phi(b) - Phi(a) = Phi(-a) - Phi(-b)) so that bin probabilities keep their
-    relative precision, and phi(a) - phi(b) is formed as phi(|m| - h) (1 - exp(-2|m|h)) (m the
-    bin's midpoint, h its half-width in u) so that narrow bins do not cancel.
-    """
-    rc = r[:, None]
-    dc = d[:, None]
-    e = np.subtract(tables.y_edges[None, :], dc)
-    e *= rc  # (M, K+1) edges in u
-    neg = d < 0.0
-    sgn = np.where(neg, -1.0, 1.0)[:, None]
-    g = np.multiply(e, sgn)
-    ndtr(g, out=g)
-    mass = np.subtract(g[:, 1:], g[:, :-1])
-    mass *= sgn
-    np.maximum(mass, 0.0, out=mass)
-    g0 = g[:, 0]
-    gk = g[:, -1]
-    p_imp = np.where(neg, 1.0 - g0, g0)
-    p_pass = np.where(neg, gk, 1.0 - gk)
-    p_unknown = np.maximum((gk - g0) * sgn[:, 0], 0.0)
-    # conditional means of u in each bin: (phi(a) - phi(b)) / (Phi(b) - Phi(a)), with
-    # phi(m - h) - phi(m + h) = sign(m) phi(|m| - h) (1 - exp(-2 |m| h))
-    m = np.add(e[:, :-1], e[:, 1:])
-    m *= 0.5
-    am = np.abs(m)
-    lead = am - tables.half_dy * rc
-    np.square(lead, out=lead)
-    lead *= -0.5
-    np.exp(lead, out=lead)
-    am *= (-2.0 * tables.half_dy) * rc
-    np.expm1(am, out=am)
-    lead *= am
-    lead *= -_INV_SQRT_2PI
-    np.copysign(lead, m, out=lead)
-    ok = mass > _TINY
-    den = np.multiply(mass, rc)
-    den[~ok] = 1.0
-    lead /= den
-    lead += dc
-    y_bar = np.where(ok, lead, tables.y_mid[None, :])
-    np.maximum(y_bar, tables.y_edges[:-1], out=y_bar)
-    np.minimum(y_bar, tables.y_edges[1:], out=y_bar)
-    return _Split(p_pass, p_imp, p_unknown, mass, y_bar)
-
-
-def _observe_from(
-    tables: _Tables, y: FloatArray, s_post: FloatArray, action: IntArray
-) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """d, r and the new posterior sd of observing at ``action`` (< x*) from states y, s_post.
-
-    A state with standardised margin y = (mu - W) / s_post observed with noise s' has
-    r = s' / s_post, new posterior sd s2 = s_post s' / sqrt(s_post^2 + s'^2) and
-    d = (mu - W) / s2 = y sqrt(1 + 1 / r^2).
-    """
-    s_new = tables.noise[action]
-    r = s_new / s_post
-    d = y * np.sqrt(1.0 + 1.0 / (r * r))
-    s2 = s_post * s_new / np.sqrt(s_post * s_post + s_new * s_new)
-    return d, r, s2
-
-
-# -- the forest ----------------------------------------------------------------------------
-
-
-@dataclass(slots=True)
-class _Nodes:
-    """Open nodes as a structure of arrays (one row per node)."""
-
-    node_id: IntArray
-    cand: IntArray  # candidate index
-    xi: IntArray  # grid index of the observation that produced the node
-    mu: FloatArray  # prior mean (before that observation)
-    sigma: FloatArray  # prior sd
-    s_post: FloatArray  # posterior sd after it
-    d: FloatArray  # (mu - W) / s_post
-    r: FloatArray  # s(x) / sigma
-    reach: FloatArray
-    f: FloatArray  # F of the node through its K bins
-    p_bar: FloatArray
-    depth: IntArray
-
-    @classmethod
-    def empty(cls) -> _Nodes:
-        i = np.empty(0, dtype=np.intp)
-        f = np.empty(0)
-        return cls(i, i, i, f, f, f, f, f, f, f, f, i)
-
-    def __len__(self) -> int:
-        return int(self.node_id.size)
-
-    def take(self, which: IntArray | BoolArray) -> _Nodes:
-        return _Nodes(
-            self.node_id[which],
-            self.cand[which],
-            self.xi[which],
-            self.mu[which],
-            self.sigma[which],
-            self.s_post[which],
-            self.d[which],
-            self.r[which],
-            self.reach[which],
-            self.f[which],
-            self.p_bar[which],
-            self.depth[which],
-        )
-
-    @staticmethod
-    def concat(parts: list[_Nodes]) -> _Nodes:
-        if not parts:
-            return _Nodes.empty()
-        return _Nodes(
-            *(
-                np.concatenate([getattr(p, name) for p in parts])
-                for name in (
-                    "node_id",
-                    "cand",
-                    "xi",
-                    "mu",
-                    "sigma",
-                    "s_post",
-                    "d",
-                    "r",
-                    "reach",
-                    "f",
-                    "p_bar",
-                    "depth",
-                )
-            )
-        )
+#: Default of ``min_gain``: alternatives whose reach-weighted predicted gain is smaller than
+#: this fraction of the root's feasible plan F are not refined.
+DEFAULT_MIN_GAIN = 1e-6
+#: Evaluations per chunk of one expansion step (bounds its temporary arrays).
+_EXPAND_EVALUATIONS = 1 << 20
+#: Corridor travel time (x* - x0) / v_max of the default world [s]: the time unit of the
+#: learning grid, in which the forest queries the predictor.
+_REFERENCE_CORRIDOR = (World().x_star - World().x0) / World().v_max
+#: Default of ``max_nodes``: a forest that holds this many nodes expands no more.
+DEFAULT_MAX_NODES = 400_000
 
 
 @dataclass(frozen=True, slots=True)
@@ -365,28 +179,9 @@ class ExpansionRecord:
     p: FloatArray
     """p(b) of the node (p_bar of its bins)."""
     improvement: FloatArray
-    """Actual improvement F(node) - cost after expansion, >= 0."""
+    """Actual one-step improvement F(node) - sum_j w_j (best one-step cost of bin j), >= 0."""
     evaluations: int
     """(bin x action) evaluations the step performed."""
-
-
-@dataclass(slots=True)
-class _Expanded:
-    """Per expanded node: its bins and the choice made for each (kept for plan export)."""
-
-    node_id: IntArray  # (E,)
-    weight: FloatArray  # (E, K) bin probabilities given the unknown outcome
-    mu: FloatArray  # (E, K) bin-state posterior means
-    choice: IntArray  # (E, K) grid index of the chosen next observation
-    child: IntArray  # (E, K) node id of the new open node, -1 for none
-
-
-@dataclass(slots=True)
-class _Archive:
-    """Every node ever created and every expansion, for exporting plan trees."""
-
-    nodes: list[_Nodes] = field(default_factory=list)
-    expanded: list[_Expanded] = field(default_factory=list)
 
 
 class PlanForest:
@@ -396,6 +191,14 @@ class PlanForest:
     candidate ``c`` observes first at ``x[c]``. The last candidate is always x*, whose plan is
     the root's feasible plan (no open node). :attr:`c_temp` holds every candidate's current
     C_temp counted from ``origin``; :meth:`expand` refines the chosen candidates by one step.
+
+    ``predictor`` predicts the one-step improvement of open nodes; it decides which
+    alternatives of a bin state are kept and refined, together with ``min_gain`` (a fraction of
+    the root's F) and ``max_nodes`` (see the
+    module docstring); the planner passes its own. The default, ``UpperBoundPredictor(0.0)``
+    (dC = 0), keeps no alternative: greedy trees, every state's best point chosen once (the
+    learning phase's trees, which need no learned predictor). ``archive=False`` only forbids
+    :meth:`plan` (the tree itself is always kept: revision needs it).
     """
 
     def __init__(
@@ -406,6 +209,9 @@ class PlanForest:
         *,
         settings: PlannerSettings | None = None,
         archive: bool = True,
+        predictor: ImprovementPredictor | None = None,
+        min_gain: float = DEFAULT_MIN_GAIN,
+        max_nodes: int = DEFAULT_MAX_NODES,
     ) -> None:
         settings = PlannerSettings() if settings is None else settings
         check_belief(belief)
@@ -416,7 +222,16 @@ class PlanForest:
         self.origin = float(origin)
         self.belief = belief
         self.min_reach = settings.min_reach
-        self._t = _Tables.of(world, settings)
+        #: An alternative is refined only while reach x its predicted gain exceeds this
+        #: fraction of F(root).
+        self.min_gain = float(min_gain)
+        #: A guard on memory: once the forest holds this many nodes it expands no more.
+        self.max_nodes = int(max_nodes)
+        #: Predicts open nodes' one-step improvement for the alternatives' rule.
+        self.predictor: ImprovementPredictor = (
+            UpperBoundPredictor(0.0) if predictor is None else predictor
+        )
+        self._t = Tables.of(world, settings)
         t = self._t
         first = int(np.searchsorted(t.x, self.origin - POSITION_TOLERANCE, side="left"))
         first = min(first, t.n - 1)
@@ -427,13 +242,16 @@ class PlanForest:
         n_cand = self.cand_index.size
         #: Times each candidate has been expanded.
         self.depth: IntArray = np.zeros(n_cand, dtype=np.intp)
-        self._archive = _Archive() if archive else None
-        self._next_id = 0
+        self._archive = archive
 
         # the root's feasible plan, and every candidate's first observation
         p_root = float(prob_passable(world, belief.mu, belief.sigma))
         #: F of the root: move to x*, observe exactly, act [s from origin].
         self.f_root = float(t.feasible(self.origin, np.asarray(p_root)))
+        self._gain_floor = self.min_gain * self.f_root
+        #: Time unit of this world against the default world's (corridor travel times): the
+        #: forest queries the predictor in the default world's seconds.
+        self._time_scale = ((world.x_star - world.x0) / world.v_max) / _REFERENCE_CORRIDOR
         noisy = self.cand_index[:-1]
         sig = np.full(noisy.size, belief.sigma)
         mu = np.full(noisy.size, belief.mu)
@@ -441,9 +259,9 @@ class PlanForest:
         r = s_new / sig
         s_post = sig * s_new / np.sqrt(sig * sig + s_new * s_new)
         d = (mu - t.width) / s_post
-        split = _split(t, d, r)
+        split = split_bins(t, d, r)
         spb = np.sum(split.mass * ndtr(split.y_bar), axis=1)
-        p_bar = _safe_ratio(spb, split.p_unknown)
+        p_bar = safe_ratio(spb, split.p_unknown)
         f_node = t.child_base[noisy] + p_bar * t.dpd
         c_temp = np.empty(n_cand)
         look = look_cost(world, self.origin, t.x[noisy], split.p_pass, split.p_imp)
@@ -451,276 +269,216 @@ class PlanForest:
         c_temp[-1] = self.f_root
         #: C_temp of each candidate [s from origin].
         self.c_temp: FloatArray = c_temp
-        roots = _Nodes(
-            node_id=self._ids(noisy.size),
-            cand=np.arange(noisy.size, dtype=np.intp),
+        # c_temp[c] = root_const[c] + root_punk[c] * cost(root node c), root node c = row c
+        self._root_punk = split.p_unknown
+        self._root_const = c_temp[:-1] - split.p_unknown * f_node
+        reach = split.p_unknown
+        pred = self._predict(noisy, f_node, p_bar, s_post, reach)
+        n_root = noisy.size
+        self._nodes = NodeRows(
+            cand=np.arange(n_root, dtype=np.intp),
             xi=noisy.copy(),
             mu=mu,
             sigma=sig,
             s_post=s_post,
             d=d,
             r=r,
-            reach=split.p_unknown,
+            reach=reach,
             f=f_node,
             p_bar=p_bar,
-            depth=np.zeros(noisy.size, dtype=np.intp),
+            depth=np.zeros(n_root, dtype=np.intp),
+            pred=pred,
+            state0=np.full(n_root, -1, dtype=np.intp),
+            cost=f_node.copy(),
+            dcp=pred.copy(),
+            active=np.ones(n_root, dtype=bool),
+            in_sol=np.ones(n_root, dtype=bool),
         )
-        if self._archive is not None:
-            self._archive.nodes.append(roots)
-        self._frontier = roots.take(roots.reach >= self.min_reach)
+        self._states = empty_rows(StateRows)
+        self._alts = empty_rows(AltRows)
+        #: Rows of the expandable open nodes (open, under live alternatives, reach >= min).
+        self._open: IntArray = np.flatnonzero(reach >= self.min_reach)
 
     # -- bookkeeping ---------------------------------------------------------------------
-
-    def _ids(self, count: int) -> IntArray:
-        ids = np.arange(self._next_id, self._next_id + count, dtype=np.intp)
-        self._next_id += count
-        return ids
 
     @property
     def n_candidates(self) -> int:
         """Number of candidates (the last one is x*)."""
         return int(self.cand_index.size)
 
-    def _mask(self, candidates: BoolArray | None) -> BoolArray:
+    def _mask(self, candidates: BoolArray | None) -> IntArray:
+        """Rows of the expandable open nodes of ``candidates`` (all when None)."""
         if candidates is None:
-            return np.ones(len(self._frontier), dtype=bool)
+            return self._open
         chosen = np.asarray(candidates, dtype=bool)
         if chosen.shape != (self.n_candidates,):
             raise ValueError(
                 f"candidates must be a boolean mask of shape ({self.n_candidates},); "
                 f"got shape {chosen.shape}"
             )
-        return np.asarray(chosen[self._frontier.cand], dtype=bool)
+        rows: IntArray = self._open[chosen[self._nodes.cand[self._open]]]
+        return rows
 
     def open_counts(self) -> IntArray:
-        """Expandable open nodes (reach >= min_reach) of each candidate."""
-        return np.bincount(self._frontier.cand, minlength=self.n_candidates).astype(np.intp)
+        """Expandable open nodes of each candidate (reach >= min_reach, under live
+        alternatives; the next :meth:`expand` expands all of them)."""
+        cand = self._nodes.cand[self._open]
+        return np.bincount(cand, minlength=self.n_candidates).astype(np.intp)
 
     def evaluations(self, candidates: BoolArray | None = None) -> int:
         """(bin x action) evaluations the next :meth:`expand` of ``candidates`` will perform."""
-        xi = self._frontier.xi[self._mask(candidates)]
-        return int(self._t.k_bins * np.sum(self._t.n - 1 - xi))
+        xi = self._nodes.xi[self._mask(candidates)]
+        return int(self._t.k_bins * np.sum(self._t.n - xi))
 
     def frontier(
         self, candidates: BoolArray | None = None
     ) -> tuple[IntArray, FloatArray, FloatArray, FloatArray, FloatArray]:
-        """The expandable open nodes of ``candidates``: (cand, reach, dC_ub, sigma^2, p(b))."""
-        nodes = self._frontier.take(self._mask(candidates))
-        return nodes.cand, nodes.reach, self._dc_ub(nodes), nodes.s_post**2, nodes.p_bar
+        """The open nodes of ``candidates``' current plans: (cand, reach, dC_ub, sigma^2, p(b)).
 
-    def _dc_ub(self, nodes: _Nodes) -> FloatArray:
-        t = self._t
-        informed = nodes.p_bar * t.pass_[nodes.xi] + (1.0 - nodes.p_bar) * t.detour[nodes.xi]
-        return np.asarray(nodes.f - informed, dtype=np.float64)
+        Only nodes of the plan as it stands (every alternative on the way chosen) are listed,
+        so sum reach x improvement is the predicted improvement of the plan; the next
+        :meth:`expand` also refines the live alternatives (:meth:`evaluations` counts them).
+        """
+        nodes = self._nodes
+        rows = self._mask(candidates)
+        sel = rows[nodes.in_sol[rows]]
+        xi = nodes.xi[sel]
+        dc_ub = dc_upper_bound(self._t, xi, nodes.f[sel], nodes.p_bar[sel])
+        return nodes.cand[sel], nodes.reach[sel], dc_ub, nodes.s_post[sel] ** 2, nodes.p_bar[sel]
+
+    def predicted_improvement(self, candidates: BoolArray | None = None) -> FloatArray:
+        """dC of every candidate: the predicted improvement of its next refinement step.
+
+        It is root reach x dC(root node), dC backed up as in the revision rule: the plan's
+        open nodes' reach x predicted improvement, plus what live alternatives are predicted
+        to gain over the current choices. 0 for candidates not in ``candidates``.
+        """
+        dc = np.zeros(self.n_candidates)
+        n_root = self._root_const.size
+        dc[:n_root] = self._root_punk * self._nodes.dcp[:n_root]
+        if candidates is not None:
+            dc[~np.asarray(candidates, dtype=bool)] = 0.0
+        return dc
+
+    def _predict(
+        self, xi: IntArray, f: FloatArray, p_bar: FloatArray, s_post: FloatArray, reach: FloatArray
+    ) -> FloatArray:
+        """Predicted one-step improvement of new open nodes, in [0, dC_ub]; 0 when closed."""
+        out = np.zeros(xi.size)
+        ok = np.flatnonzero(reach >= self.min_reach)
+        if ok.size:
+            dc_ub = dc_upper_bound(self._t, xi[ok], f[ok], p_bar[ok])
+            scale = self._time_scale
+            pred = scale * np.asarray(
+                self.predictor.predict(dc_ub / scale, s_post[ok] ** 2, p_bar[ok]),
+                dtype=np.float64,
+            )
+            out[ok] = np.clip(np.nan_to_num(pred), 0.0, np.maximum(dc_ub, 0.0))
+        return out
 
     # -- expansion -----------------------------------------------------------------------
 
     def expand(self, candidates: BoolArray | None = None) -> ExpansionRecord:
         """Expand every expandable open node of ``candidates`` (default all): one step.
 
-        C_temp and depth of those candidates are updated; the new open nodes replace the
-        expanded ones. Returns one row per expanded node.
+        The nodes of the plans and of their live alternatives are expanded, every cost is
+        backed up and every choice revised; C_temp and depth of those candidates are updated.
+        Returns one row per expanded node.
         """
         t = self._t
-        mask = self._mask(candidates)
-        nodes = self._frontier.take(mask)
-        keep = self._frontier.take(~mask)
+        k_bins = t.k_bins
+        sel = self._mask(candidates)
         if candidates is None:
             self.depth += 1
         else:
             self.depth[np.asarray(candidates, dtype=bool)] += 1
-        n_nodes = len(nodes)
-        k_bins = t.k_bins
-        if n_nodes == 0:
+        if sel.size == 0:
             empty = np.empty(0)
             return ExpansionRecord(np.empty(0, dtype=np.intp), empty, empty, empty, empty, empty, 0)
-        split = _split(t, nodes.d, nodes.r)
-        weight = split.mass / np.where(split.p_unknown > 0.0, split.p_unknown, 1.0)[:, None]
-        weight[split.p_unknown <= 0.0] = 1.0 / k_bins
-        y = split.y_bar  # (N, K) states' standardised margins
-        f_star = t.feasible(t.x[nodes.xi][:, None], ndtr(y))  # cost of going to x*
-        best, choice, child_punk, child_spb = self._best_actions(nodes, y, f_star)
-        gain = np.maximum(f_star - best, 0.0)
-        improvement = np.sum(weight * gain, axis=1)
-        self.c_temp -= np.bincount(
-            nodes.cand, weights=nodes.reach * improvement, minlength=self.n_candidates
-        )
-
-        # the new open nodes
-        has_child = choice < t.n - 1
-        rows, cols = np.nonzero(has_child)
-        parent_s = nodes.s_post[rows]
-        y_c = y[rows, cols]
-        act = choice[rows, cols]
-        d_c, r_c, s2 = _observe_from(t, y_c, parent_s, act)
-        mu_c = t.width + parent_s * y_c
-        punk = child_punk[rows, cols]
-        p_bar_c = _safe_ratio(child_spb[rows, cols], punk)
-        children = _Nodes(
-            node_id=self._ids(rows.size),
-            cand=nodes.cand[rows],
-            xi=act,
-            mu=mu_c,
-            sigma=parent_s,
-            s_post=s2,
-            d=d_c,
-            r=r_c,
-            reach=nodes.reach[rows] * weight[rows, cols] * punk,
-            f=t.child_base[act] + p_bar_c * t.dpd,
-            p_bar=p_bar_c,
-            depth=nodes.depth[rows] + 1,
-        )
-        if self._archive is not None:
-            child_id = np.full((n_nodes, k_bins), -1, dtype=np.intp)
-            child_id[rows, cols] = children.node_id
-            self._archive.nodes.append(children)
-            self._archive.expanded.append(
-                _Expanded(
-                    node_id=nodes.node_id,
-                    weight=weight,
-                    mu=t.width + nodes.s_post[:, None] * y,
-                    choice=choice,
-                    child=child_id,
+        nodes = self._nodes
+        xi_all = nodes.xi[sel]
+        # nodes in chunks of about _EXPAND_EVALUATIONS evaluations each (bounded memory)
+        work = np.cumsum(k_bins * (t.n - xi_all))
+        cuts = [0]
+        while cuts[-1] < sel.size:
+            done = int(work[cuts[-1] - 1]) if cuts[-1] else 0
+            nxt = int(np.searchsorted(work, done + _EXPAND_EVALUATIONS, side="right"))
+            cuts.append(max(nxt, cuts[-1] + 1))
+        parts: list[FloatArray] = [np.empty(0)]
+        last = 0
+        for lo, hi in itertools.pairwise(cuts):
+            if nodes.cand.size >= self.max_nodes:  # the guard: the rest stays open (F)
+                break
+            parts.append(
+                expand_chunk(
+                    t,
+                    nodes,
+                    self._states,
+                    self._alts,
+                    sel[lo:hi],
+                    predict=self._predict,
+                    min_reach=self.min_reach,
+                    gain_floor=self._gain_floor,
+                    max_nodes=self.max_nodes,
                 )
             )
-        self._frontier = _Nodes.concat([keep, children.take(children.reach >= self.min_reach)])
-        return ExpansionRecord(
-            cand=nodes.cand,
-            reach=nodes.reach,
-            dc_ub=self._dc_ub(nodes),
-            sigma2=nodes.s_post**2,
-            p=nodes.p_bar,
+            last = hi
+        sel = sel[:last]
+        xi_all = xi_all[:last]
+        improvement = np.concatenate(parts)
+        s_post_all = nodes.s_post[sel]
+        record = ExpansionRecord(
+            cand=nodes.cand[sel],
+            reach=nodes.reach[sel],
+            dc_ub=dc_upper_bound(t, xi_all, nodes.f[sel], nodes.p_bar[sel]),
+            sigma2=s_post_all**2,
+            p=nodes.p_bar[sel],
             improvement=improvement,
-            evaluations=int(k_bins * np.sum(t.n - 1 - nodes.xi)),
+            evaluations=int(k_bins * np.sum(t.n - xi_all)),
         )
+        self._backup(None if candidates is None else np.asarray(candidates, dtype=bool))
+        return record
 
-    def _best_actions(
-        self, nodes: _Nodes, y: FloatArray, f_star: FloatArray
-    ) -> tuple[FloatArray, IntArray, FloatArray, FloatArray]:
-        """Best next observation of every (node, bin) state, over all grid points in (x, x*].
+    # -- revision ------------------------------------------------------------------------
 
-        Returns the best cost, the chosen grid index, and for the chosen action its unknown
-        probability and sum_j mass_j p_j of its bins (for the child's p_bar), all (N, K).
-        """
-        t = self._t
-        n_nodes, k_bins = y.shape
-        pair_xi = np.repeat(nodes.xi, k_bins)
-        pair_s = np.repeat(nodes.s_post, k_bins)
-        pair_y = y.ravel()
-        pair_pass_here = np.repeat(t.pass_[nodes.xi], k_bins)
-        pair_x = np.repeat(t.x[nodes.xi], k_bins)
-        n_act = t.n - 2 - pair_xi  # noisy actions strictly between x and x*
-        total = int(n_act.sum())
-        best = f_star.ravel().copy()
-        choice = np.full(best.size, t.n - 1, dtype=np.intp)
-        punk_out = np.zeros(best.size)
-        spb_out = np.zeros(best.size)
-        if total > 0:
-            has = n_act > 0
-            starts = np.cumsum(n_act) - n_act
-            pair_of = np.repeat(np.arange(best.size, dtype=np.intp), n_act)
-            action = np.arange(total, dtype=np.intp) - starts[pair_of] + pair_xi[pair_of] + 1
-            cost = np.empty(total)
-            punk = np.empty(total)
-            spb = np.empty(total)
-            step = max(1, _CHUNK_ELEMENTS // (k_bins + 1))
-            for lo in range(0, total, step):
-                hi = min(total, lo + step)
-                pair = pair_of[lo:hi]
-                act = action[lo:hi]
-                d, r, _ = _observe_from(t, pair_y[pair], pair_s[pair], act)
-                split = _split(t, d, r)
-                s = np.einsum("ij,ij->i", split.mass, ndtr(split.y_bar))
-                punk[lo:hi] = split.p_unknown
-                spb[lo:hi] = s
-                # (x' - x)/v + pass(x') = pass(x): the travel folds into the pass term
-                cost[lo:hi] = (
-                    t.t_obs
-                    + split.p_pass * pair_pass_here[pair]
-                    + (1.0 - split.p_pass) * (t.x[act] - pair_x[pair]) * t.inv_v
-                    + split.p_imp * t.detour[act]
-                    + split.p_unknown * t.child_base[act]
-                    + s * t.dpd
-                )
-            seg_starts = starts[has]
-            seg_min = np.minimum.reduceat(cost, seg_starts)
-            where_min = np.where(
-                cost == np.repeat(seg_min, n_act[has]), np.arange(total, dtype=np.intp), total
-            )
-            first = np.minimum.reduceat(where_min, seg_starts)
-            pairs = np.flatnonzero(has)
-            better = seg_min < best[pairs]
-            win = pairs[better]
-            at = first[better]
-            best[win] = seg_min[better]
-            choice[win] = action[at]
-            punk_out[win] = punk[at]
-            spb_out[win] = spb[at]
-        shape = (n_nodes, k_bins)
-        return (
-            best.reshape(shape),
-            choice.reshape(shape),
-            punk_out.reshape(shape),
-            spb_out.reshape(shape),
+    def _backup(self, chosen: BoolArray | None) -> None:
+        """Back costs up the ``chosen`` candidates' trees (:func:`.plan_backup.backup_trees`),
+        then C_temp (never above its previous value) and the expandable open nodes."""
+        nodes = self._nodes
+        backup_trees(
+            nodes,
+            self._states,
+            self._alts,
+            k_bins=self._t.k_bins,
+            chosen=chosen,
+            gain_floor=self._gain_floor,
         )
+        c_new = self._root_const + self._root_punk * nodes.cost[: self._root_const.size]
+        self.c_temp[:-1] = np.minimum(self.c_temp[:-1], c_new)
+        self._open = np.flatnonzero(
+            (nodes.state0 < 0) & nodes.active & (nodes.reach >= self.min_reach)
+        )
+        if nodes.cand.size >= self.max_nodes:
+            self._open = self._open[:0]  # the guard: nothing is expanded any more
 
     # -- export --------------------------------------------------------------------------
 
     def plan(self, candidate: int) -> Plan:
-        """The plan tree of ``candidate`` as it stands (open nodes follow the feasible plan)."""
-        if self._archive is None:
+        """The plan tree of ``candidate`` as it stands: every bin state follows its chosen
+        next point; open nodes follow the feasible plan."""
+        if not self._archive:
             raise RuntimeError("this forest keeps no archive (archive=False); it cannot export")
         if not 0 <= candidate < self.n_candidates:
             raise IndexError(f"candidate must lie in [0, {self.n_candidates}); got {candidate}")
-        t = self._t
-        nodes = _Nodes.concat(self._archive.nodes)
-        row_of = {int(i): n for n, i in enumerate(nodes.node_id)}
-        expanded = {
-            int(i): (e, row) for e in self._archive.expanded for row, i in enumerate(e.node_id)
-        }
-        x_star = float(t.x[-1])
-        k = self.world.k
-
-        def observation(xi: int, node_id: int, mu: float, sigma: float) -> PlanObservation:
-            belief = Belief(mu, sigma)
-            if xi == t.n - 1:
-                return PlanObservation(x_star, belief, None)
-            n = row_of[node_id]
-            s_post = float(nodes.s_post[n])
-            pred = math.sqrt(sigma * sigma + float(t.noise[xi]) ** 2)
-            r = float(nodes.r[n])
-            d = float(nodes.d[n])
-            z_lo = mu + pred * r * (-k - d)
-            z_hi = mu + pred * r * (k - d)
-            entry = expanded.get(node_id)
-            bins: tuple[PlanBin, ...] | None = None
-            if entry is not None:
-                e, row = entry
-                bins = tuple(
-                    PlanBin(
-                        probability=float(e.weight[row, j]),
-                        belief=Belief(float(e.mu[row, j]), s_post),
-                        next=observation(
-                            int(e.choice[row, j]),
-                            int(e.child[row, j]),
-                            float(e.mu[row, j]),
-                            s_post,
-                        ),
-                    )
-                    for j in range(t.k_bins)
-                )
-            return PlanObservation(
-                float(t.x[xi]), belief, PlanUnknown(z_lo, z_hi, float(nodes.reach[n]), bins)
-            )
-
-        xi = int(self.cand_index[candidate])
-        root_id = candidate if xi < t.n - 1 else -1
-        root = observation(xi, root_id, self.belief.mu, self.belief.sigma)
-        return Plan(origin=self.origin, cost=float(self.c_temp[candidate]), root=root)
-
-
-def _safe_ratio(num: FloatArray, den: FloatArray) -> FloatArray:
-    """num / den, and 0.5 where den is 0 (an impossible outcome: its p never matters)."""
-    ok = den > 0.0
-    ratio = num / np.where(ok, den, 1.0)
-    return np.asarray(np.clip(np.where(ok, ratio, 0.5), 0.0, 1.0), dtype=np.float64)
+        return export_plan(
+            self._t,
+            self._nodes,
+            self._states,
+            self._alts,
+            k=self.world.k,
+            candidate=candidate,
+            xi=int(self.cand_index[candidate]),
+            origin=self.origin,
+            belief=self.belief,
+            cost=float(self.c_temp[candidate]),
+        )

@@ -1,15 +1,15 @@
-"""A plain recursive evaluator of plan trees: the slow oracle for :mod:`pacexec._plan`.
+"""A plain recursive evaluator of plan trees: the slow oracle for :mod:`pacexec._planning.plan`.
 
 Written independently of the vectorised code: Python floats, loops and :func:`math.erfc`, in
 measurement units (z) rather than the vectorised code's standardised margins, one (bin, action)
 at a time. It follows the model page (section 2) and the choices listed in
-:mod:`pacexec._plan` (ties keep x*, then the nearest point; bins that carry no probability sit
-at their midpoint; reach below ``min_reach`` closes a node).
+:mod:`pacexec._planning.plan` (ties keep x*, then the nearest point; bins that carry no
+probability sit at their midpoint; reach below ``min_reach`` closes a node).
 
 - :func:`reference_candidate_costs` builds the greedy plan tree of one candidate first
   observation point and returns its C_temp after 0, 1, ..., ``depth`` refinement steps.
-- :func:`reference_plan_cost` evaluates an exported :class:`~pacexec._plan.Plan` from its
-  structure alone (observation points and bin order), recomputing every probability and belief.
+- :func:`reference_plan_cost` evaluates an exported :class:`~pacexec._planning.plan.Plan` from
+  its structure alone (observation points and bin order), recomputing every probability and belief.
 """
 
 from __future__ import annotations
@@ -22,7 +22,8 @@ from numpy.typing import NDArray
 
 from .._model.classification import classify_arrays
 from .._model.world import World
-from .plan import Plan, PlanObservation
+from .plan import DEFAULT_MIN_GAIN, Plan, PlanObservation
+from .predictor import ImprovementPredictor, UpperBoundPredictor
 from .settings import PlannerSettings
 
 __all__ = ["reference_candidate_costs", "reference_plan_cost", "simulate_plan"]
@@ -138,6 +139,37 @@ class _Model:
         )
 
 
+class _RNode:
+    """An unknown outcome: open, or expanded into K bin states."""
+
+    def __init__(self, i: int, ob: _Observed, reach: float, f: float, pred: float) -> None:
+        self.i = i
+        self.ob = ob
+        self.reach = reach
+        self.cost = f
+        self.dcp = pred
+        self.states: list[_RState] | None = None
+
+
+class _RAlt:
+    """A kept next observation point of a bin state, with its subtree."""
+
+    def __init__(self, a: int, ob: _Observed, child: _RNode) -> None:
+        self.a = a
+        self.ob = ob
+        self.child = child
+        self.live = True
+
+
+class _RState:
+    def __init__(self, weight: float, mean: float, f_star: float, alts: list[_RAlt]) -> None:
+        self.weight = weight
+        self.mean = mean
+        self.f_star = f_star
+        self.alts = alts  # ascending in x
+        self.choice: _RAlt | None = None
+
+
 def reference_candidate_costs(  # noqa: PLR0917 (a plain function, on purpose)
     world: World,
     origin: float,
@@ -147,52 +179,125 @@ def reference_candidate_costs(  # noqa: PLR0917 (a plain function, on purpose)
     depth: int,
     *,
     settings: PlannerSettings | None = None,
+    predictor: ImprovementPredictor | None = None,
+    min_gain: float = DEFAULT_MIN_GAIN,
 ) -> list[float]:
     """C_temp of candidate ``first_index`` after 0, 1, ..., ``depth`` refinement steps.
 
     The candidate observes first at grid point ``first_index`` from N(mu, sigma^2) with the
-    robot at ``origin``; each step expands every open node reached with probability at least
-    ``settings.min_reach``, each bin state taking the cheapest next point (F for the child) for
-    good.
+    robot at ``origin``. A step expands every open node reached with probability at least
+    ``settings.min_reach`` that lies under live alternatives only; an expansion evaluates, per
+    bin state, every next point from x itself (a look in place) to x* against the child's F and
+    keeps the best and every other point whose reach x (best - (q - punk x prediction)) exceeds
+    ``min_gain`` x F(root) (the forest's ``max_nodes`` guard is not modelled). After the
+    step every cost is backed up and every state's choice and the liveness of its alternatives
+    are revised (the rule of :mod:`pacexec._planning.plan`).
+    ``predictor`` defaults to the forest's default (dC = 0: greedy trees).
     """
     model = _Model(world, settings)
     min_reach = model.settings.min_reach
+    pr = UpperBoundPredictor(0.0) if predictor is None else predictor
     x1 = model.grid[first_index]
+    floor = min_gain * model.feasible(origin, model.p_of(mu, sigma))
+    # the predictor is queried in the default world's seconds (its learning grid's unit)
+    default = World()
+    scale = ((world.x_star - world.x0) / world.v_max) / (
+        (default.x_star - default.x0) / default.v_max
+    )
     if first_index == model.n - 1:
         p = model.p_of(mu, sigma)
         c = (x1 - origin) / world.v_max + world.t_obs + p * model.pass_(x1)
         return [c + (1.0 - p) * model.detour(x1)] * (depth + 1)
 
-    def node_costs(i: int, mu: float, sigma: float, ob: _Observed, reach: float) -> list[float]:
-        """Cost of the open node (observation ob at grid i from N(mu, sigma^2)) per depth."""
-        x = model.grid[i]
-        f = model.open_cost(x, ob)
-        out = [f] * (depth + 1)
+    def p_bar(ob: _Observed) -> float:
+        if ob.p_unknown <= 0.0:
+            return 0.5
+        pb = sum(wj * model.p_of(m, ob.s_post) for wj, m in zip(ob.weights, ob.means, strict=True))
+        return min(max(pb, 0.0), 1.0)
+
+    def predict(i: int, ob: _Observed, f: float, reach: float) -> float:
         if reach < min_reach:
-            return out
-        # expansion: per bin, the best next point; then per depth the children's costs
-        per_bin: list[tuple[float, list[float]]] = []
+            return 0.0
+        pb = p_bar(ob)
+        x = model.grid[i]
+        ub = f - (pb * model.pass_(x) + (1.0 - pb) * model.detour(x))
+        out = pr.predict(np.array([ub / scale]), np.array([ob.s_post**2]), np.array([pb]))
+        return min(max(scale * float(out[0]), 0.0), max(ub, 0.0))
+
+    def new_node(i: int, ob: _Observed, reach: float) -> _RNode:
+        f = model.open_cost(model.grid[i], ob)
+        return _RNode(i, ob, reach, f, predict(i, ob, f, reach))
+
+    def expand(node: _RNode) -> None:
+        x = model.grid[node.i]
+        ob = node.ob
+        states: list[_RState] = []
         for wj, m in zip(ob.weights, ob.means, strict=True):
             f_star = model.feasible(x, model.p_of(m, ob.s_post))
-            best, best_a, best_ob = f_star, -1, None
-            for a in range(i + 1, model.n - 1):
+            evaluated = []
+            best = f_star
+            for a in range(node.i, model.n - 1):
                 ob2 = model.observe(model.grid[a], m, ob.s_post)
-                c = model.step_cost(x, model.grid[a], ob2, model.open_cost(model.grid[a], ob2))
-                if c < best:
-                    best, best_a, best_ob = c, a, ob2
-            if best_ob is None:
-                per_bin.append((wj, [f_star] * depth))
-                continue
-            child = node_costs(best_a, m, ob.s_post, best_ob, reach * wj * best_ob.p_unknown)
-            xa = model.grid[best_a]
-            per_bin.append((wj, [model.step_cost(x, xa, best_ob, cc) for cc in child[:depth]]))
-        for level in range(1, depth + 1):
-            out[level] = sum(wj * costs[level - 1] for wj, costs in per_bin)
-        return out
+                q = model.step_cost(x, model.grid[a], ob2, model.open_cost(model.grid[a], ob2))
+                evaluated.append((a, ob2, q))
+                best = min(best, q)
+            chosen = next((a for a, _, q in evaluated if q == best and q < f_star), None)
+            alts = []
+            reach_s = node.reach * wj
+            for a, ob2, q in evaluated:
+                child = new_node(a, ob2, reach_s * ob2.p_unknown)
+                gain = best - (q - ob2.p_unknown * child.dcp)
+                if a == chosen or (gain > 0.0 and reach_s * gain > floor):
+                    alts.append(_RAlt(a, ob2, child))
+            states.append(_RState(wj, m, f_star, alts))
+        node.states = states
+
+    def step(node: _RNode) -> None:
+        if node.states is None:
+            if node.reach >= min_reach:
+                expand(node)
+            return
+        for st in node.states:
+            for alt in st.alts:
+                if alt.live:
+                    step(alt.child)
+
+    def backup(node: _RNode) -> None:
+        if node.states is None:
+            return
+        x = model.grid[node.i]
+        cost = dcp = 0.0
+        for st in node.states:
+            value, choice = st.f_star, None
+            refined_min = st.f_star
+            qs = []
+            for alt in st.alts:
+                backup(alt.child)
+                q = model.step_cost(x, model.grid[alt.a], alt.ob, alt.child.cost)
+                refined = q - alt.ob.p_unknown * alt.child.dcp
+                qs.append((q, refined))
+                if alt.live:
+                    if q < value:
+                        value, choice = q, alt
+                    refined_min = min(refined_min, refined)
+            reach_s = node.reach * st.weight
+            for alt, (_, refined) in zip(st.alts, qs, strict=True):
+                gain = value - refined
+                alt.live = alt.live and (alt is choice or (gain > 0.0 and reach_s * gain > floor))
+            st.choice = choice
+            cost += st.weight * value
+            dcp += st.weight * max(value - refined_min, 0.0)
+        node.cost = min(node.cost, cost)
+        node.dcp = dcp
 
     ob = model.observe(x1, mu, sigma)
-    costs = node_costs(first_index, mu, sigma, ob, ob.p_unknown)
-    return [model.step_cost(origin, x1, ob, c) for c in costs]
+    root = new_node(first_index, ob, ob.p_unknown)
+    out = [model.step_cost(origin, x1, ob, root.cost)]
+    for _ in range(depth):
+        step(root)
+        backup(root)
+        out.append(min(out[-1], model.step_cost(origin, x1, ob, root.cost)))
+    return out
 
 
 def reference_plan_cost(world: World, plan: Plan, settings: PlannerSettings | None = None) -> float:

@@ -10,7 +10,8 @@ candidate-reducing cycle, charges its compute time to the running loop's clock t
   candidate.
 - **cycle n >= 1** is one refinement step: every expandable open node of every FSS candidate is
   expanded, then C_temp, FP*, dC, C_new and the FSS are recomputed. It costs
-  K x |grid in (x, x*]| evaluations per expanded node at x.
+  K x |grid in [x, x*]| evaluations per expanded node at x (a look again in place included),
+  over the plan's open nodes and those of its live alternatives (issue 10).
 
 The report with ``exhausted=True`` (no open node left in any FSS candidate, in particular an
 empty FSS) is the last one: the next ``__anext__`` raises :class:`StopAsyncIteration`.
@@ -31,7 +32,9 @@ Choices made where the model page leaves room:
   ``factor`` x the CPU time the cycle really used; "none" charges nothing (an oracle). In every
   mode ``c_exp_next`` is the modelled prediction tau x evaluations of the next step, and
   ``cycle_time`` is what the cycle charged.
-- dC of a candidate is sum over its expandable open nodes of reach x clip(prediction, 0, dC_ub).
+- dC of a candidate is :meth:`~pacexec._planning.plan.PlanForest.predicted_improvement`: over
+  its plan's open nodes, reach x clip(prediction, 0, dC_ub), plus the predicted gains of the
+  live alternatives below the root (issue 10).
 """
 
 from __future__ import annotations
@@ -230,7 +233,14 @@ class AnytimeEpisode:
 
     def _initial(self) -> None:
         planner = self._planner
-        forest = PlanForest(self._world, self.origin, self.belief, settings=planner.settings)
+        # issue 10: the forest refines alternatives below the root with the planner's predictor
+        forest = PlanForest(
+            self._world,
+            self.origin,
+            self.belief,
+            settings=planner.settings,
+            predictor=planner.predictor,
+        )
         n = forest.n_candidates
         self._alive = forest.cand_x >= self._position - POSITION_TOLERANCE
         self._fss = np.ones(n, dtype=bool)
@@ -245,13 +255,9 @@ class AnytimeEpisode:
         self._dc = self._predict(self._forest, expand)
 
     def _predict(self, forest: PlanForest, chosen: BoolArray) -> FloatArray:
-        cand, reach, dc_ub, sigma2, p = forest.frontier(chosen)
-        if not cand.size:
-            return np.zeros(forest.n_candidates)
-        pred = np.asarray(self._planner.predictor.predict(dc_ub, sigma2, p), dtype=np.float64)
-        pred = np.clip(np.nan_to_num(pred), 0.0, np.maximum(dc_ub, 0.0))
-        dc = np.bincount(cand, weights=reach * pred, minlength=forest.n_candidates)
-        return np.asarray(dc, dtype=np.float64)
+        # issue 10: the forest backs the predictions (made with the planner's predictor) up
+        # its trees, so dC also counts what revisable choices below the root may gain
+        return forest.predicted_improvement(chosen)
 
     def _finish(self, charged: float) -> CycleReport:
         forest = self._forest

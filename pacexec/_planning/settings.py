@@ -85,10 +85,12 @@ class PlannerSettings(BaseModel):
         """Evaluations of the first refinement (cycle 1) at most: every candidate expanded.
 
         Cycle 0 costs K evaluations a candidate; expanding the open node of the candidate at
-        grid index i costs K x (n_grid - 1 - i), so cycle 1 costs K n_grid (n_grid - 1) / 2
-        when every candidate is still in the FSS (later cycles cost more, by K a level).
+        grid index i costs K x (n_grid - i) (its next points are the grid points in [x, x*], a
+        look again in place included), so cycle 1 costs K (n_grid (n_grid + 1) / 2 - 1) when
+        every candidate but x* is still in the FSS (later cycles cost more: deeper nodes and
+        the live alternatives below the root).
         """
-        return self.n_bins * self.n_grid * (self.n_grid - 1) // 2
+        return self.n_bins * (self.n_grid * (self.n_grid + 1) // 2 - 1)
 
     def grid(self, world: World) -> NDArray[np.float64]:
         """Candidate observation points, evenly spaced on [x0, x*], x* included."""

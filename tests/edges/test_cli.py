@@ -74,7 +74,7 @@ class TestRun:
             "versus",
         ]
         assert lines[-1].startswith("  versus     sequential takes ")
-        assert lines[-1].endswith(" s on the same world: hiding saved 0.00 s")
+        assert lines[-1].endswith(" s on the same world: hiding saved 0.04 s")
 
     def test_json_gives_the_whole_summary(self, capsys: pytest.CaptureFixture[str]) -> None:
         status, out, _ = cli(capsys, DEFAULT, "--json", "--strategy", "sequential")

@@ -282,14 +282,14 @@ class TestAHugeWorld:
         path, line = refused_fast(capsys, tmp_path, "planner: {n_bins: 1024, n_grid: 1000}\n")
         assert line == (
             f"{path}: planner: n_bins 1024 and n_grid 1000 make a first refinement cycle of "
-            "K n_grid (n_grid - 1) / 2 = 5.11e+08 evaluations (at about 5 us each, 2.56e+03 s "
+            "K (n_grid (n_grid + 1) / 2 - 1) = 5.13e+08 evaluations (at about 5 us each, 2.56e+03 s "
             "of real computation); expected at most 2e+06 (fewer bins or grid points)"
         )
 
     def test_the_shipped_settings_are_far_below_the_limit(self) -> None:
         from pacexec._planning.settings import MAX_EVALUATIONS, PlannerSettings
 
-        assert PlannerSettings().first_refinement() == 1680 < MAX_EVALUATIONS
+        assert PlannerSettings().first_refinement() == 8 * (21 * 22 // 2 - 1) < MAX_EVALUATIONS
 
 
 def _children(parent: int) -> set[int]:

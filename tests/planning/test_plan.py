@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 import pytest
@@ -25,6 +26,7 @@ from pacexec._planning.plan_reference import (
     reference_plan_cost,
     simulate_plan,
 )
+from pacexec._planning.predictor import UpperBoundPredictor
 
 #: Scenarios the vectorised trees are checked on against the recursive reference.
 SCENARIOS = [
@@ -52,6 +54,12 @@ SCENARIOS = [
         id="off-grid-origin",
     ),
 ]
+
+
+#: Alternatives kept and refined, small enough for the recursive reference (fast tests).
+ALT: dict[str, Any] = {"predictor": UpperBoundPredictor(0.2), "min_gain": 1e-4}
+#: Greedy trees: every bin state keeps only its best next point, chosen once.
+GREEDY: dict[str, Any] = {"predictor": UpperBoundPredictor(0.0)}
 
 
 def worlds() -> st.SearchStrategy[World]:
@@ -116,12 +124,18 @@ class TestCandidates:
 
 
 class TestReference:
+    @pytest.mark.parametrize("rule", [ALT, GREEDY], ids=["revised", "greedy"])
     @pytest.mark.parametrize(("world", "plan_settings", "origin", "belief"), SCENARIOS)
     def test_c_temp_of_every_candidate_matches_the_recursive_evaluator_for_four_steps(
-        self, world: World, plan_settings: PlannerSettings, origin: float, belief: Belief | None
+        self,
+        world: World,
+        plan_settings: PlannerSettings,
+        origin: float,
+        belief: Belief | None,
+        rule: dict[str, Any],
     ) -> None:
         b = world.prior if belief is None else belief
-        forest = PlanForest(world, origin, b, settings=plan_settings)
+        forest = PlanForest(world, origin, b, settings=plan_settings, **rule)
         history = [forest.c_temp.copy()]
         for _ in range(4):
             forest.expand()
@@ -129,7 +143,7 @@ class TestReference:
         ours = np.array(history)
         for c, index in enumerate(forest.cand_index):
             ref = reference_candidate_costs(
-                world, origin, b.mu, b.sigma, int(index), 4, settings=plan_settings
+                world, origin, b.mu, b.sigma, int(index), 4, settings=plan_settings, **rule
             )
             assert ours[:, c] == pytest.approx(ref, rel=1e-9, abs=0.0)
 
@@ -138,9 +152,10 @@ class TestReference:
         self, world: World, plan_settings: PlannerSettings, origin: float, belief: Belief | None
     ) -> None:
         b = world.prior if belief is None else belief
-        forest = PlanForest(world, origin, b, settings=plan_settings)
+        forest = PlanForest(world, origin, b, settings=plan_settings, **ALT)
         forest.expand()
         forest.expand(forest.cand_x >= world.x_star / 2)  # refine only some candidates
+        forest.expand()
         for c in range(forest.n_candidates):
             plan = forest.plan(c)
             assert plan.cost == pytest.approx(
@@ -150,16 +165,45 @@ class TestReference:
     def test_the_default_world_matches_the_evaluator_for_four_steps(self) -> None:
         world = World(p_passable=0.25)
         s = PlannerSettings(min_reach=1e-4)
-        forest = PlanForest(world, 0.0, world.prior, settings=s)
+        forest = PlanForest(world, 0.0, world.prior, settings=s, **ALT)
         history = [forest.c_temp.copy()]
         for _ in range(4):
             forest.expand()
             history.append(forest.c_temp.copy())
         for c in (0, 7, 13, 17, 19, 20):
             ref = reference_candidate_costs(
-                world, 0.0, world.prior.mu, world.prior.sigma, c, 4, settings=s
+                world, 0.0, world.prior.mu, world.prior.sigma, c, 4, settings=s, **ALT
             )
             assert np.array(history)[:, c] == pytest.approx(ref, rel=1e-9, abs=0.0)
+
+    @pytest.mark.parametrize(("world", "plan_settings", "origin", "belief"), SCENARIOS)
+    def test_the_scenarios_revise_choices_and_look_again_in_place(
+        self, world: World, plan_settings: PlannerSettings, origin: float, belief: Belief | None
+    ) -> None:
+        """The reference checks above cover revision: choices do change in these scenarios."""
+        b = world.prior if belief is None else belief
+        forest = PlanForest(world, origin, b, settings=plan_settings, **ALT)
+        revised = 0
+        for _ in range(4):
+            before = forest._states.choice.copy()
+            forest.expand()
+            revised += int(np.sum(forest._states.choice[: before.size] != before))
+        assert revised > 0
+
+    def test_plans_look_again_in_place(self) -> None:
+        world = World(p_passable=0.1)
+        forest = PlanForest(
+            world, 0.0, world.prior, settings=PlannerSettings(n_grid=11, n_bins=4), **ALT
+        )
+        for _ in range(3):
+            forest.expand()
+
+        def in_place(node: PlanObservation) -> int:
+            if node.unknown is None or node.unknown.bins is None:
+                return 0
+            return sum((b.next.x == node.x) + in_place(b.next) for b in node.unknown.bins)
+
+        assert sum(in_place(forest.plan(c).root) for c in range(forest.n_candidates)) > 0
 
 
 class TestExpansion:
@@ -167,18 +211,22 @@ class TestExpansion:
         w, s = World(), PlannerSettings(n_grid=21, n_bins=8)
         forest = PlanForest(w, 0.0, w.prior, settings=s)
         xi = forest.cand_index[:-1]
-        expected = 8 * sum(20 - int(i) for i in xi)
+        expected = 8 * sum(21 - int(i) for i in xi)  # x itself (a look in place) to x*
         assert forest.evaluations() == expected == expansion_evaluations(s, xi)
         assert forest.expand().evaluations == expected
 
-    def test_a_node_next_to_x_star_can_only_take_the_feasible_plan(self) -> None:
-        w = World(p_passable=0.4)
-        forest = PlanForest(w, 9.0, w.prior, settings=PlannerSettings(n_grid=11))
+    def test_a_node_next_to_x_star_can_look_again_in_place_or_go_to_x_star(self) -> None:
+        w, s = World(p_passable=0.4), PlannerSettings(n_grid=11)
+        forest = PlanForest(w, 9.0, w.prior, settings=s, **GREEDY)
         before = forest.c_temp.copy()
+        assert forest.evaluations() == 2 * s.n_bins
         rec = forest.expand()
-        assert rec.improvement.tolist() == [0.0]
-        assert forest.c_temp.tolist() == before.tolist()
-        assert forest.open_counts().tolist() == [0, 0]
+        assert rec.improvement[0] >= 0.0
+        assert np.all(forest.c_temp <= before)
+        plan = forest.plan(0)
+        assert plan.root.unknown is not None
+        assert plan.root.unknown.bins is not None
+        assert {b.next.x for b in plan.root.unknown.bins} <= {9.0, 10.0}
 
     def test_nodes_below_min_reach_stay_closed_with_their_feasible_plan(self) -> None:
         w = World(p_passable=0.4)
@@ -220,6 +268,70 @@ class TestExpansion:
             assert np.all(forest.c_temp <= before)
             assert np.all(rec.improvement >= 0.0)
             assert np.all(rec.improvement <= rec.dc_ub * (1 + 1e-9) + 1e-12)
+
+
+class TestRevision:
+    @settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+    @given(
+        world=worlds(), plan_settings=planner_settings(min_bins=3), origin_frac=st.floats(0.0, 0.8)
+    )
+    def test_revision_never_raises_a_cost(
+        self, world: World, plan_settings: PlannerSettings, origin_frac: float
+    ) -> None:
+        """Every candidate's C_temp, every node's cost and every bin state's value only fall
+        when choices are revised, and the best plan evaluates to what it claims."""
+        origin = world.x0 + origin_frac * (world.x_star - world.x0)
+        forest = PlanForest(world, origin, world.prior, settings=plan_settings, **ALT)
+        for _ in range(4):
+            c_temp = forest.c_temp.copy()
+            cost = forest._nodes.cost.copy()
+            value = forest._states.value.copy()
+            forest.expand()
+            assert np.all(forest.c_temp <= c_temp)
+            assert np.all(forest._nodes.cost[: cost.size] <= cost)
+            assert np.all(forest._states.value[: value.size] <= value)
+        best = int(np.argmin(forest.c_temp))
+        plan = forest.plan(best)
+        assert reference_plan_cost(world, plan, plan_settings) == pytest.approx(plan.cost, rel=1e-9)
+
+    def test_refining_only_some_candidates_leaves_the_others_alone(self) -> None:
+        w, s = World(p_passable=0.25), PlannerSettings(n_grid=11, n_bins=4)
+        forest = PlanForest(w, 0.0, w.prior, settings=s, **ALT)
+        forest.expand()
+        before = forest.c_temp.copy()
+        chosen = forest.cand_x <= 5.0
+        forest.expand(chosen)
+        assert forest.c_temp[~chosen].tolist() == before[~chosen].tolist()
+        assert np.all(forest.c_temp[chosen] <= before[chosen])
+
+    def test_the_node_guard_stops_expansion_and_keeps_plans_valid(self) -> None:
+        w, s = World(p_passable=0.25), PlannerSettings(n_grid=11, n_bins=4)
+        forest = PlanForest(w, 0.0, w.prior, settings=s, max_nodes=300, **ALT)
+        steps = 0
+        while forest.open_counts().sum() and steps < 50:
+            forest.expand()
+            steps += 1
+        assert forest.open_counts().sum() == 0
+        assert 300 <= forest._nodes.cand.size < 300 + 2_000
+        for c in range(forest.n_candidates):
+            plan = forest.plan(c)
+            assert plan.cost == pytest.approx(reference_plan_cost(w, plan, s), rel=1e-9)
+
+    def test_predicted_improvement_counts_the_plan_and_its_alternatives(self) -> None:
+        w = World(p_passable=0.1)
+        forest = PlanForest(w, 0.0, w.prior, settings=PlannerSettings(n_grid=11, n_bins=4), **ALT)
+        forest.expand()
+        cand, reach, dc_ub, sigma2, p = forest.frontier()
+        plan_only = np.bincount(
+            cand,
+            weights=reach * ALT["predictor"].predict(dc_ub, sigma2, p),
+            minlength=forest.n_candidates,
+        )
+        dc = forest.predicted_improvement()
+        assert np.all(dc >= plan_only - 1e-12)
+        assert np.any(dc > plan_only + 1e-9)  # alternatives may gain more
+        some = forest.cand_x < 4.0
+        assert forest.predicted_improvement(some)[~some].tolist() == [0.0] * int((~some).sum())
 
 
 class TestMonteCarlo:
@@ -292,7 +404,7 @@ class TestPlanTree:
             assert len(node.unknown.bins) == 4
             out: list[int] = []
             for b in node.unknown.bins:
-                assert b.next.x > node.x
+                assert b.next.x >= node.x  # a look again in place is allowed
                 out += leaves(b.next, depth + 1)
             return out
 

@@ -29,11 +29,17 @@ from pacexec._planning import (
     default_predictor,
     run_to_exhaustion,
 )
+from pacexec._planning.optimal import optimal_plan
 from pacexec._planning.plan_reference import (
     reference_candidate_costs,
     reference_plan_cost,
     simulate_plan,
 )
+
+#: A predictor that keeps candidates (and, below the root, alternatives) generously: a fixed
+#: fraction of dC_ub. dC = dC_ub itself would keep every alternative of every bin state (the
+#: full expectimax tree), which only the root can afford.
+GENEROUS = UpperBoundPredictor(0.2)
 
 
 def reports_of(
@@ -212,7 +218,7 @@ class TestTiming:
 class TestRobotMoved:
     def test_candidates_behind_the_robot_leave_the_fss_for_good(self) -> None:
         world = World(p_passable=0.1)
-        planner = AnytimePlanner(world, UpperBoundPredictor())
+        planner = AnytimePlanner(world, UpperBoundPredictor(0.5))  # the FSS starts wide
         reports, _, ep = reports_of(planner, moves=[3.0, 3.2, 3.2, 4.6, 4.6, 4.6])
         assert min(reports[0].fss) < 3.0
         assert all(x >= 3.0 for r in reports[1:] for x in r.fss)
@@ -222,8 +228,8 @@ class TestRobotMoved:
 
     def test_costs_keep_counting_from_the_origin(self) -> None:
         world = World(p_passable=0.4)
-        still, _, _ = reports_of(AnytimePlanner(world, UpperBoundPredictor()))
-        moved, _, _ = reports_of(AnytimePlanner(world, UpperBoundPredictor()), moves=[1.0])
+        still, _, _ = reports_of(AnytimePlanner(world, GENEROUS))
+        moved, _, _ = reports_of(AnytimePlanner(world, GENEROUS), moves=[1.0])
         assert moved[0] == still[0]
         assert all(r.origin == 0.0 for r in moved)
         assert moved[-1].c_fp_star == pytest.approx(still[-1].c_fp_star)
@@ -253,7 +259,7 @@ class TestInvariants:
         world = World(p_passable=p, sigma0=sigma0, vision_a=vision_a)
         planner = AnytimePlanner(
             world,
-            UpperBoundPredictor() if bound else None,
+            GENEROUS if bound else None,
             settings=PlannerSettings(n_grid=n_grid, n_bins=n_bins),
         )
         # the robot creeps forward, never past the nearest FSS point (as the executive does)
@@ -313,7 +319,7 @@ class TestAgainstTheReference:
     ) -> None:
         b = world.prior if belief is None else belief
         grid = planner_settings.grid(world)
-        planner = AnytimePlanner(world, UpperBoundPredictor(), settings=planner_settings)
+        planner = AnytimePlanner(world, GENEROUS, settings=planner_settings)
 
         async def main() -> int:
             ep = planner.episode(position, b)
@@ -329,6 +335,7 @@ class TestAgainstTheReference:
                         index,
                         state.depth,
                         settings=planner_settings,
+                        predictor=GENEROUS,
                     )[state.depth]
                     assert state.c_temp == pytest.approx(ref, rel=1e-9, abs=0.0), c
                 checked += 1
@@ -347,3 +354,53 @@ class TestAgainstTheReference:
         assert reference_plan_cost(world, plan) == pytest.approx(plan.cost, rel=1e-9)
         costs = simulate_plan(world, plan, np.random.default_rng(17), 100_000)
         assert float(costs.mean()) == pytest.approx(plan.cost, rel=0.01)
+
+
+class TestAgainstTheOptimum:
+    @pytest.mark.parametrize(
+        ("world", "n_grid"),
+        [
+            pytest.param(World(p_passable=0.1), 21, id="p0.1"),
+            pytest.param(World(p_passable=0.4), 21, id="p0.4"),
+            pytest.param(World(p_passable=0.8), 21, id="p0.8"),
+            pytest.param(World(p_passable=0.3, sigma0=0.1), 11, id="sigma0.1"),
+            pytest.param(World(p_passable=0.25, vision_a=0.02, t_obs=1.0), 11, id="noisy"),
+            pytest.param(World(p_passable=0.5, v_max=1.0, l_detour=50.0), 11, id="fast"),
+        ],
+    )
+    def test_an_exhausted_plan_is_never_below_the_optimum(self, world: World, n_grid: int) -> None:
+        """The K-bin claim is an approximation, not a bound; it must still not beat the exact
+        optimum (continuous beliefs) by more than the optimum's own error estimate."""
+        s = PlannerSettings(timing="none", n_grid=n_grid)
+        reports, _ = run_to_exhaustion(AnytimePlanner(world, settings=s), 0.0, world.prior)
+        opt = optimal_plan(world, settings=s)
+        assert opt.error_estimate is not None
+        floor = opt.optimal_cost * (1.0 - abs(opt.error_estimate))
+        assert reports[-1].c_fp_star >= floor
+        assert reports[-1].c_fp_star <= opt.optimal_cost * 1.01
+
+
+class TestScale:
+    def test_a_world_scaled_in_time_is_planned_alike(self) -> None:
+        """The default world with every time divided by 20 (the shipped tiny scenario's
+        world): the same plan, costs / 20 (the predictor is queried in the default units)."""
+        base = World(p_passable=0.4)
+        tiny = World(
+            p_passable=0.4,
+            x_star=1.0,
+            x_gate=1.05,
+            l_after=0.5,
+            l_detour=3.0,
+            v_max=1.0,
+            t_obs=0.1,
+            vision_a=1.0,
+        )
+        s = PlannerSettings(timing="none")
+        a, ep_a = run_to_exhaustion(AnytimePlanner(base, settings=s), 0.0, base.prior)
+        b, ep_b = run_to_exhaustion(AnytimePlanner(tiny, settings=s), 0.0, tiny.prior)
+        assert len(a) == len(b)
+        assert 20 * b[-1].c_fp_star == pytest.approx(a[-1].c_fp_star, rel=1e-9)
+        assert 10 * b[-1].fp_star_first == pytest.approx(a[-1].fp_star_first)
+        assert ep_a.forest is not None
+        assert ep_b.forest is not None
+        assert ep_a.forest.open_counts().sum() == ep_b.forest.open_counts().sum()

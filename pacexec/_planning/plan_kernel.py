@@ -1,0 +1,297 @@
+"""The one-step kernel of plan trees: world tables, the K-bin split, evaluating next points.
+
+Split out of :mod:`pacexec._planning.plan` so that the forest reads as bookkeeping: everything
+here is a function of the world's tables and flat arrays (no tree), vectorised over nodes, bins
+and actions. The rule the kernel serves is described in :mod:`pacexec._planning.plan`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.special import ndtr
+
+from .._model.world import World, detour_cost, pass_cost, vision_sigma
+from .settings import PlannerSettings
+
+__all__ = [
+    "CHUNK_ELEMENTS",
+    "Evaluated",
+    "Split",
+    "Tables",
+    "candidate_rows",
+    "dc_upper_bound",
+    "evaluate",
+    "expansion_evaluations",
+    "observe_from",
+    "safe_ratio",
+    "split_bins",
+]
+
+FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.intp]
+BoolArray = NDArray[np.bool_]
+
+_INV_SQRT_2PI = 1.0 / math.sqrt(2.0 * math.pi)
+#: Bin probabilities at or below this count as empty (their conditional mean is the midpoint).
+_TINY = 1e-300
+#: Target number of float64 elements per chunk of the expansion kernel (cache-sized blocks).
+CHUNK_ELEMENTS = 1 << 15
+
+
+# -- world tables ------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, slots=True)
+class Tables:
+    """Per-grid-index constants of one world, so the kernel only gathers."""
+
+    x: FloatArray
+    noise: FloatArray  # s(x); 0 at x*
+    pass_: FloatArray
+    detour: FloatArray
+    child_base: FloatArray  # F(x, p) = child_base + p * dpd
+    dpd: float  # pass(x*) - detour(x*)
+    y_edges: FloatArray  # K+1 edges of [-k, k]
+    y_mid: FloatArray  # K midpoints
+    half_dy: float
+    n: int
+    k_bins: int
+    inv_v: float
+    t_obs: float
+    width: float
+
+    @classmethod
+    def of(cls, world: World, settings: PlannerSettings) -> Tables:
+        x = settings.grid(world)
+        k_bins = settings.n_bins
+        edges = np.linspace(-world.k, world.k, k_bins + 1)
+        pass_star = float(pass_cost(world, world.x_star))
+        det_star = float(detour_cost(world, world.x_star))
+        base = (world.x_star - x) / world.v_max + world.t_obs + det_star
+        return cls(
+            x=x,
+            noise=vision_sigma(world, x),
+            pass_=pass_cost(world, x),
+            detour=detour_cost(world, x),
+            child_base=base,
+            dpd=pass_star - det_star,
+            y_edges=edges,
+            y_mid=0.5 * (edges[1:] + edges[:-1]),
+            half_dy=world.k / k_bins,
+            n=settings.n_grid,
+            k_bins=k_bins,
+            inv_v=1.0 / world.v_max,
+            t_obs=world.t_obs,
+            width=world.robot_width,
+        )
+
+    def feasible(self, position: FloatArray | float, p: FloatArray) -> FloatArray:
+        """F(position, p) for positions anywhere on [x0, x*]."""
+        x_star = float(self.x[-1])
+        return np.asarray(
+            (x_star - np.asarray(position)) * self.inv_v + self.child_base[-1] + p * self.dpd,
+            dtype=np.float64,
+        )
+
+
+def expansion_evaluations(settings: PlannerSettings, index: IntArray) -> int:
+    """(bin x action) evaluations of expanding open nodes at grid indices ``index``."""
+    return int(settings.n_bins * np.sum(settings.n_grid - np.asarray(index, dtype=np.intp)))
+
+
+# -- the kernel ----------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, slots=True)
+class Split:
+    """Outcome probabilities and bins of observations, one row per (state, action)."""
+
+    p_pass: FloatArray  # (M,)
+    p_imp: FloatArray  # (M,)
+    p_unknown: FloatArray  # (M,)
+    mass: FloatArray  # (M, K): unconditional bin probabilities, summing to p_unknown
+    y_bar: FloatArray  # (M, K): standardised posterior margin at each bin's conditional mean
+
+
+def split_bins(tables: Tables, d: FloatArray, r: FloatArray) -> Split:
+    """Split observations with margin ``d`` and noise ratio ``r`` (both (M,)) into K bins.
+
+    u = r (y - d) ~ N(0, 1); the unknown interval is y in [-k, k]. The normal tail on the far
+    side is mirrored (Phi(b) - Phi(a) = Phi(-a) - Phi(-b)) so that bin probabilities keep their
+    relative precision, and phi(a) - phi(b) is formed as phi(|m| - h) (1 - exp(-2|m|h)) (m the
+    bin's midpoint, h its half-width in u) so that narrow bins do not cancel.
+    """
+    rc = r[:, None]
+    dc = d[:, None]
+    e = np.subtract(tables.y_edges[None, :], dc)
+    e *= rc  # (M, K+1) edges in u
+    neg = d < 0.0
+    sgn = np.where(neg, -1.0, 1.0)[:, None]
+    g = np.multiply(e, sgn)
+    ndtr(g, out=g)
+    mass = np.subtract(g[:, 1:], g[:, :-1])
+    mass *= sgn
+    np.maximum(mass, 0.0, out=mass)
+    g0 = g[:, 0]
+    gk = g[:, -1]
+    p_imp = np.where(neg, 1.0 - g0, g0)
+    p_pass = np.where(neg, gk, 1.0 - gk)
+    p_unknown = np.maximum((gk - g0) * sgn[:, 0], 0.0)
+    # conditional means of u in each bin: (phi(a) - phi(b)) / (Phi(b) - Phi(a)), with
+    # phi(m - h) - phi(m + h) = sign(m) phi(|m| - h) (1 - exp(-2 |m| h))
+    m = np.add(e[:, :-1], e[:, 1:])
+    m *= 0.5
+    am = np.abs(m)
+    lead = am - tables.half_dy * rc
+    np.square(lead, out=lead)
+    lead *= -0.5
+    np.exp(lead, out=lead)
+    am *= (-2.0 * tables.half_dy) * rc
+    np.expm1(am, out=am)
+    lead *= am
+    lead *= -_INV_SQRT_2PI
+    np.copysign(lead, m, out=lead)
+    ok = mass > _TINY
+    den = np.multiply(mass, rc)
+    den[~ok] = 1.0
+    lead /= den
+    lead += dc
+    y_bar = np.where(ok, lead, tables.y_mid[None, :])
+    np.maximum(y_bar, tables.y_edges[:-1], out=y_bar)
+    np.minimum(y_bar, tables.y_edges[1:], out=y_bar)
+    return Split(p_pass, p_imp, p_unknown, mass, y_bar)
+
+
+def observe_from(
+    tables: Tables, y: FloatArray, s_post: FloatArray, action: IntArray
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """d, r and the new posterior sd of observing at ``action`` (< x*) from states y, s_post.
+
+    A state with standardised margin y = (mu - W) / s_post observed with noise s' has
+    r = s' / s_post, new posterior sd s2 = s_post s' / sqrt(s_post^2 + s'^2) and
+    d = (mu - W) / s2 = y sqrt(1 + 1 / r^2).
+    """
+    s_new = tables.noise[action]
+    r = s_new / s_post
+    d = y * np.sqrt(1.0 + 1.0 / (r * r))
+    s2 = s_post * s_new / np.sqrt(s_post * s_post + s_new * s_new)
+    return d, r, s2
+
+
+def dc_upper_bound(t: Tables, xi: IntArray, f: FloatArray, p_bar: FloatArray) -> FloatArray:
+    """dC_ub of open nodes at grid indices ``xi``: F - (p pass(x) + (1 - p) detour(x))."""
+    informed = p_bar * t.pass_[xi] + (1.0 - p_bar) * t.detour[xi]
+    return np.asarray(f - informed, dtype=np.float64)
+
+
+def safe_ratio(num: FloatArray, den: FloatArray) -> FloatArray:
+    """num / den, and 0.5 where den is 0 (an impossible outcome: its p never matters)."""
+    ok = den > 0.0
+    ratio = num / np.where(ok, den, 1.0)
+    return np.asarray(np.clip(np.where(ok, ratio, 0.5), 0.0, 1.0), dtype=np.float64)
+
+
+@dataclass(frozen=True, slots=True)
+class Evaluated:
+    """Every (state, action) evaluation of one expansion, flat, grouped by state."""
+
+    best: FloatArray  # (P,) best one-step cost per state (x* included)
+    first: IntArray  # (P,) flat row of the chosen action, -1 when x* is chosen
+    pair_of: IntArray  # (E,) state of each evaluation
+    action: IntArray  # (E,)
+    cost: FloatArray  # (E,) one-step cost (the child's F for its unknown outcome)
+    punk: FloatArray  # (E,)
+    spb: FloatArray  # (E,) sum_j mass_j p_j of the child's bins
+
+
+def evaluate(
+    t: Tables, xi: IntArray, s_post: FloatArray, y: FloatArray, f_star: FloatArray
+) -> Evaluated:
+    """Every state's one-step cost of each next observation point in [x, x*).
+
+    A state of a node at grid index i evaluates the points i, i + 1, ..., n - 2 (i itself
+    is a look in place: no travel, the same noise s(x), a new independent measurement);
+    x* is ``f_star``. The child's unknown outcome is charged its F. Ties keep x*, then the
+    nearest point.
+    """
+    k_bins = y.shape[1]
+    pair_xi = np.repeat(xi, k_bins)
+    pair_s = np.repeat(s_post, k_bins)
+    pair_y = y.ravel()
+    pair_pass_here = t.pass_[pair_xi]
+    pair_x = t.x[pair_xi]
+    n_act = t.n - 1 - pair_xi  # noisy actions from x (included) to x* (excluded)
+    total = int(n_act.sum())
+    best = f_star.ravel().copy()
+    first = np.full(best.size, -1, dtype=np.intp)
+    starts = np.cumsum(n_act) - n_act
+    pair_of = np.repeat(np.arange(best.size, dtype=np.intp), n_act)
+    action = np.arange(total, dtype=np.intp) - starts[pair_of] + pair_xi[pair_of]
+    cost = np.empty(total)
+    punk = np.empty(total)
+    spb = np.empty(total)
+    step = max(1, CHUNK_ELEMENTS // (k_bins + 1))
+    for lo in range(0, total, step):
+        hi = min(total, lo + step)
+        pair = pair_of[lo:hi]
+        act = action[lo:hi]
+        d, r, _ = observe_from(t, pair_y[pair], pair_s[pair], act)
+        split = split_bins(t, d, r)
+        s = np.einsum("ij,ij->i", split.mass, ndtr(split.y_bar))
+        punk[lo:hi] = split.p_unknown
+        spb[lo:hi] = s
+        # (x' - x)/v + pass(x') = pass(x): the travel folds into the pass term
+        cost[lo:hi] = (
+            t.t_obs
+            + split.p_pass * pair_pass_here[pair]
+            + (1.0 - split.p_pass) * (t.x[act] - pair_x[pair]) * t.inv_v
+            + split.p_imp * t.detour[act]
+            + split.p_unknown * t.child_base[act]
+            + s * t.dpd
+        )
+    if total > 0:
+        has = n_act > 0
+        seg_starts = starts[has]
+        seg_min = np.minimum.reduceat(cost, seg_starts)
+        where_min = np.where(
+            cost == np.repeat(seg_min, n_act[has]), np.arange(total, dtype=np.intp), total
+        )
+        at = np.minimum.reduceat(where_min, seg_starts)
+        pairs = np.flatnonzero(has)
+        better = seg_min < best[pairs]
+        best[pairs[better]] = seg_min[better]
+        first[pairs[better]] = at[better]
+    return Evaluated(best, first, pair_of, action, cost, punk, spb)
+
+
+def candidate_rows(
+    t: Tables,
+    ev: Evaluated,
+    pair_reach: FloatArray,
+    is_choice: BoolArray,
+    *,
+    min_reach: float,
+    gain_floor: float,
+) -> IntArray:
+    """Evaluations worth a prediction: the choices, and the others whose gain could pass
+    ``min_gain`` even if their child improved by its whole dC_ub (chunked: no large
+    temporaries)."""
+    out = [np.flatnonzero(is_choice)]
+    step = CHUNK_ELEMENTS * 8
+    for lo in range(0, ev.cost.size, step):
+        hi = min(ev.cost.size, lo + step)
+        pair = ev.pair_of[lo:hi]
+        act = ev.action[lo:hi]
+        punk = ev.punk[lo:hi]
+        reach = pair_reach[pair]
+        p_bar = safe_ratio(ev.spb[lo:hi], punk)
+        dc_ub = dc_upper_bound(t, act, t.child_base[act] + p_bar * t.dpd, p_bar)
+        gain = ev.best[pair] - ev.cost[lo:hi] + punk * np.maximum(dc_ub, 0.0)
+        maybe = ~is_choice[lo:hi] & (reach * punk >= min_reach) & (reach * gain > gain_floor)
+        out.append(lo + np.flatnonzero(maybe))
+    rows: IntArray = np.sort(np.concatenate(out))
+    return rows

@@ -1,0 +1,118 @@
+"""The public plan tree (a plain, immutable AND/OR tree) and its export from a forest's rows.
+
+Split out of :mod:`pacexec._planning.plan`: what a caller sees of a plan -
+:class:`PlanObservation` (OR: observe at x), :class:`PlanUnknown` (AND: the unknown outcome's
+bins), :class:`PlanBin` and :class:`Plan` - and how a forest's flat rows become one.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from .._model.world import Belief
+from .plan_kernel import Tables
+from .plan_rows import AltRows, NodeRows, StateRows
+
+__all__ = ["Plan", "PlanBin", "PlanObservation", "PlanUnknown", "export_plan"]
+
+
+@dataclass(frozen=True, slots=True)
+class PlanObservation:
+    """An OR node: observe at ``x`` holding ``belief`` (the belief before this observation)."""
+
+    x: float
+    """Observation point [m]."""
+    belief: Belief
+    """Belief about the gate width just before observing."""
+    unknown: PlanUnknown | None
+    """The unknown outcome; None when it is impossible (``x`` = x*, an exact measurement)."""
+
+
+@dataclass(frozen=True, slots=True)
+class PlanUnknown:
+    """The unknown outcome of an observation: open (the feasible plan) or expanded into bins."""
+
+    z_lo: float
+    """Lower end of the measurements that leave the state unknown [m]."""
+    z_hi: float
+    """Upper end [m]; the bins split [z_lo, z_hi] into equal widths."""
+    reach: float
+    """Probability of reaching this outcome from the root."""
+    bins: tuple[PlanBin, ...] | None
+    """The K bins in ascending z, or None for an open node (go to x*, observe exactly, act)."""
+
+
+@dataclass(frozen=True, slots=True)
+class PlanBin:
+    """One bin of an expanded unknown outcome, and the observation chosen for its state."""
+
+    probability: float
+    """Probability of the bin given the unknown outcome."""
+    belief: Belief
+    """Posterior at the bin's conditional mean of z."""
+    next: PlanObservation
+    """The best next observation from this state (at x* it is the feasible plan)."""
+
+
+@dataclass(frozen=True, slots=True)
+class Plan:
+    """A fully specified plan from ``origin``: its open nodes follow the feasible plan."""
+
+    origin: float
+    """Robot position [m] from which ``cost`` counts."""
+    cost: float
+    """Expected time [s] of the plan (C_temp: F at every open node)."""
+    root: PlanObservation
+    """The first observation, from the episode's belief."""
+
+
+def export_plan(
+    t: Tables,
+    nodes: NodeRows,
+    states: StateRows,
+    alts: AltRows,
+    *,
+    k: float,
+    candidate: int,
+    xi: int,
+    origin: float,
+    belief: Belief,
+    cost: float,
+) -> Plan:
+    """The plan tree of ``candidate`` (first observation at grid index ``xi`` from ``belief``,
+    C_temp ``cost``): every bin state follows its chosen next point; open nodes follow the
+    feasible plan. ``k`` is the world's classification factor."""
+    x_star = float(t.x[-1])
+
+    def observation(xi: int, node: int, mu: float, sigma: float) -> PlanObservation:
+        belief = Belief(mu, sigma)
+        if xi == t.n - 1:
+            return PlanObservation(x_star, belief, None)
+        s_post = float(nodes.s_post[node])
+        pred = math.sqrt(sigma * sigma + float(t.noise[xi]) ** 2)
+        r = float(nodes.r[node])
+        d = float(nodes.d[node])
+        z_lo = mu + pred * r * (-k - d)
+        z_hi = mu + pred * r * (k - d)
+        bins: tuple[PlanBin, ...] | None = None
+        s0 = int(nodes.state0[node])
+        if s0 >= 0:
+            out = []
+            for j in range(t.k_bins):
+                s = s0 + j
+                mu_j = t.width + s_post * float(states.y[s])
+                alt = int(states.choice[s])
+                if alt < 0:
+                    nxt = observation(t.n - 1, -1, mu_j, s_post)
+                else:
+                    nxt = observation(int(alts.action[alt]), int(alts.child[alt]), mu_j, s_post)
+                out.append(PlanBin(float(states.weight[s]), Belief(mu_j, s_post), nxt))
+            bins = tuple(out)
+        return PlanObservation(
+            float(t.x[xi]), belief, PlanUnknown(z_lo, z_hi, float(nodes.reach[node]), bins)
+        )
+
+    root_id = candidate if xi < t.n - 1 else -1
+    root = observation(xi, root_id, belief.mu, belief.sigma)
+    return Plan(origin=origin, cost=cost, root=root)
