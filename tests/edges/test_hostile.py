@@ -282,7 +282,8 @@ class TestAHugeWorld:
         path, line = refused_fast(capsys, tmp_path, "planner: {n_bins: 1024, n_grid: 1000}\n")
         assert line == (
             f"{path}: planner: n_bins 1024 and n_grid 1000 make a first refinement cycle of "
-            "K (n_grid (n_grid + 1) / 2 - 1) = 5.13e+08 evaluations (at about 5 us each, 2.56e+03 s "
+            "K (n_grid (n_grid + 1) / 2 - 1) = 5.13e+08 evaluations (at about 5 us each, "
+            "2.56e+03 s "
             "of real computation); expected at most 2e+06 (fewer bins or grid points)"
         )
 
