@@ -1,6 +1,7 @@
 """Hiding planning behind acting (model page, section 7): every strategy over p, as Markdown.
 
-Usage: ``.venv/bin/python benchmarks/hiding.py [--samples 500] [--workers 2] [--out DIR]``
+Usage: ``.venv/bin/python benchmarks/hiding.py [--samples 500] [--workers 2] [--out DIR]
+[--strategies NAME ...]``
 
 Runs (or resumes from ``benchmarks/out/hiding``) the same sweep as::
 
@@ -65,6 +66,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--samples", type=int, default=500)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--workers", type=int, default=None)
+    parser.add_argument("--strategies", nargs="+", default=list(STRATEGY_NAMES),
+                        help="the strategies of the sweep (the store must match)")  # fmt: skip
     parser.add_argument("--out", default=str(ROOT / "benchmarks" / "out" / "hiding"),
                         help="the sweep's store (resumable)")  # fmt: skip
     args = parser.parse_args(argv)
@@ -73,7 +76,7 @@ def main(argv: list[str] | None = None) -> int:
         parse_p_range("0.05:0.95:0.05"),
         args.samples,
         seed=args.seed,
-        strategies=STRATEGY_NAMES,
+        strategies=tuple(args.strategies),
     )
     done = run_sweep(spec, out=Path(args.out),
                      runner=process_pool_runner(args.workers))  # fmt: skip

@@ -68,6 +68,7 @@ from types import TracebackType
 from typing import TYPE_CHECKING, Any, NoReturn, TypeVar, TypeVarTuple
 
 from .._errors import DeadlockError, LivelockError, UnsupportedOnVirtualClock
+from .where import describe, where
 
 __all__ = [
     "DEFAULT_HOLD_TIMEOUT",
@@ -415,30 +416,35 @@ class VirtualEventLoop(asyncio.BaseEventLoop):
 
     # -- reports -------------------------------------------------------------------------------
 
-    def _deadlock_report(self) -> str:
+    def _waiting(self) -> tuple[int, str]:
+        """How many tasks wait, and one line each saying where."""
         tasks = sorted(asyncio.all_tasks(self), key=lambda task: task.get_name())
-        lines = [f"\n  task {t.get_name()!r} awaits at {_where(t.get_coro())}" for t in tasks]
+        return len(tasks), "".join(
+            f"\n  task {t.get_name()!r} awaits at {where(t.get_coro())}" for t in tasks
+        )
+
+    def _deadlock_report(self) -> str:
+        count, lines = self._waiting()
         return (
             f"deadlock at t={self.time()} s: no callback is ready, no timer is pending and no"
-            f" outside work is outstanding, so nothing can wake the {len(tasks)} waiting"
-            f" task(s){''.join(lines)}"
+            f" outside work is outstanding, so nothing can wake the {count} waiting"
+            f" task(s){lines}"
         )
 
     def _stalled_report(self) -> str:
         holders = "; ".join(sorted(hold.what for hold in list(self._holds)))
-        tasks = sorted(asyncio.all_tasks(self), key=lambda task: task.get_name())
-        lines = [f"\n  task {t.get_name()!r} awaits at {_where(t.get_coro())}" for t in tasks]
+        count, lines = self._waiting()
         return (
             f"outside work held time at t={self.time()} s for {self._hold_timeout:g} s of real"
             f" time without calling back: {holders}. If it waits for this loop (e.g."
             " run_coroutine_threadsafe(coro, loop).result() for a coroutine that sleeps), it"
             " never ends: time cannot advance while it holds; await the coroutine in the loop"
-            f" instead, or give a larger hold_timeout. Waiting: {len(tasks)} task(s), "
-            f"{len(self._timers) - self._cancelled_timers} timer(s){''.join(lines)}"
+            f" instead, or give a larger hold_timeout. Waiting: {count} task(s), "
+            f"{len(self._timers) - self._cancelled_timers} timer(s){lines}"
         )
 
     def _livelock_report(self) -> str:
-        running = "; ".join(_describe(handle) for handle in itertools.islice(self._ready, 3))
+        running = "; ".join(describe(handle) for handle in itertools.islice(self._ready, 3))
         return (
             f"livelock at t={self.time()} s: {self._idle} loop iterations in a row without time"
             f" advancing, more than max_idle_iterations={self._max_idle}; expected the tasks to"
@@ -454,24 +460,6 @@ def _caller() -> str:
     ):
         frame = frame.f_back
     return f"{frame.f_code.co_filename}:{frame.f_lineno}"
-
-
-def _where(coro: object) -> str:
-    """Where a chain of coroutines is suspended, outermost first: ``file:line in name``."""
-    places = []
-    while coro is not None:
-        frame = getattr(coro, "cr_frame", None) or getattr(coro, "gi_frame", None)
-        if frame is not None:
-            places.append(f"{frame.f_code.co_filename}:{frame.f_lineno} in {frame.f_code.co_name}")
-        coro = getattr(coro, "cr_await", None) or getattr(coro, "gi_yieldfrom", None)
-    return " -> ".join(places) or "(finished)"
-
-
-def _describe(handle: _Handle) -> str:
-    owner = getattr(handle._callback, "__self__", None)
-    if isinstance(owner, asyncio.Task):
-        return f"task {owner.get_name()!r} at {_where(owner.get_coro())}"
-    return repr(handle)
 
 
 def _refuse(name: str) -> Callable[..., NoReturn]:
