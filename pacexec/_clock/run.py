@@ -8,7 +8,7 @@ import selectors
 from collections.abc import Callable, Coroutine
 from typing import Any, Literal, TypeVar
 
-from .loop import DEFAULT_MAX_IDLE_ITERATIONS, VirtualEventLoop
+from .loop import DEFAULT_HOLD_TIMEOUT, DEFAULT_MAX_IDLE_ITERATIONS, VirtualEventLoop
 
 __all__ = ["WALL_MAX_WAIT", "run", "wall_event_loop"]
 
@@ -23,12 +23,14 @@ def run(
     clock: Literal["virtual", "wall"] = "virtual",
     start: float = 0.0,
     max_idle_iterations: int = DEFAULT_MAX_IDLE_ITERATIONS,
+    hold_timeout: float | None = DEFAULT_HOLD_TIMEOUT,
     debug: bool = False,
 ) -> T:
     """Run ``main`` like :func:`asyncio.run`, on the virtual clock or on asyncio's own loop.
 
-    ``start`` and ``max_idle_iterations`` configure the virtual clock; with ``clock="wall"``
-    they must keep their defaults. Like :func:`asyncio.run`, it refuses to start inside a
+    ``start``, ``max_idle_iterations`` and ``hold_timeout`` (the real seconds outside work may
+    hold time without calling back before :class:`~pacexec.DeadlockError`; None: for ever)
+    configure the virtual clock; with ``clock="wall"`` they must keep their defaults. Like :func:`asyncio.run`, it refuses to start inside a
     running event loop (``await main`` there instead): one :class:`RuntimeError`, and ``main``
     is closed, so it warns of nothing.
     """
@@ -44,13 +46,20 @@ def run(
     factory: Callable[[], asyncio.AbstractEventLoop]
     if clock == "virtual":
         factory = functools.partial(
-            VirtualEventLoop, start, max_idle_iterations=max_idle_iterations
+            VirtualEventLoop,
+            start,
+            max_idle_iterations=max_idle_iterations,
+            hold_timeout=hold_timeout,
         )
-    elif start != 0.0 or max_idle_iterations != DEFAULT_MAX_IDLE_ITERATIONS:
+    elif (start, max_idle_iterations, hold_timeout) != (
+        0.0,
+        DEFAULT_MAX_IDLE_ITERATIONS,
+        DEFAULT_HOLD_TIMEOUT,
+    ):
         _discard(main)
         raise ValueError(
-            f"start and max_idle_iterations apply to clock='virtual' only, got {start=},"
-            f" {max_idle_iterations=} with clock='wall'"
+            f"start, max_idle_iterations and hold_timeout apply to clock='virtual' only, got "
+            f"{start=}, {max_idle_iterations=}, {hold_timeout=} with clock='wall'"
         )
     else:
         factory = wall_event_loop

@@ -58,9 +58,27 @@ class TestAHoldThatWaitsForTheLoop:
         )
         assert f"{HERE}:" in message
         assert "run_coroutine_threadsafe(coro, loop).result()" in message
+
         assert "Waiting: 2 task(s), 1 timer(s)" in message
         assert "in nap" in message
         assert "in main" in message
+
+    def test_run_takes_the_hold_timeout_too(self) -> None:
+        """``run(hold_timeout=...)`` configures the same limit (the wall clock refuses it)."""
+
+        def stall() -> None:
+            time.sleep(1.0)  # outside work that calls back too late
+
+        async def main() -> None:
+            await asyncio.get_running_loop().run_in_executor(None, stall)
+
+        began = time.perf_counter()
+        with pytest.raises(DeadlockError, match=r"for 0\.1 s of real time without calling back"):
+            run(main(), hold_timeout=0.1)
+        assert time.perf_counter() - began < 1.0 + 1.0  # the executor joins the sleeping job
+
+        with pytest.raises(ValueError, match="apply to clock='virtual' only"):
+            run(main(), clock="wall", hold_timeout=0.1)
 
     def test_a_hold_names_the_line_that_made_it(self) -> None:
         loop = VirtualEventLoop(hold_timeout=0.05)
