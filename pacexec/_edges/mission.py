@@ -157,7 +157,7 @@ def run_mission_sync(
     planner: PlannerFactory | None = None,
 ) -> MissionResult:
     """Run one simulated mission of ``scenario`` on its own loop (``clock``: the scenario's)."""
-    mission = Mission(
+    mission = run_mission(
         scenario, strategy=strategy, seed=seed, true_width=true_width, trace=trace, planner=planner
     )
-    return run(mission.run(), clock=scenario.clock if clock is None else clock)
+    return run(mission, clock=scenario.clock if clock is None else clock)
