@@ -30,9 +30,9 @@ def run(
 
     ``start``, ``max_idle_iterations`` and ``hold_timeout`` (the real seconds outside work may
     hold time without calling back before :class:`~pacexec.DeadlockError`; None: for ever)
-    configure the virtual clock; with ``clock="wall"`` they must keep their defaults. Like :func:`asyncio.run`, it refuses to start inside a
-    running event loop (``await main`` there instead): one :class:`RuntimeError`, and ``main``
-    is closed, so it warns of nothing.
+    configure the virtual clock; with ``clock="wall"`` they must keep their defaults. Like
+    :func:`asyncio.run`, it refuses to start inside a running event loop (``await main`` there
+    instead): one :class:`RuntimeError`, and ``main`` is closed, so it warns of nothing.
     """
     if _running_loop() is not None:
         _discard(main)
