@@ -25,6 +25,7 @@ from typing import Any
 import structlog
 from structlog.typing import EventDict, WrappedLogger
 
+from .._executive.events import on_mission_clock
 from .trace import MissionTime, RoundFloats
 
 __all__ = ["LoggingSink", "Tee", "describe"]
@@ -160,11 +161,6 @@ class LoggingSink:
             self._log.log(self.level, name, **fields)
 
 
-def _with_clock(sink: Any, clock: Callable[[], float]) -> Any:
-    with_clock = getattr(sink, "with_clock", None)
-    return sink if with_clock is None else with_clock(clock)
-
-
 class Tee:
     """An event sink that hands every event to each of ``sinks`` in turn (a trace and a log)."""
 
@@ -173,7 +169,7 @@ class Tee:
 
     def with_clock(self, clock: Callable[[], float]) -> Tee:
         """Each sink that stamps the mission time, told the clock; the others as they are."""
-        return Tee(*(_with_clock(sink, clock) for sink in self.sinks))
+        return Tee(*(on_mission_clock(sink, clock) for sink in self.sinks))
 
     def event(self, name: str, /, **fields: Any) -> None:
         """Give the event to every sink."""

@@ -1,17 +1,20 @@
 """The executive's one way out for what happens: events, sent to a sink.
 
 The executive knows no trace file: it calls ``sink.event(name, **fields)`` for each event of a
-mission (``t``, the mission time, is the sink's to add). :class:`~pacexec.Trace` is one sink
-(JSON lines through structlog); a test or an application may bring any object with that method.
+mission. A sink that stamps the mission time ``t`` also has ``with_clock(clock)``, returning a
+sink that reads ``clock()`` for each event (:func:`on_mission_clock`). :class:`~pacexec.Trace` is
+one sink (JSON lines through structlog); a test or an application may bring any object with
+``event``.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any, Protocol, runtime_checkable
 
 from .criteria import CycleView, Verdict
 
-__all__ = ["EventSink", "NullSink", "cycle_fields"]
+__all__ = ["EventSink", "NullSink", "cycle_fields", "on_mission_clock"]
 
 
 @runtime_checkable
@@ -27,6 +30,12 @@ class NullSink:
 
     def event(self, name: str, /, **fields: Any) -> None:
         """Drop the event."""
+
+
+def on_mission_clock(sink: Any, clock: Callable[[], float]) -> Any:
+    """``sink`` stamping each event with ``clock()`` if it can (``with_clock``), else itself."""
+    with_clock = getattr(sink, "with_clock", None)
+    return sink if with_clock is None else with_clock(clock)
 
 
 def cycle_fields(view: CycleView, verdict: Verdict, target: float | None) -> dict[str, Any]:

@@ -69,7 +69,7 @@ from .._planning.report import CycleReport, Planner
 from .._robot.protocol import Robot
 from .channel import Channel, Finished, pump
 from .criteria import CycleView, Verdict, assess
-from .events import EventSink, NullSink, cycle_fields
+from .events import EventSink, NullSink, cycle_fields, on_mission_clock
 from .ledger import Ledger
 from .motion import Motion
 from .preparing import Preparing
@@ -142,9 +142,8 @@ class Executive:
         self._loop = asyncio.get_running_loop()
         self._motion.t0 = self._loop.time()
         self._clock_name = "virtual" if is_virtual(self._loop) else "wall"
-        with_clock = getattr(self._trace, "with_clock", None)
-        if with_clock is not None:  # a Trace stamps each event with the mission time
-            self._sink = self._motion.sink = with_clock(self._now)
+        if self._trace is not None:
+            self._sink = self._motion.sink = on_mission_clock(self._trace, self._now)
         try:
             await self._preparing.around(self._mission())
         except asyncio.CancelledError as exc:

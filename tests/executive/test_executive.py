@@ -22,6 +22,7 @@ from pacexec._clock import run
 from pacexec._edges.trace import MemorySink, Trace
 from pacexec._executive import (
     STRATEGIES,
+    STRATEGY_NAMES,
     CycleView,
     Executive,
     MissionResult,
@@ -406,6 +407,11 @@ class TestOutcomes:
 
 class TestStrategies:
     """The built-in strategies share everything but their two criteria."""
+
+    def test_the_one_list_of_names_is_the_list_of_strategies(self) -> None:
+        """Scenario files and the CLI accept STRATEGY_NAMES; each names a strategy, in order."""
+        assert tuple(STRATEGIES) == STRATEGY_NAMES
+        assert all(STRATEGIES[name].name == name for name in STRATEGY_NAMES)
 
     def test_the_built_in_strategies_are_selectable_by_name(self) -> None:
         assert list(STRATEGIES) == [
