@@ -47,6 +47,7 @@ def anytime_planner(world: World, timing: Timing, scenario: Scenario) -> Planner
 def sliced_planner_factory(
     guess: Literal["coarse", "nearest"] = "coarse",
     confirm: Literal["bracket", "likely"] = "bracket",
+    refine: Literal["sliced", "whole"] = "sliced",
 ) -> PlannerFactory:
     """A planner factory making :class:`~pacexec.SlicedPlanner` (model page, section 7)."""
 
@@ -62,6 +63,7 @@ def sliced_planner_factory(
             settings=settings.model_copy(update={"timing": timing}),
             guess=guess,
             confirm=confirm,
+            refine=refine,
         )
         return planner
 
@@ -104,7 +106,7 @@ class Mission:
         timing = self.strategy.planner_timing or self.scenario.planner.timing
         factory = planner or anytime_planner
         if planner is None and self.strategy.slicing:  # model page, section 7
-            factory = sliced_planner_factory(self.strategy.guess)
+            factory = sliced_planner_factory(self.strategy.guess, refine=self.strategy.refine)
         self.planner = factory(world, timing, self.scenario)
         settings = self.scenario.executive
         self.executive = Executive(

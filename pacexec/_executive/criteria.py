@@ -174,20 +174,30 @@ def towards_p_star(view: CycleView) -> float | None:
 
 
 def hiding_commitment(view: CycleView) -> Verdict:
-    """The paper's criterion, made safe for the partial reports of a sliced cycle 0.
+    """The paper's criterion, made safe for the partial reports of sliced cycles.
 
-    A complete report (``pending == 0``) goes to :func:`paper_commitment`. A partial one:
-    commit at once if settled; otherwise never commit while the robot can still advance
-    (``slice-move``) or while FP* is not bracketed (``slice-search``: an unevaluated neighbour
-    may be cheaper); with the robot blocked and FP* bracketed apply 2-a / 2-b with C_exp = the
-    rest of cycle 0 (``slice-2-a`` / ``slice-2-b``), min C_new being over the evaluated FSS
-    members (the unevaluated ones are the far side of a unimodal C_temp).
+    A complete report (``pending == 0``) goes to :func:`paper_commitment`. So does a partial
+    report of a sliced refinement cycle (cycle >= 1), with the rest of the cycle as the next
+    step: every candidate has a C_new there, so the paper's cases read as they do between
+    cycles, at a finer grain (``refine-1`` / ``refine-2-a`` / ``refine-2-b``): keep refining
+    while the robot can drive meanwhile, or while what the rest may gain beats the time the
+    robot would stand for it; else commit to FP* now.
+
+    A partial report of a sliced cycle 0: commit at once if settled; otherwise never commit
+    while the robot can still advance (``slice-move``) or while FP* is not bracketed
+    (``slice-search``: an unevaluated neighbour may be cheaper); with the robot blocked and FP*
+    bracketed apply 2-a / 2-b with C_exp = the rest of cycle 0 (``slice-2-a`` /
+    ``slice-2-b``), min C_new being over the evaluated FSS members (the unevaluated ones are
+    the far side of a unimodal C_temp).
     """
     report = view.report
     if report.pending == 0:
         return paper_commitment(view)
     if view.settled:
         return Verdict(True, "commit-at-once")
+    if report.cycle > 0:
+        verdict = paper_commitment(view)
+        return Verdict(verdict.commit, f"refine-{verdict.case}")
     if view.d_to_min > POSITION_TOLERANCE:
         return Verdict(False, "slice-move")
     if not report.fp_star_bracketed:

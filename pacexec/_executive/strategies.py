@@ -8,8 +8,8 @@ strategy       consistency (where to head)      commitment (when to stop refinin
 ``oracle``     target_min                       never, until settled or exhausted; its
                                                 planner runs with ``timing="none"``
 ``naive``      p*'s first observation point     the paper's cases 1 / 2-a / 2-b
-``hiding``     target_min, after every slice    :func:`hiding_commitment`; sliced cycle 0
-               of a sliced cycle 0              and planning while acting (model page, 7)
+``hiding``     target_min, after every slice    :func:`hiding_commitment`; sliced cycles
+               of a sliced cycle                and planning while acting (model page, 7)
 ``sliced``     the same                         the same; no preparation (lever 1 alone)
 ``prepared``   the same                         the same; nearest-first slices, prepared
                                                 hints (lever 2 on plain slicing)
@@ -82,6 +82,9 @@ class Strategy:
     sliced one)."""
     guess: Literal["coarse", "nearest"] = "coarse"
     """How a sliced cycle 0 without a prepared hint finds its likely incumbent."""
+    refine: Literal["sliced", "whole"] = "sliced"
+    """How a sliced planner runs refinement cycles: one candidate a slice, or whole (the
+    built-in strategies slice them; ``"whole"`` is what they did before, for comparison)."""
 
 
 STRATEGIES: dict[str, Strategy] = {

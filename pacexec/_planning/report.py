@@ -42,14 +42,17 @@ class CycleReport:
     fp_star_first: float
     """First observation point of FP* [m]."""
     c_exp_next: float
-    """Predicted duration of the next refinement step [s]; 0 when nothing is left to expand."""
+    """Predicted duration of the next refinement step [s]; 0 when nothing is left to expand.
+    In a partial report of a sliced cycle, the rest of that cycle."""
     cycle_time: float
     """Compute time charged for this cycle [s]."""
     exhausted: bool
     """True when no open node is left to expand in any FSS candidate."""
     pending: int = 0
-    """Candidates of a sliced cycle 0 not evaluated yet (model page, section 7); they count as
-    in the FSS. 0 for a complete cycle (every report of a planner that does not slice)."""
+    """Candidates of a sliced cycle not done yet (model page, section 7): in cycle 0 those not
+    evaluated (they count as in the FSS, with no C_new), in a refinement cycle those not
+    refined (they keep the C_temp and C_new of the cycle before). 0 for a complete cycle
+    (every report of a planner that does not slice)."""
     fp_star_bracketed: bool = True
     """Whether FP* is bracketed in a sliced cycle 0: its grid neighbours are evaluated (or
     absent), so it is a local minimum of C_temp. Always True when ``pending`` is 0."""

@@ -3,7 +3,8 @@
 :class:`SlicedPlanner` is an :class:`~pacexec._planning.planner.AnytimePlanner` whose episodes
 (:class:`SlicedEpisode`) run cycle 0 as a sequence of **slices**, each evaluating **one
 candidate** (K evaluations, tau K = 0.4 s at the shipped speed) and ending with a
-:class:`~pacexec._planning.report.CycleReport`. Cycles 1, 2, ... are the planner's own, unchanged.
+:class:`~pacexec._planning.report.CycleReport`. Cycles 1, 2, ... run as the planner's own, one
+candidate a slice (:mod:`pacexec._planning.refining`; ``refine="whole"``: unchanged).
 
 Why one candidate a slice: a candidate is the smallest unit whose C_temp can be known exactly
 (its K bins together make F of its open node); at the shipped speed it is 0.4 s of modelled
@@ -77,13 +78,14 @@ from .coarse import Schedule, coarse_evaluations, coarse_incumbent
 from .plan import Plan
 from .planner import AnytimeEpisode, AnytimePlanner
 from .predictor import ImprovementPredictor
+from .refining import RefinementCycle
 from .report import CycleReport
 from .settings import PlannerSettings
 
 if TYPE_CHECKING:
     from .prepare import Preparation
 
-__all__ = ["Confirm", "Guess", "SlicedEpisode", "SlicedPlanner"]
+__all__ = ["Confirm", "Guess", "Refine", "SlicedEpisode", "SlicedPlanner"]
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
@@ -92,6 +94,8 @@ Guess = Literal["coarse", "nearest"]
 """How a sliced cycle 0 finds its likely incumbent without a hint."""
 Confirm = Literal["bracket", "likely"]
 """When a partial report calls FP* bracketed (see :class:`SlicedPlanner`)."""
+Refine = Literal["sliced", "whole"]
+"""How refinement cycles (n >= 1) run: a slice per candidate (:mod:`.refining`) or whole."""
 
 
 # -- the planner -----------------------------------------------------------------------------
@@ -107,7 +111,9 @@ class SlicedPlanner(AnytimePlanner):
     incumbent (the coarse pass's or the prepared hint), evaluated: a variant measured in
     ``benchmarks/RESULTS.md`` (``benchmarks/confirm_variant.py``), which commits sooner when
     the robot is blocked, and whose mid-cycle FP* is not the finished cycle's in the worlds
-    where the likely incumbent is one grid point off.
+    where the likely incumbent is one grid point off. ``refine`` says how cycles 1, 2, ...
+    run: ``"sliced"`` (the default) one candidate a slice with a report after each
+    (:mod:`pacexec._planning.refining`), ``"whole"`` as the plain planner runs them.
     """
 
     def __init__(
@@ -118,6 +124,7 @@ class SlicedPlanner(AnytimePlanner):
         settings: PlannerSettings | None = None,
         guess: Guess = "coarse",
         confirm: Confirm = "bracket",
+        refine: Refine = "sliced",
     ) -> None:
         super().__init__(world, predictor, settings=settings)
         if guess not in ("coarse", "nearest"):
@@ -125,7 +132,10 @@ class SlicedPlanner(AnytimePlanner):
         if confirm not in ("bracket", "likely"):
             raise ValueError(f"confirm must be bracket or likely; got {confirm!r}")
         self.guess: Guess = guess
+        if refine not in ("sliced", "whole"):
+            raise ValueError(f"refine must be sliced or whole; got {refine!r}")
         self.confirm: Confirm = confirm
+        self.refine: Refine = refine
 
     def episode(
         self, position: float, belief: Belief, *, number: int = 1, hint: float | None = None
@@ -145,7 +155,10 @@ class SlicedPlanner(AnytimePlanner):
         return Preparation.of(self, episode.fp_star_plan)
 
     def __repr__(self) -> str:
-        return f"Sliced{super().__repr__()[:-1]}, guess={self.guess!r})"
+        return (
+            f"Sliced{super().__repr__()[:-1]}, guess={self.guess!r}, confirm={self.confirm!r}, "
+            f"refine={self.refine!r})"
+        )
 
 
 class SlicedEpisode(AnytimeEpisode):
@@ -171,6 +184,9 @@ class SlicedEpisode(AnytimeEpisode):
         self._leftover = 0  # evaluations of x*'s budget still to charge (with the last slice)
         self._fp_plan: Plan | None = None
         self._schedule = Schedule()
+        self._refining: RefinementCycle | None = None
+        self.refinement_order: list[tuple[float, ...]] = []
+        """For each finished sliced refinement cycle, its candidates in the order refined."""
 
     async def _charge(self, work: Callable[[], None], cost: float) -> float:
         """Modelled timing keeps to a schedule (:class:`Schedule`); the others as usual."""
@@ -183,7 +199,9 @@ class SlicedEpisode(AnytimeEpisode):
         world, settings = self._world, self._planner.settings
         grid = settings.grid(world)
         n_candidates = int(np.count_nonzero(grid >= self.origin - POSITION_TOLERANCE))
-        if self._done or self._cycle > 0 or n_candidates <= 1:  # refinement, or at x*
+        if not self._done and self._cycle > 0 and self._sliced_planner.refine == "sliced":
+            return await self._refinement_slice()
+        if self._done or self._cycle > 0 or n_candidates <= 1:  # whole refinement, or at x*
             whole = await super().__anext__()
             self._fp_plan = self.incumbent()
             return whole
@@ -314,39 +332,101 @@ class SlicedEpisode(AnytimeEpisode):
         return True
 
     def _partial(self, charged: float) -> CycleReport:
+        """A report after a slice of cycle 0 (the rules of the module docstring)."""
         forest = self._forest
         assert forest is not None
         settings = self._planner.settings
         self._alive &= forest.cand_x >= self._position - POSITION_TOLERANCE
         inc = self._best_evaluated()
+        pending = int(np.count_nonzero(~self._evaluated))
+        rest = settings.tau * (settings.n_bins * pending + self._leftover)
+        bracketed = self._bracketed(inc)
+        return self._mid_report(
+            inc, self._evaluated, charged, pending=pending, rest=rest, bracketed=bracketed
+        )
+
+    async def _refinement_slice(self) -> CycleReport:
+        """One slice of a refinement cycle: one candidate's open nodes (:mod:`.refining`)."""
+        forest = self._forest
+        assert forest is not None
+        settings = self._planner.settings
+        self._alive &= forest.cand_x >= self._position - POSITION_TOLERANCE
+        cycle = self._refining
+        if cycle is None:
+            cycle = self._refining = RefinementCycle.start(self._fss, self._alive, self._incumbent)
+        c = cycle.next(forest, self._dc, self._alive)
+        one = cycle.mask(c)
+
+        def work() -> None:
+            forest.expand(one)
+
+        charged = await self._charge(work, settings.tau * forest.evaluations(one))
+        cycle.done(forest, c)
+        self._dc[c] = forest.predicted_improvement(one)[c]
+        self.slices += 1
+        if cycle.todo:
+            self._alive &= forest.cand_x >= self._position - POSITION_TOLERANCE
+            rest = settings.tau * cycle.rest_evaluations(forest)
+            report = self._mid_report(
+                cycle.fp_star(forest, self._alive), cycle.refined, charged,
+                pending=len(cycle.todo), rest=rest, bracketed=True,
+            )  # fmt: skip
+        else:
+            # The whole cycle's own end: dC of its candidates, the incumbent rule from the
+            # cycle's first incumbent, the same FSS test.
+            self._refining = None
+            self.refinement_order.append(tuple(cycle.order))
+            self._dc = forest.predicted_improvement(cycle.expand)
+            self._incumbent = cycle.incumbent
+            report = self._finish(charged)
+            self._cycle += 1
+            if report.exhausted:
+                self._done = True
+        self._fp_plan = self.incumbent()
+        return report
+
+    def _mid_report(
+        self,
+        inc: int,
+        known: BoolArray,
+        charged: float,
+        *,
+        pending: int,
+        rest: float,
+        bracketed: bool,
+    ) -> CycleReport:
+        """A report in the middle of a sliced cycle: FP* is ``inc``; a ``known`` candidate
+        (evaluated in cycle 0, refined in a refinement cycle) leaves the FSS for good when
+        C_new >= C_FP*; ``rest`` is the modelled cost of the cycle's remaining slices."""
+        forest = self._forest
+        assert forest is not None
         self._incumbent = inc
         self._c_fp = float(forest.c_temp[inc])
         c_new = forest.c_temp - self._dc
-        known = self._evaluated
         self._fss &= self._alive & ~(known & (c_new >= self._c_fp))
         fss = np.flatnonzero(self._fss)
-        scored = fss[known[fss]]
+        # unevaluated candidates of cycle 0 have no C_new yet; unrefined ones keep theirs
+        scored = fss[known[fss]] if self._cycle == 0 else fss
         if scored.size:
             star = int(scored[np.argmin(c_new[scored])])
             p_star: float | None = float(forest.cand_x[star])
             min_c_new = float(c_new[star])
         else:
             p_star, min_c_new = None, math.inf
-        pending = int(np.count_nonzero(~known))
         return CycleReport(
             episode=self.number,
-            cycle=0,
+            cycle=self._cycle,
             origin=self.origin,
             fss=tuple(float(x) for x in forest.cand_x[fss]),
             p_star=p_star,
             min_c_new=min_c_new,
             c_fp_star=self._c_fp,
             fp_star_first=float(forest.cand_x[inc]),
-            c_exp_next=settings.tau * (settings.n_bins * pending + self._leftover),
+            c_exp_next=rest,
             cycle_time=charged,
             exhausted=False,
             pending=pending,
-            fp_star_bracketed=self._bracketed(inc),
+            fp_star_bracketed=bracketed,
         )
 
     def __repr__(self) -> str:

@@ -9,6 +9,7 @@ import heapq
 import inspect
 import itertools
 import math
+import selectors
 import signal
 import socket
 import sys
@@ -828,6 +829,37 @@ class TestRun:
             assert selector.select(5.0) == []
             waited = time.perf_counter() - begin
         assert waited < 20 * WALL_MAX_WAIT
+
+    def test_near_a_timer_the_wall_loop_blocks_whole_milliseconds_then_polls(
+        self, monkeypatch: pytest.MonkeyPatch
+    ) -> None:
+        """epoll counts whole ms and selectors rounds a timeout up: a timer would fire up to
+        1 ms late. Near one, the selector blocks for the whole ms before it, then polls."""
+        clock = [100.0]
+        waits: list[float | None] = []
+
+        def fake_select(self: object, timeout: float | None = None) -> list[object]:
+            waits.append(timeout)
+            clock[0] += (timeout or 0.0) + 0.0004  # every wait overruns a little
+            return []
+
+        with _ShortWaitSelector() as selector:
+            selector.clock = lambda: clock[0]
+            monkeypatch.setattr(selectors.DefaultSelector, "select", fake_select)
+            selector.select(0.0043)
+            assert waits[0] == pytest.approx(0.002)  # 4.3 ms - 1.5 ms, whole ms
+            assert waits[1:]
+            assert all(w == 0 for w in waits[1:])
+            assert clock[0] >= 100.0043  # ... until the timer's instant, not before
+            assert clock[0] - 100.0043 <= 0.0004 + 1e-12
+            waits.clear()
+            selector.select(5.0)  # far from a timer: one short wait
+            assert waits == [WALL_MAX_WAIT]
+            waits.clear()
+            selector.select(0.001)  # within the last 1.5 ms: polls at once
+            assert waits
+            assert all(w == 0 for w in waits)
+            monkeypatch.undo()
 
     def test_run_on_the_wall_clock_uses_the_short_wait_loop(self) -> None:
         async def main() -> tuple[bool, bool]:

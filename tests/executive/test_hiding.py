@@ -15,6 +15,7 @@ from pacexec._edges.scenario import Scenario
 from pacexec._executive import (
     STRATEGIES,
     CycleView,
+    Verdict,
     assess,
     goodwin_commitment,
     hiding_commitment,
@@ -35,7 +36,8 @@ def traced(
     return list(sink.events), result
 
 
-WORLDS = [(p, seed) for p in (0.05, 0.15, 0.3, 0.45, 0.6, 0.9) for seed in range(6)]
+# p 0.4: the first episode runs a sliced refinement cycle (cycle 1) and commits in it
+WORLDS = [(p, seed) for p in (0.05, 0.15, 0.3, 0.4, 0.45, 0.6, 0.9) for seed in range(6)]
 
 
 class TestMissions:
@@ -123,6 +125,19 @@ class TestCriteria:
         assert hiding_commitment(self.view(cheap)).case == "slice-2-a"
         settled = self.report(fss=(8.0,))
         assert hiding_commitment(self.view(settled)).commit
+
+    def test_a_partial_refinement_report_gets_the_papers_criterion_on_the_rest(self) -> None:
+        # cycle >= 1, two candidates still to refine: the next step is the rest of the cycle
+        partial = self.report(cycle=1, fp_star_bracketed=True, fss=(6.0, 7.0, 8.0))
+        at_4 = self.view(dataclasses.replace(partial, c_exp_next=4.0), x=4.0)
+        assert hiding_commitment(at_4).case == "refine-1"  # the robot drives 2 m meanwhile
+        # 2 m to go, 4 m of driving: it would stand 4 s for a 2 s gain
+        at_4_long = self.view(dataclasses.replace(partial, c_exp_next=8.0), x=4.0)
+        assert hiding_commitment(at_4_long) == Verdict(True, "refine-2-b")
+        # ... or 1 s for a 2 s gain
+        at_5 = self.view(dataclasses.replace(partial, c_exp_next=5.0), x=4.0)
+        assert hiding_commitment(at_5) == Verdict(False, "refine-2-a")
+        assert hiding_commitment(self.view(dataclasses.replace(partial, fss=(8.0,)))).commit
 
     def test_a_complete_report_gets_the_papers_criterion(self) -> None:
         done = self.report(pending=0, fp_star_bracketed=True, fss=(2.0, 5.0), c_exp_next=20.0)

@@ -50,8 +50,8 @@ def sliced_cycle(
     guess: Guess = "coarse",
     advance: bool = False,
 ) -> tuple[list[CycleReport], CycleReport | None, SlicedEpisode, float, list[float]]:
-    """Every slice of cycle 0 (robot standing, or advancing to target_min at v_max),
-    the cycle after, the clock at the end of cycle 0 and the robot's positions."""
+    """Every slice of cycle 0 (robot standing, or advancing to target_min at v_max), the last
+    report of the cycle after, the clock at the end of cycle 0 and the robot's positions."""
 
     async def main() -> tuple[
         list[CycleReport], CycleReport | None, SlicedEpisode, float, list[float]
@@ -77,7 +77,11 @@ def sliced_cycle(
             if report.pending == 0:
                 break
         t = loop.time()
-        after = None if report.exhausted else await ep.__anext__()
+        after = None
+        if not report.exhausted:  # the refinement cycle that follows, to its last slice
+            after = await ep.__anext__()
+            while after.pending > 0:
+                after = await ep.__anext__()
         return slices, after, ep, t, positions
 
     return run(main())

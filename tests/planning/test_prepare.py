@@ -79,9 +79,10 @@ class TestPreparedEpisodes:
 
     def test_the_preparation_sees_fp_star_as_reported_not_the_cycle_in_flight(self) -> None:
         # On the virtual clock a cycle's work runs when the cycle starts; until its time is
-        # charged nothing of it may reach the preparation.
+        # charged nothing of it may reach the preparation. (A whole cycle 1, which expands
+        # FP* itself; a sliced one starts with p*, here another candidate.)
         world = DEFAULT.world
-        planner = SlicedPlanner(world, settings=SETTINGS)
+        planner = SlicedPlanner(world, settings=SETTINGS, refine="whole")
 
         async def main() -> tuple[object, object, object]:
             ep = planner.episode(0.0, world.prior, hint=9.0)

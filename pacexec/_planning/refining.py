@@ -1,0 +1,110 @@
+"""Acting while planning in refinement cycles too: cycle n >= 1 refined one candidate a slice.
+
+A refinement cycle of :class:`~pacexec._planning.planner.AnytimePlanner` expands every open
+node of every FSS candidate, then recomputes FP*, dC, C_new and the FSS. Run whole, it is one
+step the executive cannot see into: at the shipped speed cycle 1 from x0 at p 0.4 takes 7.2 s,
+and a robot that reaches target_min before it ends stands there (the paper's case 2-a; the
+idle that `benchmarks/RESULTS.md` traced at p 0.35-0.4). :class:`RefinementCycle` runs the
+same cycle as one **slice per candidate** (that candidate's open nodes, the same evaluations),
+with a report after each:
+
+- **What a slice knows.** A refined candidate has its new C_temp and its new dC; one not
+  refined yet keeps its C_temp and dC from the cycle before, which are valid (C_temp is the
+  cost of a fully specified plan; dC the prediction made for it). FP* is the whole cycle's
+  rule over these values (from the cycle's first incumbent: the cheapest live candidate if
+  strictly cheaper). A **refined** candidate leaves the FSS when C_new >= C_FP*; since C_FP*
+  only falls, the finished cycle drops it too. An unrefined one stays: its C_new may still
+  fall below C_FP* when it is refined.
+- **The finished cycle is the whole one.** The trees of the candidates are independent, so
+  refining them one at a time builds the same trees; the last slice recomputes dC over the
+  cycle's candidates and runs the planner's own end-of-cycle code from the cycle's first
+  incumbent: same FSS, FP*, C_temp, dC, C_new, evaluations (``tests/planning/
+  test_refining.py``).
+- **The order decides only when things are known.** First the candidate with the least C_new
+  (p*: the one predicted to be cheapest once refined, so C_FP* falls soonest, and with it the
+  bar every other candidate must pass), then nearest first (the candidate that stops the robot
+  is the one whose refinement may free it); candidates the robot has passed come last.
+- **Why one candidate a slice**, not finer: a candidate's C_temp is known only when all its
+  open nodes are (their costs back up to its root together). At the shipped speed a slice is
+  2-5 s from x0 (40-104 evaluations), shorter in later episodes; finer slices would be open
+  nodes, whose partial trees say nothing the criterion can use.
+
+Mid-cycle reports carry ``pending`` (the candidates not refined yet, > 0), ``c_exp_next`` (the
+modelled cost of the rest of the cycle), and ``min_c_new`` / ``p_star`` over every FSS member;
+``fp_star_bracketed`` is True (every candidate has been evaluated since cycle 0).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .plan import PlanForest
+
+__all__ = ["RefinementCycle"]
+
+FloatArray = NDArray[np.float64]
+BoolArray = NDArray[np.bool_]
+
+
+@dataclass(slots=True)
+class RefinementCycle:
+    """The state of one refinement cycle run in slices (module docstring)."""
+
+    expand: BoolArray
+    """The candidates the whole cycle expands: the FSS and live ones at its start."""
+    incumbent: int
+    """FP* at the cycle's start: the end-of-cycle rule starts from it."""
+    todo: list[int]
+    """Candidates not refined yet."""
+    order: list[float] = field(default_factory=list)
+    """First observation points in the order the cycle refined them."""
+
+    @classmethod
+    def start(cls, fss: BoolArray, alive: BoolArray, incumbent: int) -> RefinementCycle:
+        expand = fss & alive
+        todo = [int(c) for c in np.flatnonzero(expand)]
+        return cls(expand=expand, incumbent=incumbent, todo=todo)
+
+    @property
+    def refined(self) -> BoolArray:
+        """The cycle's candidates refined so far."""
+        done = self.expand.copy()
+        done[self.todo] = False
+        return done
+
+    def next(self, forest: PlanForest, dc: FloatArray, alive: BoolArray) -> int:
+        """The next candidate to refine (the order of the module docstring)."""
+        if len(self.order) == 0:
+            c_new = forest.c_temp[self.todo] - dc[self.todo]
+            return self.todo[int(np.argmin(c_new))]  # p*; ties to the smaller x
+        live = [c for c in self.todo if alive[c]]
+        return min(live) if live else self.todo[0]
+
+    def mask(self, c: int) -> BoolArray:
+        one = np.zeros(self.expand.shape, dtype=bool)
+        one[c] = True
+        return one
+
+    def done(self, forest: PlanForest, c: int) -> None:
+        self.todo.remove(c)
+        self.order.append(float(forest.cand_x[c]))
+
+    def rest_evaluations(self, forest: PlanForest) -> int:
+        """Evaluations of the slices still to run (each candidate's open nodes)."""
+        if not self.todo:
+            return 0
+        rest = np.zeros(self.expand.shape, dtype=bool)
+        rest[self.todo] = True
+        return forest.evaluations(rest)
+
+    def fp_star(self, forest: PlanForest, alive: BoolArray) -> int:
+        """FP* now, by the whole cycle's rule from the cycle's first incumbent."""
+        live = np.flatnonzero(alive)
+        best = int(live[np.argmin(forest.c_temp[live])])
+        inc = self.incumbent
+        if not alive[inc] or forest.c_temp[best] < forest.c_temp[inc]:
+            return best
+        return inc

@@ -1,0 +1,114 @@
+"""Sliced refinement cycles (pacexec/_planning/refining.py): exactly the whole cycles, in slices."""
+
+from __future__ import annotations
+
+import asyncio
+import itertools
+import math
+
+import pytest
+
+from pacexec._clock import run
+from pacexec._model import Belief, World
+from pacexec._planning.planner import CandidateState
+from pacexec._planning.report import CycleReport
+from pacexec._planning.slicing import Refine, SlicedPlanner
+
+from .sliced_support import CASES, DEFAULT, EPS, SETTINGS, belief_at
+
+Cycle = tuple[list[CycleReport], tuple[CandidateState, ...], float]
+"""The reports of one cycle (its slices), the candidates after it, the clock after it."""
+
+
+def cycles(world: World, origin: float, belief: Belief, refine: Refine, n: int = 4) -> list[Cycle]:
+    """The first ``n`` cycles of an episode with the robot standing at ``origin``."""
+
+    async def main() -> list[Cycle]:
+        loop = asyncio.get_running_loop()
+        ep = SlicedPlanner(world, settings=SETTINGS, refine=refine).episode(origin, belief)
+        out: list[Cycle] = []
+        reports: list[CycleReport] = []
+        async for report in ep:
+            reports.append(report)
+            if report.pending == 0:
+                out.append((reports, ep.candidates(), loop.time()))
+                reports = []
+                if len(out) == n:
+                    break
+        return out
+
+    return run(main())
+
+
+class TestSlicedRefinement:
+    @pytest.mark.parametrize(("p", "sigma", "origin"), CASES)
+    def test_finished_sliced_refinement_cycles_equal_the_whole_ones(
+        self, p: float, sigma: float, origin: float
+    ) -> None:
+        world = DEFAULT.world
+        belief = belief_at(world, p, sigma)
+        whole = cycles(world, origin, belief, "whole")
+        sliced = cycles(world, origin, belief, "sliced")
+        assert len(sliced) == len(whole)
+        for (w_reports, w_cands, w_t), (s_reports, s_cands, s_t) in zip(whole, sliced, strict=True):
+            w_last, s_last = w_reports[-1], s_reports[-1]
+            if w_last.cycle > 0:
+                assert len(w_reports) == 1  # whole: one report a cycle
+            # the same FSS, FP*, costs and predictions; the same evaluations charged
+            for name in ("fss", "p_star", "min_c_new", "c_fp_star", "fp_star_first",
+                         "c_exp_next", "exhausted", "cycle", "pending"):  # fmt: skip
+                assert getattr(s_last, name) == getattr(w_last, name), (name, s_last.cycle)
+            assert s_cands == w_cands
+            assert math.isclose(s_t, w_t, rel_tol=0, abs_tol=1e-9)
+            if w_last.cycle > 0:
+                charged = sum(r.cycle_time for r in s_reports)
+                assert math.isclose(charged, w_last.cycle_time, rel_tol=1e-12, abs_tol=1e-9)
+
+    @pytest.mark.parametrize(("p", "sigma", "origin"), CASES)
+    def test_a_refinement_cycle_is_a_slice_per_candidate_and_its_reports_are_consistent(
+        self, p: float, sigma: float, origin: float
+    ) -> None:
+        world = DEFAULT.world
+        sliced = cycles(world, origin, belief_at(world, p, sigma), "sliced")
+        for (before, _, _), (reports, _, _) in itertools.pairwise(sliced):
+            opening = before[-1]  # the complete report the cycle starts from
+            assert [r.cycle for r in reports] == [opening.cycle + 1] * len(reports)
+            # one slice per candidate of the FSS at the cycle's start (FP*'s included)
+            assert len(reports) == len(opening.fss)
+            assert [r.pending for r in reports] == list(range(len(reports) - 1, -1, -1))
+            previous = opening
+            for r in reports:
+                # out for good; C_FP* only falls; the rest of the cycle only shrinks
+                assert set(r.fss) <= set(previous.fss)
+                assert r.c_fp_star <= previous.c_fp_star + EPS
+                assert r.fp_star_bracketed
+                assert not r.exhausted or r.pending == 0
+                previous = r
+            final = set(reports[-1].fss)
+            for r in reports[:-1]:
+                # a candidate still in the finished FSS was in every partial one: the robot,
+                # held behind the partial FSS, never passes a candidate that may be chosen
+                assert final <= set(r.fss)
+                assert r.c_exp_next > 0
+
+    def test_p_star_is_refined_first_then_nearest_first(self) -> None:
+        world = DEFAULT.world
+
+        async def main() -> tuple[CycleReport, list[tuple[float, ...]]]:
+            ep = SlicedPlanner(world, settings=SETTINGS).episode(world.x0, world.prior)
+            report = await ep.__anext__()
+            while report.pending:
+                report = await ep.__anext__()
+            opening = report
+            report = await ep.__anext__()
+            while report.pending:
+                report = await ep.__anext__()
+            return opening, ep.refinement_order
+
+        opening, order = run(main())
+        assert opening.fss == (7.0, 7.5, 8.0)  # the shipped world, p 0.4, from x0
+        assert order == [(opening.p_star, *(x for x in opening.fss if x != opening.p_star))]
+
+    def test_refine_must_be_sliced_or_whole(self) -> None:
+        with pytest.raises(ValueError, match="refine must be sliced or whole"):
+            SlicedPlanner(DEFAULT.world, settings=SETTINGS, refine="halves")  # type: ignore[arg-type]
