@@ -22,6 +22,10 @@ for grids of 21, 51, 101 points (``--full``: and 201) and K = 4, 8, 16 bins (``-
 32). The script also runs against the code before issue 10 (``PYTHONPATH=<old tree>``): the
 revised kernel is then skipped. Targets, at the default world (21 points, K = 8): kernels >=
 1,000,000 evaluations/s and episode < 0.5 s. Exits 1 when a target is missed.
+
+The shipped predictor is loaded once, outside the timings. It also tabulates a bound of its
+predictions, with which a forest skips the predictions that the bound already decides; that
+makes loading it about 0.17 s longer (once per process).
 """
 
 from __future__ import annotations
@@ -106,7 +110,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if hasattr(os, "sched_setaffinity"):
         os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})
-    default_predictor()  # load once, outside the timings
+    default_predictor()  # load once (its prediction-bound tables too), outside the timings
     grids = GRIDS[:2] if args.quick else GRIDS if args.full else GRIDS[:3]
     ks = KS if args.full else KS[:3]
     print(

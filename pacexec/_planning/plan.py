@@ -129,7 +129,7 @@ from .._model.world import (
     prob_passable,
 )
 from .plan_backup import backup_trees
-from .plan_expand import expand_chunk
+from .plan_expand import expand_chunk, prediction_bound
 from .plan_kernel import Tables, dc_upper_bound, expansion_evaluations, safe_ratio, split_bins
 from .plan_rows import AltRows, NodeRows, StateRows, empty_rows
 from .plan_tree import Plan, PlanBin, PlanObservation, PlanUnknown, export_plan
@@ -405,6 +405,7 @@ class PlanForest:
             nxt = int(np.searchsorted(work, done + _EXPAND_EVALUATIONS, side="right"))
             cuts.append(max(nxt, cuts[-1] + 1))
         parts: list[FloatArray] = [np.empty(0)]
+        bound = prediction_bound(t, self.predictor, self._time_scale, self.min_reach)
         last = 0
         for lo, hi in itertools.pairwise(cuts):
             if nodes.cand.size >= self.max_nodes:  # the guard: the rest stays open (F)
@@ -417,6 +418,7 @@ class PlanForest:
                     self._alts,
                     sel[lo:hi],
                     predict=self._predict,
+                    bound=bound,
                     min_reach=self.min_reach,
                     gain_floor=self._gain_floor,
                     max_nodes=self.max_nodes,

@@ -3,6 +3,10 @@
 Split out of :mod:`pacexec._planning.plan`: one chunk of an expansion step, the part of the
 rule that decides, at expansion, which next points of each bin state are kept (the best one and
 those whose predicted gain passes the ``min_gain`` test, within the ``max_nodes`` guard).
+
+When the predictor also bounds its predictions (:class:`~.predictor.BoundedPredictor`), the
+next points whose gain fails the test even with that bound are dropped before the (costly)
+predictions: they would not be kept, so what is kept is the same, only found faster.
 """
 
 from __future__ import annotations
@@ -16,14 +20,16 @@ from scipy.special import ndtr
 from .plan_kernel import (
     Tables,
     candidate_rows,
+    dc_upper_bound,
     evaluate,
     observe_from,
     safe_ratio,
     split_bins,
 )
 from .plan_rows import AltRows, NodeRows, StateRows, extend_rows
+from .predictor import BoundedPredictor, ImprovementPredictor
 
-__all__ = ["Predict", "expand_chunk"]
+__all__ = ["Predict", "expand_chunk", "prediction_bound"]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.intp]
@@ -31,6 +37,34 @@ BoolArray = NDArray[np.bool_]
 
 #: Predicted one-step improvement of new open nodes from (xi, F, p_bar, s_post, reach).
 Predict = Callable[[IntArray, FloatArray, FloatArray, FloatArray, FloatArray], FloatArray]
+
+
+def prediction_bound(
+    t: Tables, predictor: ImprovementPredictor, time_scale: float, min_reach: float
+) -> Predict | None:
+    """An upper bound of the forest's predictions (``PlanForest._predict``, same arguments),
+    or None when ``predictor`` gives no bound: the predictor's bound through the same time
+    scale and clip (each step is monotone in the prediction); NaN counts as no bound."""
+    if not isinstance(predictor, BoundedPredictor):
+        return None
+    bounded: BoundedPredictor = predictor
+
+    def bound(
+        xi: IntArray, f: FloatArray, p_bar: FloatArray, s_post: FloatArray, reach: FloatArray
+    ) -> FloatArray:
+        out = np.zeros(xi.size)
+        ok = np.flatnonzero(reach >= min_reach)
+        if ok.size:
+            dc_ub = dc_upper_bound(t, xi[ok], f[ok], p_bar[ok])
+            raw = np.asarray(
+                bounded.prediction_bound(dc_ub / time_scale, s_post[ok] ** 2, p_bar[ok]),
+                dtype=np.float64,
+            )
+            ub = np.clip(time_scale * raw, 0.0, np.maximum(dc_ub, 0.0))
+            out[ok] = np.where(np.isnan(ub), np.inf, ub)
+        return out
+
+    return bound
 
 
 def expand_chunk(
@@ -41,6 +75,7 @@ def expand_chunk(
     sel: IntArray,
     *,
     predict: Predict,
+    bound: Predict | None = None,
     min_reach: float,
     gain_floor: float,
     max_nodes: int,
@@ -75,6 +110,29 @@ def expand_chunk(
     parent_s = s_post[pair // k_bins]
     y_c = y.ravel()[pair]
     d_c, r_c, s2 = observe_from(t, y_c, parent_s, act)
+    if bound is not None:  # drop the other points whose gain fails even with the bound
+        alt = np.flatnonzero(~is_choice[rows])
+        ub = bound(act[alt], f_r[alt], p_bar_r[alt], s2[alt], reach_r[alt])
+        gain_ub = ev.best[pair[alt]] - cost_r[alt] + punk_r[alt] * ub
+        may = np.ones(rows.size, dtype=bool)
+        may[alt] = (gain_ub > 0.0) & (pair_reach[pair[alt]] * gain_ub > gain_floor)
+        rows, pair, act, cost_r, punk_r, reach_r = (
+            rows[may],
+            pair[may],
+            act[may],
+            cost_r[may],
+            punk_r[may],
+            reach_r[may],
+        )
+        p_bar_r, f_r, parent_s, y_c, d_c, r_c, s2 = (
+            p_bar_r[may],
+            f_r[may],
+            parent_s[may],
+            y_c[may],
+            d_c[may],
+            r_c[may],
+            s2[may],
+        )
     pred = predict(act, f_r, p_bar_r, s2, reach_r)
     gain = ev.best[pair] - cost_r + punk_r * pred
     score = pair_reach[pair] * gain

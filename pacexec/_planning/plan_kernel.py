@@ -21,6 +21,7 @@ __all__ = [
     "CHUNK_ELEMENTS",
     "Evaluated",
     "Split",
+    "SplitWork",
     "Tables",
     "candidate_rows",
     "dc_upper_bound",
@@ -117,53 +118,85 @@ class Split:
     y_bar: FloatArray  # (M, K): standardised posterior margin at each bin's conditional mean
 
 
-def split_bins(tables: Tables, d: FloatArray, r: FloatArray) -> Split:
+class SplitWork:
+    """Reusable buffers of :func:`split_bins` for up to ``rows`` rows of K bins: its
+    temporaries, bins-major ((K or K + 1) x rows, so that every operation runs along the
+    rows), and its (rows, K) results (views of them, so a loop over chunks allocates little)."""
+
+    __slots__ = ("am", "e", "g", "lead", "m", "mass", "mass_t", "phi", "y_bar")
+
+    def __init__(self, rows: int, k_bins: int) -> None:
+        self.e = np.empty((k_bins + 1, rows))
+        self.g = np.empty((k_bins + 1, rows))
+        self.m = np.empty((k_bins, rows))
+        self.am = np.empty((k_bins, rows))
+        self.lead = np.empty((k_bins, rows))
+        self.mass_t = np.empty((k_bins, rows))
+        self.mass = np.empty((rows, k_bins))
+        self.y_bar = np.empty((rows, k_bins))
+        #: Free for the caller (e.g. Phi of the bins' margins).
+        self.phi = np.empty((rows, k_bins))
+
+
+def split_bins(
+    tables: Tables, d: FloatArray, r: FloatArray, work: SplitWork | None = None
+) -> Split:
     """Split observations with margin ``d`` and noise ratio ``r`` (both (M,)) into K bins.
 
     u = r (y - d) ~ N(0, 1); the unknown interval is y in [-k, k]. The normal tail on the far
     side is mirrored (Phi(b) - Phi(a) = Phi(-a) - Phi(-b)) so that bin probabilities keep their
     relative precision, and phi(a) - phi(b) is formed as phi(|m| - h) (1 - exp(-2|m|h)) (m the
     bin's midpoint, h its half-width in u) so that narrow bins do not cancel.
+
+    The work runs bins-major (each operation along the M rows: numpy is slow along short
+    rows of K); the results are (M, K), C-contiguous. With ``work`` they are views of its
+    buffers (valid until its next use).
     """
-    rc = r[:, None]
-    dc = d[:, None]
-    e = np.subtract(tables.y_edges[None, :], dc)
-    e *= rc  # (M, K+1) edges in u
+    n = d.size
+    w = SplitWork(n, tables.k_bins) if work is None else work
+    e = np.subtract(tables.y_edges[:, None], d, out=w.e[:, :n])
+    e *= r  # (K+1, M) edges in u
     neg = d < 0.0
-    sgn = np.where(neg, -1.0, 1.0)[:, None]
-    g = np.multiply(e, sgn)
+    sgn = np.where(neg, -1.0, 1.0)
+    g = np.multiply(e, sgn, out=w.g[:, :n])
     ndtr(g, out=g)
-    mass = np.subtract(g[:, 1:], g[:, :-1])
+    mass = np.subtract(g[1:], g[:-1], out=w.mass_t[:, :n])
     mass *= sgn
     np.maximum(mass, 0.0, out=mass)
-    g0 = g[:, 0]
-    gk = g[:, -1]
+    g0 = g[0]
+    gk = g[-1]
     p_imp = np.where(neg, 1.0 - g0, g0)
     p_pass = np.where(neg, gk, 1.0 - gk)
-    p_unknown = np.maximum((gk - g0) * sgn[:, 0], 0.0)
+    p_unknown = np.maximum((gk - g0) * sgn, 0.0)
     # conditional means of u in each bin: (phi(a) - phi(b)) / (Phi(b) - Phi(a)), with
     # phi(m - h) - phi(m + h) = sign(m) phi(|m| - h) (1 - exp(-2 |m| h))
-    m = np.add(e[:, :-1], e[:, 1:])
+    m = np.add(e[:-1], e[1:], out=w.m[:, :n])
     m *= 0.5
-    am = np.abs(m)
-    lead = am - tables.half_dy * rc
+    am = np.abs(m, out=w.am[:, :n])
+    lead = np.subtract(am, tables.half_dy * r, out=w.lead[:, :n])
     np.square(lead, out=lead)
     lead *= -0.5
     np.exp(lead, out=lead)
-    am *= (-2.0 * tables.half_dy) * rc
+    am *= (-2.0 * tables.half_dy) * r
     np.expm1(am, out=am)
     lead *= am
     lead *= -_INV_SQRT_2PI
     np.copysign(lead, m, out=lead)
     ok = mass > _TINY
-    den = np.multiply(mass, rc)
-    den[~ok] = 1.0
+    every = bool(ok.all())
+    den = np.multiply(mass, r, out=m)  # m is spent
+    if not every:
+        den[~ok] = 1.0
     lead /= den
-    lead += dc
-    y_bar = np.where(ok, lead, tables.y_mid[None, :])
-    np.maximum(y_bar, tables.y_edges[:-1], out=y_bar)
-    np.minimum(y_bar, tables.y_edges[1:], out=y_bar)
-    return Split(p_pass, p_imp, p_unknown, mass, y_bar)
+    lead += d
+    y_bar = lead if every else np.where(ok, lead, tables.y_mid[:, None])
+    np.maximum(y_bar, tables.y_edges[:-1, None], out=y_bar)
+    np.minimum(y_bar, tables.y_edges[1:, None], out=y_bar)
+    mass_out = w.mass[:n]
+    mass_out[...] = mass.T
+    y_out = w.y_bar[:n]
+    y_out[...] = y_bar.T
+    return Split(p_pass, p_imp, p_unknown, mass_out, y_out)
 
 
 def observe_from(
@@ -235,13 +268,14 @@ def evaluate(
     punk = np.empty(total)
     spb = np.empty(total)
     step = max(1, CHUNK_ELEMENTS // (k_bins + 1))
+    work = SplitWork(min(step, total), k_bins)
     for lo in range(0, total, step):
         hi = min(total, lo + step)
         pair = pair_of[lo:hi]
         act = action[lo:hi]
         d, r, _ = observe_from(t, pair_y[pair], pair_s[pair], act)
-        split = split_bins(t, d, r)
-        s = np.einsum("ij,ij->i", split.mass, ndtr(split.y_bar))
+        split = split_bins(t, d, r, work)
+        s = np.einsum("ij,ij->i", split.mass, ndtr(split.y_bar, out=work.phi[: hi - lo]))
         punk[lo:hi] = split.p_unknown
         spb[lo:hi] = s
         # (x' - x)/v + pass(x') = pass(x): the travel folds into the pass term

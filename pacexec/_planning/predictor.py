@@ -12,6 +12,14 @@ Choices made where the model page leaves room:
   never negative, and dC_ub bounds it), so a candidate's dC lies in [0, sum reach x dC_ub].
 - p(b) = 1 falls in the last bin; a set with fewer than k nodes uses all it has; a query whose
   set is empty uses the nearest non-empty set (by bin index, the lower on a tie).
+- :meth:`KnnPredictor.prediction_bound` is a cheap upper bound of :meth:`KnnPredictor.predict`
+  (never below it, elementwise), so that a caller may skip the queries whose outcome a bound
+  already decides. Per set, the standardised features are covered by a grid of cells; a
+  cell's bound is the mean of the k largest improvements within D_k(c) + 2h of its centre c
+  (D_k(c) the distance of c's k-th neighbour, h the cell's half-diagonal): every query q in the
+  cell has its k neighbours within D_k(q) <= D_k(c) + h of q, so within that ball, and the
+  mean of any k improvements of the ball is at most the mean of its k largest. Queries off
+  the grid take the set's k largest. A small margin covers rounding.
 - The file format is a compressed ``.npz`` of float32 arrays ``dc_ub``, ``sigma2``, ``p``,
   ``improvement`` and a JSON ``header`` (format name, :data:`FORMAT_VERSION`, the generating
   parameters and the node count).
@@ -40,6 +48,7 @@ __all__ = [
     "FORMAT_NAME",
     "FORMAT_VERSION",
     "N_P_BINS",
+    "BoundedPredictor",
     "DataSet",
     "ImprovementPredictor",
     "KnnPredictor",
@@ -61,6 +70,10 @@ N_P_BINS = 10
 #: File name of the shipped data set inside the package's ``data`` folder.
 DEFAULT_DATASET = "improvement.npz"
 _ARRAYS = ("dc_ub", "sigma2", "p", "improvement")
+#: Cells per axis of the grid over which :meth:`KnnPredictor.prediction_bound` is tabulated.
+BOUND_CELLS = 48
+#: Relative margin of the bound's radii and values (covers rounding, far above it).
+_BOUND_MARGIN = 1e-9
 
 
 def p_bin(p: ArrayLike) -> IntArray:
@@ -78,6 +91,15 @@ class ImprovementPredictor(Protocol):
         ...
 
 
+@runtime_checkable
+class BoundedPredictor(ImprovementPredictor, Protocol):
+    """A predictor that also gives a cheap upper bound of its predictions."""
+
+    def prediction_bound(self, dc_ub: FloatArray, sigma2: FloatArray, p: FloatArray) -> FloatArray:
+        """Per node, a value never below :meth:`predict`'s (same arguments), within [0, dc_ub]."""
+        ...
+
+
 @dataclass(frozen=True, slots=True)
 class UpperBoundPredictor:
     """Predicts ``fraction`` x dC_ub: with 1.0 an admissible bound, so no candidate that could
@@ -87,6 +109,10 @@ class UpperBoundPredictor:
 
     def predict(self, dc_ub: FloatArray, sigma2: FloatArray, p: FloatArray) -> FloatArray:
         return np.asarray(np.maximum(dc_ub, 0.0) * self.fraction, dtype=np.float64)
+
+    def prediction_bound(self, dc_ub: FloatArray, sigma2: FloatArray, p: FloatArray) -> FloatArray:
+        """The prediction itself (it is cheap)."""
+        return self.predict(dc_ub, sigma2, p)
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -226,6 +252,8 @@ class KnnPredictor:
         self.set_for_bin: tuple[int, ...] = tuple(
             min(filled, key=lambda f: (abs(f - b), f)) for b in range(N_P_BINS)
         )
+        #: The tables of :meth:`prediction_bound` (made on first use).
+        self._bounds: _BoundGrid | None = None
 
     def predict(self, dc_ub: FloatArray, sigma2: FloatArray, p: FloatArray) -> FloatArray:
         dc = np.asarray(dc_ub, dtype=np.float64)
@@ -244,6 +272,112 @@ class KnnPredictor:
             out[rows] = target[idx].mean(axis=1)
         return np.asarray(np.clip(out, 0.0, np.maximum(dc, 0.0)), dtype=np.float64)
 
+    def prediction_bound(self, dc_ub: FloatArray, sigma2: FloatArray, p: FloatArray) -> FloatArray:
+        """An upper bound of :meth:`predict` (see the module docstring), in [0, dc_ub]. A
+        subclass whose :meth:`predict` predicts otherwise must bound it itself."""
+        dc = np.asarray(dc_ub, dtype=np.float64)
+        s2 = np.asarray(sigma2, dtype=np.float64)
+        grid = self._bound_grid()
+        sets = grid.set_of_bin[p_bin(p)]
+        # the cell of each query (standardised as predict does, up to rounding, which the
+        # margin covers); -1 and BOUND_CELLS are the border off the grid (NaN too)
+        side = BOUND_CELLS + 2
+        flat = sets * (side * side)
+        for axis, feature in enumerate((dc, s2)):
+            c = np.floor(feature * grid.scale[sets, axis] + grid.shift[sets, axis])
+            c = np.fmin(np.fmax(c, -1.0), float(BOUND_CELLS))
+            flat += (c + 1.0).astype(np.intp) * (side if axis == 0 else 1)
+        out = grid.value.ravel()[flat]
+        return np.asarray(np.clip(out, 0.0, np.maximum(dc, 0.0)), dtype=np.float64)
+
+    def _bound_grid(self) -> _BoundGrid:
+        if self._bounds is None:
+            self._bounds = _BoundGrid.of(self._sets, self.set_for_bin, self.k)
+        return self._bounds
+
+
+@dataclass(frozen=True, slots=True)
+class _BoundGrid:
+    """The bound tables of all sets, stacked (see :class:`_BoundTable`): a feature x of set s
+    lies in cell floor(x scale[s] + shift[s]) of its axis; value[s] has a border of one cell
+    all round (index 0 and BOUND_CELLS + 1) holding the bound off the grid."""
+
+    set_of_bin: IntArray  # (N_P_BINS,) the set each p(b) bin queries
+    scale: FloatArray  # (N_P_BINS, 2)
+    shift: FloatArray  # (N_P_BINS, 2)
+    value: FloatArray  # (N_P_BINS, BOUND_CELLS + 2, BOUND_CELLS + 2)
+
+    @classmethod
+    def of(
+        cls,
+        sets: list[tuple[cKDTree, FloatArray, FloatArray, FloatArray] | None],
+        set_for_bin: tuple[int, ...],
+        k: int,
+    ) -> _BoundGrid:
+        side = BOUND_CELLS + 2
+        scale = np.ones((N_P_BINS, 2))
+        shift = np.zeros((N_P_BINS, 2))
+        value = np.zeros((N_P_BINS, side, side))
+        for s, entry in enumerate(sets):
+            if entry is None:  # never queried (set_for_bin avoids it)
+                continue
+            tree, mean, std, target = entry
+            table = _BoundTable.of(
+                tree, target, min(k, target.size), float(np.max(np.abs(mean / std)))
+            )
+            # (x - mean) / std in cell units: ((x - mean) / std - lo) / step
+            scale[s] = 1.0 / (std * table.step)
+            shift[s] = -(mean / std + table.lo) / table.step
+            value[s] = table.outside
+            value[s, 1:-1, 1:-1] = table.value
+        return cls(np.asarray(set_for_bin, dtype=np.intp), scale, shift, value)
+
+
+@dataclass(frozen=True, slots=True)
+class _BoundTable:
+    """One set's grid of bounds: cell (i, j) covers lo + (i, j) * step + [0, step)."""
+
+    lo: FloatArray  # (2,) in standardised features
+    step: FloatArray  # (2,)
+    value: FloatArray  # (BOUND_CELLS, BOUND_CELLS)
+    outside: float  # the bound off the grid: the mean of the set's k largest
+
+    @classmethod
+    def of(cls, tree: cKDTree, target: FloatArray, k: int, offset: float) -> _BoundTable:
+        """The table of a set's ``tree`` (standardised features) and improvements ``target``,
+        ``offset`` the largest |mean / std| of the standardisation (the rounding of a query's
+        cell grows with it)."""
+        pts = np.asarray(tree.data, dtype=np.float64)
+        lo = pts.min(axis=0)
+        span = pts.max(axis=0) - lo
+        step = np.where(span > 0.0, span, 1.0) / BOUND_CELLS
+        mid = (np.arange(BOUND_CELLS) + 0.5)[:, None] * step + lo  # (cells, 2)
+        centre = np.column_stack(
+            [np.repeat(mid[:, 0], BOUND_CELLS), np.tile(mid[:, 1], BOUND_CELLS)]
+        )
+        half_diag = 0.5 * float(np.hypot(step[0], step[1]))
+        dist, _ = tree.query(centre, k=k)
+        d_k = np.asarray(dist).reshape(centre.shape[0], k)[:, -1]
+        reach = 1.0 + abs(offset) + float(np.max(np.abs(pts)))
+        radius = (d_k + 2.0 * half_diag) * (1.0 + _BOUND_MARGIN) + _BOUND_MARGIN * reach
+        balls = tree.query_ball_point(centre, radius)
+        sizes = np.fromiter((len(b) for b in balls), dtype=np.intp, count=len(balls))
+        members = np.concatenate([np.asarray(b, dtype=np.intp) for b in balls])
+        cell = np.repeat(np.arange(len(balls), dtype=np.intp), sizes)
+        order = np.lexsort((-target[members], cell))  # per cell, largest improvement first
+        rank = np.arange(order.size) - (np.cumsum(sizes) - sizes)[cell[order]]
+        top = order[rank < k]
+        mean_top = np.bincount(cell[top], weights=target[members[top]], minlength=len(balls)) / k
+        largest = float(np.sort(target)[-k:].mean())
+        # a margin far above the rounding of a mean of k improvements (summed in any order)
+        margin = _BOUND_MARGIN * (float(np.max(np.abs(target))) + 1.0)
+        return cls(
+            lo=lo,
+            step=step,
+            value=(mean_top + margin).reshape(BOUND_CELLS, BOUND_CELLS),
+            outside=largest + margin,
+        )
+
 
 def shipped_dataset_path() -> Path:
     """Path of the data set shipped in ``pacexec/data``."""
@@ -252,5 +386,9 @@ def shipped_dataset_path() -> Path:
 
 @lru_cache(maxsize=1)
 def default_predictor() -> KnnPredictor:
-    """The predictor over the shipped data set (loaded once, checked against the defaults)."""
-    return KnnPredictor(DataSet.load(shipped_dataset_path(), expected=DEFAULT_GRID.to_dict()))
+    """The predictor over the shipped data set (loaded once, checked against the defaults),
+    its :meth:`~KnnPredictor.prediction_bound` tables made at once (other predictors make them
+    on first use)."""
+    predictor = KnnPredictor(DataSet.load(shipped_dataset_path(), expected=DEFAULT_GRID.to_dict()))
+    predictor.prediction_bound(np.zeros(1), np.zeros(1), np.zeros(1))
+    return predictor
