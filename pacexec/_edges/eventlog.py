@@ -44,7 +44,9 @@ def _fss(points: Any) -> str:
 
 
 def _cycle(f: Mapping[str, Any]) -> str:
-    if f.get("commit"):
+    if f.get("case") == "provisional":  # read while driving to a provisional commitment
+        decision = f"observe at {_m(f.get('target'))}"
+    elif f.get("commit"):
         decision = "commit"
     elif f.get("target") is None:
         decision = "stand"
@@ -70,6 +72,9 @@ _LINES: dict[str, Callable[[Mapping[str, Any]], str]] = {
     "arrival": lambda f: f"arrived (target {_m(f.get('target'))})",
     "stop": lambda f: f"stop ({f.get('reason')})",
     "commit": lambda f: f"commit (case {f.get('case')}): observe at {_m(f.get('observe_at'))}",
+    "recommit": lambda f: (
+        f"recommit: observe at {_m(f.get('observe_at'))} instead of {_m(f.get('was'))}"
+    ),
     "observation": lambda f: (
         f"observation: z={f.get('z', 0):.3f} m -> {f.get('classification')} "
         f"(mu {f.get('mu', 0):.3f}, sigma {f.get('sigma', 0):.3f})"

@@ -65,7 +65,7 @@ from .._model.world import (
     posterior,
     vision_sigma,
 )
-from .._planning.report import CycleReport, Planner
+from .._planning.report import CycleReport, Planner, PlanningEpisode
 from .._robot.protocol import Robot
 from .channel import Channel, Finished, pump
 from .criteria import CycleView, Verdict, assess
@@ -238,8 +238,11 @@ class Executive:
                 self._log_cycle(view, verdict, target)
                 if verdict.commit:
                     self._commit(view, verdict)
+                    point = view.observation_point
+                    if self.strategy.provisional and not (view.settled or item.exhausted):
+                        point = await self._provisional(episode, channel, point)
                     self._preparing.start(episode)
-                    return view.observation_point
+                    return point
                 await self._motion.head_for(target, reason="consistency")
         finally:
             # Stop refining: the task must have finished before the episode can be closed
@@ -248,6 +251,40 @@ class Executive:
             await asyncio.wait([task])
             await episode.aclose()
             self._books.end_planning(began, self._now())
+
+    async def _provisional(self, episode: PlanningEpisode, channel: Channel, point: float) -> float:
+        """Drive to the committed observation point while the planner refines on, and switch
+        to its FP* whenever that is a point still ahead: the commitment is final on arrival
+        (``Strategy.provisional``). Candidates the robot passes are dropped by the planner
+        (``robot_moved``), so the planner's FP* is always one it can still reach.
+        """
+        motion, v_max = self._motion, self.world.v_max
+        while True:
+            await motion.head_for(point, reason="observe")
+            x = await motion.read_position()
+            while x < point - POSITION_TOLERANCE:
+                get = asyncio.ensure_future(channel.get())
+                done, _ = await asyncio.wait([get], timeout=(point - x) / v_max)
+                if not done:  # arrived (or nearly): look again where the robot is
+                    get.cancel()
+                    x = await motion.read_position()
+                    continue
+                item = get.result()
+                if isinstance(item, Finished):
+                    await motion.drive(point, reason="observe")
+                    return point
+                x = await motion.read_position()
+                episode.robot_moved(x)
+                new = item.fp_star_first
+                switch = new > x + POSITION_TOLERANCE and abs(new - point) > POSITION_TOLERANCE
+                target = new if switch else point
+                self._log_cycle(self._assess(item, x), Verdict(True, "provisional"), target)
+                if switch:
+                    self._event("recommit", x=x, was=point, observe_at=new)
+                    point = new
+                    break
+            else:
+                return point
 
     async def _observe(self, belief: Belief) -> tuple[Belief, Classification]:
         """Observe where the robot stands, again after a failure; update and classify."""

@@ -82,6 +82,11 @@ class Strategy:
     sliced one)."""
     guess: Literal["coarse", "nearest"] = "coarse"
     """How a sliced cycle 0 without a prepared hint finds its likely incumbent."""
+    provisional: bool = False
+    """After the commitment keep refining while the robot drives to the observation point,
+    and observe at the planner's FP* if it moves to a point still ahead: the commitment is
+    final on arrival. Off in the built-in strategies (measured in ``benchmarks/RESULTS.md``,
+    "Acting on the commitment"); the preparation then starts on arrival."""
     refine: Literal["sliced", "whole"] = "sliced"
     """How a sliced planner runs refinement cycles: one candidate a slice, or whole (the
     built-in strategies slice them; ``"whole"`` is what they did before, for comparison)."""

@@ -20,10 +20,14 @@ with a report after each:
   cycle's candidates and runs the planner's own end-of-cycle code from the cycle's first
   incumbent: same FSS, FP*, C_temp, dC, C_new, evaluations (``tests/planning/
   test_refining.py``).
-- **The order decides only when things are known.** First the candidate with the least C_new
-  (p*: the one predicted to be cheapest once refined, so C_FP* falls soonest, and with it the
-  bar every other candidate must pass), then nearest first (the candidate that stops the robot
-  is the one whose refinement may free it); candidates the robot has passed come last.
+- **The order decides only when things are known.** The candidate with the least C_new (the
+  one predicted to be cheapest once refined, so C_FP* falls soonest, and with it the bar every
+  other candidate must pass) among those that will still be ahead of the robot when its slice
+  ends even if the robot drives on at v_max: the planner does not know whether the executive
+  holds the robot behind the FSS (then every candidate qualifies, and this is p*) or, after a
+  commitment, lets it drive on (``Strategy.provisional``; then a candidate it would pass first
+  is not worth refining). When none qualifies: p* first, then nearest first (the candidate
+  that stops the robot is the one whose refinement may free it); passed candidates last.
 - **Why one candidate a slice**, not finer: a candidate's C_temp is known only when all its
   open nodes are (their costs back up to its root together). At the shipped speed a slice is
   2-5 s from x0 (40-104 evaluations), shorter in later episodes; finer slices would be open
@@ -41,6 +45,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
+from .._model.world import POSITION_TOLERANCE
 from .plan import PlanForest
 
 __all__ = ["RefinementCycle"]
@@ -75,8 +80,29 @@ class RefinementCycle:
         done[self.todo] = False
         return done
 
-    def next(self, forest: PlanForest, dc: FloatArray, alive: BoolArray) -> int:
-        """The next candidate to refine (the order of the module docstring)."""
+    def next(
+        self,
+        forest: PlanForest,
+        dc: FloatArray,
+        alive: BoolArray,
+        *,
+        position: float,
+        v_max: float,
+        tau: float,
+    ) -> int:
+        """The next candidate to refine (the order of the module docstring): the least C_new
+        among the candidates still ahead of the robot when the slice would end even if it
+        drove on at ``v_max`` from ``position``; else p* first, then nearest first."""
+        ahead = [
+            c
+            for c in self.todo
+            if alive[c]
+            and forest.cand_x[c] - position
+            >= v_max * tau * forest.evaluations(self.mask(c)) - POSITION_TOLERANCE
+        ]
+        if ahead:
+            c_new = forest.c_temp[ahead] - dc[ahead]
+            return ahead[int(np.argmin(c_new))]
         if len(self.order) == 0:
             c_new = forest.c_temp[self.todo] - dc[self.todo]
             return self.todo[int(np.argmin(c_new))]  # p*; ties to the smaller x

@@ -354,7 +354,14 @@ class SlicedEpisode(AnytimeEpisode):
         cycle = self._refining
         if cycle is None:
             cycle = self._refining = RefinementCycle.start(self._fss, self._alive, self._incumbent)
-        c = cycle.next(forest, self._dc, self._alive)
+        c = cycle.next(
+            forest,
+            self._dc,
+            self._alive,
+            position=self._position,
+            v_max=self._world.v_max,
+            tau=settings.tau,
+        )
         one = cycle.mask(c)
 
         def work() -> None:

@@ -15,6 +15,7 @@ from pacexec._edges.scenario import Scenario
 from pacexec._executive import (
     STRATEGIES,
     CycleView,
+    Strategy,
     Verdict,
     assess,
     goodwin_commitment,
@@ -29,7 +30,7 @@ EPS = 1e-9
 
 
 def traced(
-    scenario: Scenario, strategy: str, seed: int
+    scenario: Scenario, strategy: str | Strategy, seed: int
 ) -> tuple[list[dict[str, Any]], MissionResult]:
     sink = MemorySink()
     result = run_mission_sync(scenario, strategy=strategy, seed=seed, trace=Trace(sink))
@@ -93,6 +94,52 @@ class TestMissions:
             assert time_a <= time_b + slice_time + EPS
             sooner += time_a < time_b - EPS
         assert sooner > 0
+
+    def test_a_provisional_commitment_observes_at_the_planners_fp_star_ahead(self) -> None:
+        # Strategy.provisional: after the commit the planner refines on while the robot
+        # drives, and the robot switches to the planner's FP* if that is still ahead.
+        provisional = dataclasses.replace(
+            STRATEGIES["hiding"], name="hiding-provisional", provisional=True
+        )
+        recommits = 0
+        for p, seed in [(p, seed) for p in (0.1, 0.15) for seed in range(6)]:
+            events, result = traced(DEFAULT.with_p_passable(p), provisional, seed)
+            planned = sum(float(e["cycle_time"]) for e in events if e["event"] == "cycle")
+            prep = sum(
+                float(e["ended"]) - float(e["began"]) for e in events if e["event"] == "preparation"
+            )
+            # and the slice in flight when the robot arrives, charged until it is cut off
+            cut_off, last_cycle, driving = 0.0, 0.0, False
+            for e in events:
+                if e["event"] == "cycle":
+                    last_cycle = float(e["t"])
+                elif e["event"] == "commit":  # provisional unless nothing is left to decide
+                    driving = e["case"] not in ("commit-at-once", "exhausted")
+                elif e["event"] == "arrival" and driving:
+                    cut_off += float(e["t"]) - last_cycle
+                    driving = False
+                elif e["event"] == "observation":  # committed where it stood: no drive
+                    driving = False
+            assert math.isclose(result.planning_time, planned + prep + cut_off, abs_tol=1e-6)
+            total = result.motion_time + result.observation_time + result.idle_time
+            assert math.isclose(total + result.waiting_time, result.mission_time, abs_tol=1e-6)
+            point = None
+            for e in events:
+                if e["event"] == "commit":
+                    point = float(e["observe_at"])
+                elif e["event"] == "cycle" and e["case"] == "provisional":
+                    assert e["commit"]
+                    target = float(e["target"])  # the point, or the FP* it switches to
+                    assert target == point or target == e["fp_star_first"]
+                elif e["event"] == "recommit":
+                    recommits += 1
+                    assert float(e["observe_at"]) > float(e["x"])  # still ahead of the robot
+                    assert float(e["was"]) == point
+                    assert float(e["observe_at"]) == target
+                    point = float(e["observe_at"])
+                elif e["event"] == "observation":
+                    assert float(e["x"]) == pytest.approx(point)  # where it last committed
+        assert recommits > 0
 
     def test_hiding_stands_far_less_than_the_paper_and_is_never_slower(self) -> None:
         for p, seed in WORLDS[1::2]:

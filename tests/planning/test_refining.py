@@ -91,8 +91,10 @@ class TestSlicedRefinement:
                 assert final <= set(r.fss)
                 assert r.c_exp_next > 0
 
-    def test_p_star_is_refined_first_then_nearest_first(self) -> None:
-        world = DEFAULT.world
+    def order_after_cycle_0(self, p: float, robot: float) -> tuple[CycleReport, list[float]]:
+        """The shipped world at ``p`` from x0: the complete cycle-0 report and the order in
+        which cycle 1 refines, the robot at ``robot`` when cycle 1 starts."""
+        world = DEFAULT.with_p_passable(p).world
 
         async def main() -> tuple[CycleReport, list[tuple[float, ...]]]:
             ep = SlicedPlanner(world, settings=SETTINGS).episode(world.x0, world.prior)
@@ -100,14 +102,31 @@ class TestSlicedRefinement:
             while report.pending:
                 report = await ep.__anext__()
             opening = report
+            ep.robot_moved(robot)
             report = await ep.__anext__()
             while report.pending:
                 report = await ep.__anext__()
             return opening, ep.refinement_order
 
         opening, order = run(main())
-        assert opening.fss == (7.0, 7.5, 8.0)  # the shipped world, p 0.4, from x0
-        assert order == [(opening.p_star, *(x for x in opening.fss if x != opening.p_star))]
+        return opening, list(order[0])
+
+    def test_the_least_c_new_first_among_candidates_a_driving_robot_would_not_pass(
+        self,
+    ) -> None:
+        # p 0.4: FSS {7.0, 7.5, 8.0}, C_new 71.43, 70.75, 71.03: the robot at x0 can pass none
+        opening, order = self.order_after_cycle_0(0.4, 0.0)
+        assert opening.fss == (7.0, 7.5, 8.0)
+        assert order == [7.5, 8.0, 7.0]  # ascending C_new; p* first
+        # p 0.1, the robot at 3.73 m (where cycle 0 leaves it): refining 4.0-5.5 m takes
+        # longer than a robot driving on needs to pass them, so 6.0 m (the least C_new of
+        # the rest) goes first, though p* is 5.0 m
+        opening, order = self.order_after_cycle_0(0.1, 3.725)
+        assert opening.p_star == 5.0
+        assert order[0] == 6.0
+        tau, v = SETTINGS.tau, DEFAULT.world.v_max
+        assert v * tau * SETTINGS.n_bins * 10 > (5.5 - 3.725)  # 5.5 m: 80 evaluations, 4 s
+        assert sorted(order) == list(opening.fss)
 
     def test_refine_must_be_sliced_or_whole(self) -> None:
         with pytest.raises(ValueError, match="refine must be sliced or whole"):

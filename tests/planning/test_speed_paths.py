@@ -24,18 +24,9 @@ from pacexec._planning import (
 from pacexec._planning.plan_kernel import Split, SplitWork, Tables, evaluate, split_bins
 from pacexec._planning.predictor import BOUND_CELLS, BoundedPredictor, ImprovementPredictor
 
+from .predictor_support import random_data
+
 FloatArray = np.ndarray
-
-
-def random_data(rng: np.random.Generator, n: int, p_range: tuple[float, float] = (0, 1)) -> DataSet:
-    dc_ub = rng.gamma(2.0, 2.0, n)
-    return DataSet(
-        dc_ub=dc_ub,
-        sigma2=rng.uniform(1e-4, 4e-2, n),
-        p=rng.uniform(*p_range, n),
-        improvement=dc_ub * rng.uniform(0.0, 0.5, n),
-        params={"source": "test"},
-    )
 
 
 class PlainPredictor:
