@@ -19,10 +19,10 @@ records, each the same as a ``python -m pacexec sweep`` command::
 
 The oracle (planning free: it refines every episode to exhaustion) has a sweep of its own,
 over the first ``--oracle-samples`` worlds of each p: it is the costly one (2.5 s of real
-computation a mission at p 0.05, where missions have many episodes; about 75 min for 500
-worlds a p on 2 workers), and its missions do not depend on tau (nothing is charged), so one
-sweep serves both planning speeds. The three sweeps meet the same worlds (common random
-numbers: same seed; the oracle's worlds are the first of the others').
+computation a mission at p 0.05, where missions have many episodes, far less above; about
+15 min for 500 worlds a p on 2 workers), and its missions do not depend on tau (nothing is
+charged), so one sweep serves both planning speeds. The three sweeps meet the same worlds
+(common random numbers: same seed; the oracle's worlds are the first of the others').
 
 Prints one table (per p: the paired saving of parallel over sequential, and every strategy's
 mean mission time over the optimal reference, stratified means, 95 % CIs, at both speeds)
