@@ -60,6 +60,7 @@ __all__ = ["AnytimeEpisode", "AnytimePlanner", "CandidateState", "Timing", "run_
 T = TypeVar("T")
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
+IntArray = NDArray[np.intp]
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -275,26 +276,50 @@ class AnytimeEpisode:
         c_new = c_temp - self._dc
         self._fss &= alive & (c_new < self._c_fp)
         fss = np.flatnonzero(self._fss)
-        counts = forest.open_counts()
-        if fss.size:
-            star = int(fss[np.argmin(c_new[fss])])
+        exhausted = not bool(np.any(forest.open_counts()[fss] > 0))
+        return self._report(
+            fss,
+            c_new,
+            c_exp_next=self._planner.settings.tau * forest.evaluations(self._fss),
+            cycle_time=charged,
+            exhausted=exhausted,
+        )
+
+    def _report(
+        self,
+        scored: IntArray,
+        c_new: FloatArray,
+        *,
+        c_exp_next: float,
+        cycle_time: float,
+        exhausted: bool,
+        pending: int = 0,
+        fp_star_bracketed: bool = True,
+    ) -> CycleReport:
+        """The report of the state now: the FSS, FP* and C_FP* as they stand; p* and min C_new
+        over the ``scored`` FSS members (a sliced cycle 0 scores only the evaluated ones)."""
+        forest = self._forest
+        assert forest is not None
+        if scored.size:
+            star = int(scored[np.argmin(c_new[scored])])
             p_star: float | None = float(forest.cand_x[star])
             min_c_new = float(c_new[star])
         else:
             p_star, min_c_new = None, math.inf
-        exhausted = not bool(np.any(counts[fss] > 0))
         return CycleReport(
             episode=self.number,
             cycle=self._cycle,
             origin=self.origin,
-            fss=tuple(float(x) for x in forest.cand_x[fss]),
+            fss=tuple(float(x) for x in forest.cand_x[self._fss]),
             p_star=p_star,
             min_c_new=min_c_new,
             c_fp_star=self._c_fp,
             fp_star_first=float(forest.cand_x[self._incumbent]),
-            c_exp_next=self._planner.settings.tau * forest.evaluations(self._fss),
-            cycle_time=charged,
+            c_exp_next=c_exp_next,
+            cycle_time=cycle_time,
             exhausted=exhausted,
+            pending=pending,
+            fp_star_bracketed=fp_star_bracketed,
         )
 
     def __repr__(self) -> str:

@@ -66,7 +66,6 @@ others next to nothing, which is what really happens.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 from typing import TYPE_CHECKING, Literal
 
@@ -414,21 +413,9 @@ class SlicedEpisode(AnytimeEpisode):
         fss = np.flatnonzero(self._fss)
         # unevaluated candidates of cycle 0 have no C_new yet; unrefined ones keep theirs
         scored = fss[known[fss]] if self._cycle == 0 else fss
-        if scored.size:
-            star = int(scored[np.argmin(c_new[scored])])
-            p_star: float | None = float(forest.cand_x[star])
-            min_c_new = float(c_new[star])
-        else:
-            p_star, min_c_new = None, math.inf
-        return CycleReport(
-            episode=self.number,
-            cycle=self._cycle,
-            origin=self.origin,
-            fss=tuple(float(x) for x in forest.cand_x[fss]),
-            p_star=p_star,
-            min_c_new=min_c_new,
-            c_fp_star=self._c_fp,
-            fp_star_first=float(forest.cand_x[inc]),
+        return self._report(
+            scored,
+            c_new,
             c_exp_next=rest,
             cycle_time=charged,
             exhausted=False,
