@@ -83,6 +83,16 @@ class CandidateState:
     """Whether the candidate is in the FSS."""
 
 
+def keep_incumbent(c_temp: FloatArray, alive: BoolArray, incumbent: int) -> int:
+    """FP* after a cycle: the cheapest live candidate (the smaller x on a tie) if it is strictly
+    cheaper than ``incumbent`` or ``incumbent`` has been passed; else ``incumbent``."""
+    live = np.flatnonzero(alive)
+    best = int(live[np.argmin(c_temp[live])])
+    if not alive[incumbent] or c_temp[best] < c_temp[incumbent]:
+        return best
+    return incumbent
+
+
 class AnytimePlanner:
     """The anytime refinement planner (model page, section 3).
 
@@ -266,11 +276,7 @@ class AnytimeEpisode:
         self._alive &= forest.cand_x >= self._position - POSITION_TOLERANCE
         alive = self._alive
         c_temp = forest.c_temp
-        # the incumbent
-        live = np.flatnonzero(alive)
-        best = int(live[np.argmin(c_temp[live])])
-        if not alive[self._incumbent] or c_temp[best] < c_temp[self._incumbent]:
-            self._incumbent = best
+        self._incumbent = keep_incumbent(c_temp, alive, self._incumbent)
         self._c_fp = float(c_temp[self._incumbent])
         # the FSS
         c_new = c_temp - self._dc

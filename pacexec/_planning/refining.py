@@ -47,6 +47,7 @@ from numpy.typing import NDArray
 
 from .._model.world import POSITION_TOLERANCE
 from .plan import PlanForest
+from .planner import keep_incumbent
 
 __all__ = ["RefinementCycle"]
 
@@ -76,9 +77,7 @@ class RefinementCycle:
     @property
     def refined(self) -> BoolArray:
         """The cycle's candidates refined so far."""
-        done = self.expand.copy()
-        done[self.todo] = False
-        return done
+        return self.expand & ~self.mask(*self.todo)
 
     def next(
         self,
@@ -109,10 +108,11 @@ class RefinementCycle:
         live = [c for c in self.todo if alive[c]]
         return min(live) if live else self.todo[0]
 
-    def mask(self, c: int) -> BoolArray:
-        one = np.zeros(self.expand.shape, dtype=bool)
-        one[c] = True
-        return one
+    def mask(self, *candidates: int) -> BoolArray:
+        """The boolean mask of ``candidates`` over every candidate of the episode."""
+        chosen = np.zeros(self.expand.shape, dtype=bool)
+        chosen[list(candidates)] = True
+        return chosen
 
     def done(self, forest: PlanForest, c: int) -> None:
         self.todo.remove(c)
@@ -120,17 +120,8 @@ class RefinementCycle:
 
     def rest_evaluations(self, forest: PlanForest) -> int:
         """Evaluations of the slices still to run (each candidate's open nodes)."""
-        if not self.todo:
-            return 0
-        rest = np.zeros(self.expand.shape, dtype=bool)
-        rest[self.todo] = True
-        return forest.evaluations(rest)
+        return forest.evaluations(self.mask(*self.todo)) if self.todo else 0
 
     def fp_star(self, forest: PlanForest, alive: BoolArray) -> int:
         """FP* now, by the whole cycle's rule from the cycle's first incumbent."""
-        live = np.flatnonzero(alive)
-        best = int(live[np.argmin(forest.c_temp[live])])
-        inc = self.incumbent
-        if not alive[inc] or forest.c_temp[best] < forest.c_temp[inc]:
-            return best
-        return inc
+        return keep_incumbent(forest.c_temp, alive, self.incumbent)
