@@ -248,6 +248,17 @@ class TestAggregate:
         assert point.optimal_cost == optimal_plan(SCENARIO.world).optimal_cost
 
 
+def local_cluster(distributed: Any) -> Any:
+    """A cluster of in-process workers (threads): up in about 2 s, no warnings to filter.
+
+    Its HTTP server takes a free port (``:0``): the scheduler starts one even without a
+    dashboard, on 8787 by default, so any other cluster on the machine failed this test.
+    """
+    return distributed.LocalCluster(
+        n_workers=1, threads_per_worker=2, processes=False, dashboard_address=":0"
+    )
+
+
 class TestRunners:
     """A process pool and a Dask cluster give the inline results, bit for bit."""
 
@@ -267,9 +278,7 @@ class TestRunners:
         spec = small_spec(samples=3)
         inline = run_sweep(spec, runner=run_inline, optimal=FAKE_OPTIMAL)
         # In-process workers (threads): a cluster up in about 2 s, no warnings to filter.
-        cluster = distributed.LocalCluster(
-            n_workers=1, threads_per_worker=2, processes=False, dashboard_address=None
-        )
+        cluster = local_cluster(distributed)
         with cluster, distributed.Client(cluster) as client:
             by_client = run_sweep(spec, runner=dask_runner(client), optimal=FAKE_OPTIMAL)
             by_address = run_sweep(
@@ -285,6 +294,25 @@ class TestRunners:
         out = capsys.readouterr().out.splitlines()
         assert (status, status_local) == (0, 0)
         assert out[: len(out) // 2] == out[len(out) // 2 :]  # the same table both ways
+
+    def test_two_clients_of_one_cluster_sweeping_the_same_spec_keep_their_own_data(self) -> None:
+        # The data a sweep scatters is its own: with keys named by content, one client's release
+        # of the spec took it from the next client's tasks ("lost dependencies") about one
+        # round in five, so 30 rounds back to back failed all but certainly.
+        distributed = pytest.importorskip("distributed")
+        spec = small_spec(samples=1, p_values=(0.6,))
+        tasks = spec.tasks()
+        inline = sorted(run_inline(spec, tasks), key=lambda r: r.key)
+        cluster = local_cluster(distributed)
+        with cluster, distributed.Client(cluster) as client:
+            for _ in range(30):
+                by_client = sorted(dask_runner(client)(spec, tasks), key=lambda r: r.key)
+                by_address = sorted(
+                    dask_runner(cluster.scheduler_address)(spec, tasks), key=lambda r: r.key
+                )
+
+                assert by_client == inline
+                assert by_address == inline
 
     def test_a_scheduler_that_cannot_be_reached_is_a_one_line_mistake(
         self, capsys: pytest.CaptureFixture[str]

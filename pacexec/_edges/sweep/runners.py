@@ -143,7 +143,10 @@ def dask_runner(scheduler: str | Client, *, batch: int = 8) -> TaskRunner:
         else:
             client = scheduler
         try:
-            [shared] = client.scatter([spec], broadcast=True)
+            # A key of its own (hash=False): a content-hashed key is shared by every client
+            # that scatters the same spec, and one client releasing it takes the data from
+            # the others' tasks ("lost dependencies").
+            [shared] = client.scatter([spec], broadcast=True, hash=False)
             batches = [list(tasks[i : i + batch]) for i in range(0, len(tasks), batch)]
             futures = client.map(_run_batch, [shared] * len(batches), batches, pure=False)
             try:
