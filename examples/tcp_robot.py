@@ -308,7 +308,9 @@ async def mission(drop_after: int | None) -> int:
         print(f"client: connected to the robot server on 127.0.0.1:{server.port}")
         planner = pacexec.AnytimePlanner(WORLD, settings=PLANNER)
         trace = pacexec.Trace(PrintedTrace())
-        executive = pacexec.Executive(WORLD, robot, planner, trace=trace, call_timeout=1.0)
+        executive = pacexec.Executive(
+            WORLD, robot, planner, "parallel", trace=trace, call_timeout=1.0
+        )
         result = await executive.run()
     print(f"outcome {result.outcome}" + (f": {result.cause}" if result.cause else ""))
     print(

@@ -33,7 +33,7 @@ class TestPatience:
     def test_it_commits_after_max_cycles_however_promising_planning_looks(self) -> None:
         # Case 2-a every cycle: the paper's criterion would let planning go on.
         view = pacexec.assess(
-            cycle_report(MAX_CYCLES - 1, (0.5, 0.75), 1.0, c_exp_next=1.0), 0.0, WORLD.v_max
+            cycle_report(MAX_CYCLES - 1, (0.5, 0.75), 1.0, c_exp_next=1.0), 0.0, WORLD
         )
 
         assert pacexec.paper_commitment(view) == pacexec.Verdict(False, "2-a")

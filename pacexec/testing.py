@@ -57,7 +57,7 @@ to write reports with defaults for what a test does not care about::
         world = World()
         robot = SimulatedRobot(world, true_width=0.8, rng=np.random.default_rng(0))
         planner = ScriptedPlanner([[cycle_report(0, (), world.x_star, cycle_time=0.5)]])
-        result = await Executive(world, robot, planner).run()
+        result = await Executive(world, robot, planner, "parallel").run()
         assert (result.outcome, result.route, result.mission_time) == ("normal", "gate", 33.5)
 """
 

@@ -313,7 +313,7 @@ class TestSeams:
 
             async with asyncio.TaskGroup() as group:
                 ticker = group.create_task(other_work())
-                result = await pacexec.Executive(world, robot, planner).run()
+                result = await pacexec.Executive(world, robot, planner, "parallel").run()
                 ticker.cancel()
             return result, ticks
 

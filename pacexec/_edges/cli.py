@@ -131,7 +131,7 @@ def _run(argv: Sequence[str], out: TextIO) -> int:
     from .trace import Trace  # noqa: PLC0415
 
     log = _verbose_logger() if args.verbose else None
-    results: list[MissionResult] = []
+    results: list[MissionResult[float]] = []
     faults: dict[str, str] = {}  # strategy -> what its injected faults cost (the summary's line)
     interrupted = False
     try:

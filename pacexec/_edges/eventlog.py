@@ -6,7 +6,7 @@ gives the executive a :class:`LoggingSink` (or a :class:`Tee` of one and a
 
     logging.basicConfig(level=logging.INFO, format="%(name)s: %(message)s")
     sink = pacexec.LoggingSink()                       # the "pacexec" logger, level INFO
-    executive = pacexec.Executive(world, robot, planner, trace=sink)
+    executive = pacexec.Executive(world, robot, planner, "parallel", trace=sink)
 
 Each event becomes one :class:`logging.LogRecord` through structlog's stdlib integration
 (:func:`structlog.wrap_logger` around the :class:`logging.Logger`, the trace's own

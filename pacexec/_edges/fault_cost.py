@@ -31,8 +31,8 @@ class FaultCost:
     """The faults injected into a mission, and the same mission without them."""
 
     injections: tuple[Injection, ...]
-    with_faults: MissionResult
-    without: MissionResult
+    with_faults: MissionResult[float]
+    without: MissionResult[float]
 
     @property
     def cost(self) -> float:
@@ -44,7 +44,7 @@ class FaultCost:
         return _term(self.with_faults, name) - _term(self.without, name)
 
 
-def _term(result: MissionResult, name: str) -> float:
+def _term(result: MissionResult[float], name: str) -> float:
     value: float = getattr(result, f"{name}_time")
     return value
 
@@ -54,7 +54,7 @@ def injections_of(mission: Mission) -> tuple[Injection, ...]:
     return tuple(getattr(mission.executive.robot, "injections", ()))
 
 
-def fault_cost(mission: Mission, result: MissionResult) -> FaultCost | None:
+def fault_cost(mission: Mission, result: MissionResult[float]) -> FaultCost | None:
     """Run ``mission``'s scenario again without faults (virtual clock); None if none fired."""
     injections = injections_of(mission)
     if not injections:

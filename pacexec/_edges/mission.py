@@ -26,11 +26,11 @@ __all__ = [
 ]
 
 
-PlannerFactory = Callable[[World, Timing, Scenario], Planner]
+PlannerFactory = Callable[[World, Timing, Scenario], Planner[float]]
 """Makes the planner of a mission from its world, planner timing and scenario."""
 
 
-def anytime_planner(world: World, timing: Timing, scenario: Scenario) -> Planner:
+def anytime_planner(world: World, timing: Timing, scenario: Scenario) -> Planner[float]:
     """The default planner factory: pacexec's :class:`~pacexec.AnytimePlanner`."""
     # The planner and its predictor are heavy; load them on use.
     from .._planning.planner import AnytimePlanner  # noqa: PLC0415
@@ -38,7 +38,7 @@ def anytime_planner(world: World, timing: Timing, scenario: Scenario) -> Planner
 
     settings = scenario.planner
     predictor = None if settings.data is None else KnnPredictor(DataSet.load(settings.data))
-    planner: Planner = AnytimePlanner(
+    planner: Planner[float] = AnytimePlanner(
         world, predictor, settings=settings.model_copy(update={"timing": timing})
     )
     return planner
@@ -51,13 +51,13 @@ def sliced_planner_factory(
 ) -> PlannerFactory:
     """A planner factory making :class:`~pacexec.SlicedPlanner` (model page, section 7)."""
 
-    def factory(world: World, timing: Timing, scenario: Scenario) -> Planner:
+    def factory(world: World, timing: Timing, scenario: Scenario) -> Planner[float]:
         from .._planning.predictor import DataSet, KnnPredictor  # noqa: PLC0415
         from .._planning.slicing import SlicedPlanner  # noqa: PLC0415
 
         settings = scenario.planner
         predictor = None if settings.data is None else KnnPredictor(DataSet.load(settings.data))
-        planner: Planner = SlicedPlanner(
+        planner: Planner[float] = SlicedPlanner(
             world,
             predictor,
             settings=settings.model_copy(update={"timing": timing}),
@@ -100,7 +100,7 @@ class Mission:
         self.true_width = width
         self.robot = SimulatedRobot(world, true_width=width, rng=noise)
         faults = self.scenario.faults
-        robot: Robot = self.robot
+        robot: Robot[float] = self.robot
         if faults.rules:
             robot = FaultyRobot(self.robot, faults, seed=self.scenario.seed)
         timing = self.strategy.planner_timing or self.scenario.planner.timing
@@ -123,11 +123,11 @@ class Mission:
             true_width=width,
         )
 
-    async def run(self) -> MissionResult:
+    async def run(self) -> MissionResult[float]:
         """Run the mission on the running loop."""
         return await self.executive.run()
 
-    def partial(self) -> MissionResult:
+    def partial(self) -> MissionResult[float]:
         """The result so far (for an interrupted run)."""
         return self.executive.partial()
 
@@ -140,7 +140,7 @@ async def run_mission(
     true_width: float | None = None,
     trace: EventSink | None = None,
     planner: PlannerFactory | None = None,
-) -> MissionResult:
+) -> MissionResult[float]:
     """Run one simulated mission of ``scenario`` on the running loop."""
     mission = Mission(
         scenario, strategy=strategy, seed=seed, true_width=true_width, trace=trace, planner=planner
@@ -157,7 +157,7 @@ def run_mission_sync(
     true_width: float | None = None,
     trace: EventSink | None = None,
     planner: PlannerFactory | None = None,
-) -> MissionResult:
+) -> MissionResult[float]:
     """Run one simulated mission of ``scenario`` on its own loop (``clock``: the scenario's)."""
     mission = run_mission(
         scenario, strategy=strategy, seed=seed, true_width=true_width, trace=trace, planner=planner

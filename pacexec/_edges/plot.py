@@ -57,7 +57,7 @@ def require_pyplot() -> Any:
 
 
 def plot_missions(
-    results: Sequence[MissionResult],
+    results: Sequence[MissionResult[float]],
     world: World,
     path: str | Path,
     *,
@@ -77,7 +77,7 @@ def plot_missions(
 
 
 def mission_figure(
-    results: Sequence[MissionResult], world: World, *, title: str | None = None
+    results: Sequence[MissionResult[float]], world: World, *, title: str | None = None
 ) -> Any:
     """The :class:`matplotlib.figure.Figure` that :func:`plot_missions` saves."""
     matplotlib = require_matplotlib()
@@ -128,7 +128,9 @@ _LABEL_SPOTS = (
 )
 
 
-def _label_observations(fig: Any, axes: Sequence[Any], results: Sequence[MissionResult]) -> None:
+def _label_observations(
+    fig: Any, axes: Sequence[Any], results: Sequence[MissionResult[float]]
+) -> None:
     """Each observation's outcome beside its star, at the first spot that overlaps no label.
 
     The figure is laid out first (its final limits and panel sizes), so that each label can be
@@ -154,7 +156,7 @@ def _label_observations(fig: Any, axes: Sequence[Any], results: Sequence[Mission
             placed.append(box)
 
 
-def _draw_mission(ax: Any, result: MissionResult, world: World) -> None:
+def _draw_mission(ax: Any, result: MissionResult[float], world: World) -> None:
     for x, label, ha in ((world.x0, "x0", "left"), (world.x_star, "x*", "right"),
                          (world.x_gate, "gate", "left")):  # fmt: skip
         ax.axvline(x, color="0.75", lw=0.8, ls="--")

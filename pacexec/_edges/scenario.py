@@ -43,7 +43,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 from pydantic_core import PydanticCustomError
 
 from .._errors import EXCERPT, DataSetError, ScenarioError, excerpt
-from .._executive import Fallback, StrategyName
+from .._executive import DEFAULT_STRATEGY, Fallback, StrategyName
 from .._model.world import MAX_SECONDS, World
 from .._planning.settings import MAX_EVALUATIONS, PlannerSettings
 from .._robot.faults import FaultPlan
@@ -101,7 +101,9 @@ class Scenario(BaseModel):
         description="true gate width [m]; null: sampled from the prior with the seed",
     )
     seed: int = Field(default=0, ge=0, description="seed of the mission's random numbers")
-    strategy: StrategyName = Field(default="hiding", description="default strategy of the CLI")
+    strategy: StrategyName = Field(
+        default=DEFAULT_STRATEGY, description="default strategy of the CLI"
+    )
     clock: Literal["virtual", "wall"] = Field(
         default="virtual", description="default clock of the CLI"
     )

@@ -25,6 +25,7 @@ from .results import CycleRecord as CycleRecord
 from .results import MissionResult as MissionResult
 from .results import Observation as Observation
 from .robot_calls import HALT_TIMEOUT as HALT_TIMEOUT
+from .strategies import DEFAULT_STRATEGY as DEFAULT_STRATEGY
 from .strategies import STRATEGIES as STRATEGIES
 from .strategies import STRATEGY_NAMES as STRATEGY_NAMES
 from .strategies import Strategy as Strategy

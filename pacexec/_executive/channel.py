@@ -8,7 +8,9 @@ from __future__ import annotations
 
 import asyncio
 from dataclasses import dataclass
+from typing import Any
 
+from .._model.space import Point
 from .._planning.report import CycleReport, PlanningEpisode
 
 __all__ = ["Channel", "Finished", "pump"]
@@ -21,10 +23,11 @@ class Finished:
     error: Exception | None
 
 
-Channel = asyncio.Queue[CycleReport | Finished]
+Channel = asyncio.Queue[CycleReport[Any] | Finished]
+"""Reports of any world's points (the executive reads them as its world's)."""
 
 
-async def pump(episode: PlanningEpisode, channel: Channel) -> None:
+async def pump(episode: PlanningEpisode[Point], channel: Channel) -> None:
     """The planner task: run the episode's cycles, putting each report on the channel."""
     try:
         async for report in episode:

@@ -9,9 +9,9 @@ Both are plain callables, so a user can bring their own.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Protocol
+from typing import Any, Generic, Protocol
 
-from .._model.world import POSITION_TOLERANCE
+from .._model.space import Point, WorldModel, at_or_past
 from .._planning.report import CycleReport
 
 __all__ = [
@@ -33,20 +33,25 @@ __all__ = [
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
-class CycleView:
+class CycleView(Generic[Point]):
     """What a criterion sees at the end of a cycle, with the robot at ``position``.
 
-    Distances are in metres, times in seconds; see section 5 of the model page.
+    Distances are in metres (path lengths in ``world``), times in seconds; see sections 5 and
+    8 of the model page.
     """
 
-    report: CycleReport
-    position: float
+    report: CycleReport[Point]
+    position: Point
     """The robot position r when the report was read."""
+    world: WorldModel[Point]
+    """The world the points live in (distances and the geometry of consistency)."""
     v_max: float
-    target_min: float
-    """The nearest of the FSS points and FP*'s first observation point that is not behind r."""
+    target_min: Point
+    """The farthest point consistent with every FSS point and FP*'s first observation point
+    (:meth:`~pacexec._model.space.WorldModel.consistent_target`; on the corridor, the nearest
+    of them not behind r)."""
     d_to_min: float
-    """target_min - r (>= 0)."""
+    """The distance from r to target_min (>= 0)."""
     d_all: float
     """v_max * C_exp of the next cycle: how far the robot could drive while it runs."""
     penalty: float
@@ -55,28 +60,32 @@ class CycleView:
     """The FSS is empty or holds only FP*'s first observation point: nothing left to decide."""
 
     @property
-    def observation_point(self) -> float:
+    def observation_point(self) -> Point:
         """Where committing now would observe: FP*'s first point, or r if the robot passed it."""
-        return max(self.report.fp_star_first, self.position)
+        first = self.report.fp_star_first
+        return self.position if self.world.passed(self.position, first) else first
+
+    def at_or_past(self, point: Point) -> bool:
+        """Whether the robot stands at ``point`` or has gone past it."""
+        return at_or_past(self.world, self.position, point)
 
 
-def assess(report: CycleReport, position: float, v_max: float) -> CycleView:
-    """Size up a report for a robot at ``position`` (the quantities of section 5)."""
+def assess(
+    report: CycleReport[Point], position: Point, world: WorldModel[Point]
+) -> CycleView[Point]:
+    """Size up a report for a robot at ``position`` (the quantities of sections 5 and 8)."""
+    v_max = world.v_max
     points = (*report.fss, report.fp_star_first)
-    ahead = [p for p in points if p >= position - POSITION_TOLERANCE]
-    # Nothing ahead can only happen to a strategy that drove past FP*'s first point (naive);
-    # then the robot is its own nearest point and must not move on.
-    target_min = max(min(ahead), position) if ahead else position
-    d_to_min = target_min - position
+    target_min = world.consistent_target(position, points, report.p_star)
+    d_to_min = world.distance(position, target_min)
     d_all = v_max * report.c_exp_next
     penalty = max(d_all - d_to_min, 0.0) / v_max
     fss = report.fss
-    settled = not fss or (
-        len(fss) == 1 and abs(fss[0] - report.fp_star_first) <= POSITION_TOLERANCE
-    )
+    settled = not fss or (len(fss) == 1 and world.same_point(fss[0], report.fp_star_first))
     return CycleView(
         report=report,
         position=position,
+        world=world,
         v_max=v_max,
         target_min=target_min,
         d_to_min=d_to_min,
@@ -97,7 +106,7 @@ class Verdict:
 class Consistency(Protocol):
     """Where the robot heads during the next cycle; ``None`` means stand still."""
 
-    def __call__(self, view: CycleView, /) -> float | None:
+    def __call__(self, view: CycleView[Any], /) -> Any | None:
         """Return the point to head for during the next cycle, or None to stand still."""
         ...
 
@@ -105,12 +114,12 @@ class Consistency(Protocol):
 class Commitment(Protocol):
     """Whether to stop refining and execute FP* now."""
 
-    def __call__(self, view: CycleView, /) -> Verdict:
+    def __call__(self, view: CycleView[Any], /) -> Verdict:
         """Return whether to commit now, and the name of the rule that decided."""
         ...
 
 
-def _settled_or_exhausted(view: CycleView) -> Verdict | None:
+def _settled_or_exhausted(view: CycleView[Any]) -> Verdict | None:
     if view.settled:
         return Verdict(True, "commit-at-once")
     if view.report.exhausted:
@@ -118,7 +127,7 @@ def _settled_or_exhausted(view: CycleView) -> Verdict | None:
     return None
 
 
-def paper_commitment(view: CycleView) -> Verdict:
+def paper_commitment(view: CycleView[Any]) -> Verdict:
     """Section 5: case 1 (D_all <= D_to_min), 2-a (min C_new + penalty <= C_FP*), else 2-b."""
     if (early := _settled_or_exhausted(view)) is not None:
         return early
@@ -129,7 +138,7 @@ def paper_commitment(view: CycleView) -> Verdict:
     return Verdict(True, "2-b")
 
 
-def sequential_commitment(view: CycleView) -> Verdict:
+def sequential_commitment(view: CycleView[Any]) -> Verdict:
     """Refine while min C_new + C_exp < C_FP* (the gain beats the next step's time)."""
     if (early := _settled_or_exhausted(view)) is not None:
         return early
@@ -139,24 +148,24 @@ def sequential_commitment(view: CycleView) -> Verdict:
     return Verdict(True, "commit")
 
 
-def free_commitment(view: CycleView) -> Verdict:
+def free_commitment(view: CycleView[Any]) -> Verdict:
     """Planning costs nothing: refine until settled or exhausted (the oracle)."""
     if (early := _settled_or_exhausted(view)) is not None:
         return early
     return Verdict(False, "free")
 
 
-def towards_target_min(view: CycleView) -> float | None:
+def towards_target_min(view: CycleView[Point]) -> Point | None:
     """The paper's consistency criterion: head for target_min (stop there if it is reached)."""
     return view.target_min
 
 
-def stand_still(view: CycleView) -> float | None:
+def stand_still(view: CycleView[Any]) -> None:
     """The sequential baseline: the robot does not move while it plans."""
-    return None
+    return
 
 
-def towards_p_star(view: CycleView) -> float | None:
+def towards_p_star(view: CycleView[Point]) -> Point | None:
     """Naive interleaving: head for p*'s first observation point, whatever lies before it.
 
     This ignores the consistency criterion: the robot may pass other FSS points and FP*'s
@@ -165,7 +174,7 @@ def towards_p_star(view: CycleView) -> float | None:
     If it has passed FP*'s first point when it commits, it observes where it stands.
     """
     p_star = view.report.p_star
-    if p_star is None or p_star < view.position - POSITION_TOLERANCE:
+    if p_star is None or view.world.passed(view.position, p_star):
         return None
     return p_star
 
@@ -173,7 +182,7 @@ def towards_p_star(view: CycleView) -> float | None:
 # -- hiding planning behind acting (model page, section 7) ---------------------------------
 
 
-def hiding_commitment(view: CycleView) -> Verdict:
+def hiding_commitment(view: CycleView[Any]) -> Verdict:
     """The paper's criterion, made safe for the partial reports of sliced cycles.
 
     A complete report (``pending == 0``) goes to :func:`paper_commitment`. So does a partial
@@ -198,7 +207,7 @@ def hiding_commitment(view: CycleView) -> Verdict:
     if report.cycle > 0:
         verdict = paper_commitment(view)
         return Verdict(verdict.commit, f"refine-{verdict.case}")
-    if view.d_to_min > POSITION_TOLERANCE:
+    if not view.world.same_point(view.position, view.target_min):
         return Verdict(False, "slice-move")
     if not report.fp_star_bracketed:
         return Verdict(False, "slice-search")
@@ -207,7 +216,7 @@ def hiding_commitment(view: CycleView) -> Verdict:
     return Verdict(True, "slice-2-b")
 
 
-def _goodwin_acts(view: CycleView) -> bool:
+def _goodwin_acts(view: CycleView[Any]) -> bool:
     """Goodwin (1994): is planning while executing FP*'s action the faster improvement?
 
     Pure planning (standing) improves the expected cost at the rate
@@ -217,20 +226,21 @@ def _goodwin_acts(view: CycleView) -> bool:
     else nothing (assume the best hope is lost once passed). So act when p* stays ahead or
     g < 1. At FP*'s point the action is the observation, which ends planning: act iff g < 1.
     """
-    report = view.report
+    report, world = view.report, view.world
     gain = max(report.c_fp_star - report.min_c_new, 0.0)
     rate = gain / report.c_exp_next if report.c_exp_next > 0 else 0.0
-    to_fp = report.fp_star_first - view.position
-    if to_fp <= POSITION_TOLERANCE:
+    if view.at_or_past(report.fp_star_first):
         return rate < 1.0
+    to_fp = world.distance(view.position, report.fp_star_first)
     drive = min(view.d_all, to_fp)
     p_star = report.p_star
-    return (
-        p_star is not None and p_star >= view.position + drive - POSITION_TOLERANCE
-    ) or rate < 1.0
+    stays_ahead = p_star is not None and not world.passed(
+        world.along(view.position, report.fp_star_first, drive, to_fp), p_star
+    )
+    return stays_ahead or rate < 1.0
 
 
-def goodwin_commitment(view: CycleView) -> Verdict:
+def goodwin_commitment(view: CycleView[Any]) -> Verdict:
     """A Goodwin-style baseline (:func:`_goodwin_acts`).
 
     When standing to think improves faster (g >= 1 and p* would be passed): stand and refine.
@@ -241,19 +251,19 @@ def goodwin_commitment(view: CycleView) -> Verdict:
     if (early := _settled_or_exhausted(view)) is not None:
         return early
     acts = _goodwin_acts(view)
-    to_fp = view.report.fp_star_first - view.position
-    if to_fp <= POSITION_TOLERANCE:
+    first = view.report.fp_star_first
+    if view.at_or_past(first):
         return Verdict(True, "goodwin-observe") if acts else Verdict(False, "goodwin-plan")
     if not acts:
         return Verdict(False, "goodwin-plan")
-    if view.report.c_exp_next * view.v_max > to_fp:
+    if view.report.c_exp_next * view.v_max > view.world.distance(view.position, first):
         # the next cycle would end after the action: its result comes too late to use
         return Verdict(True, "goodwin-commit")
     return Verdict(False, "goodwin-act")
 
 
-def towards_fp_star_goodwin(view: CycleView) -> float | None:
+def towards_fp_star_goodwin(view: CycleView[Point]) -> Point | None:
     """Goodwin's consistency: head for FP*'s first point when acting, else stand still."""
     if not _goodwin_acts(view):
         return None
-    return max(view.report.fp_star_first, view.position)
+    return view.observation_point

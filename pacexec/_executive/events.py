@@ -12,6 +12,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any, Protocol, runtime_checkable
 
+from .._model.space import Point
 from .criteria import CycleView, Verdict
 
 __all__ = ["EventSink", "NullSink", "cycle_fields", "on_mission_clock"]
@@ -38,7 +39,7 @@ def on_mission_clock(sink: Any, clock: Callable[[], float]) -> Any:
     return sink if with_clock is None else with_clock(clock)
 
 
-def cycle_fields(view: CycleView, verdict: Verdict, target: float | None) -> dict[str, Any]:
+def cycle_fields(view: CycleView[Point], verdict: Verdict, target: Point | None) -> dict[str, Any]:
     """The fields of a ``cycle`` event: the report as read, the situation, and the decision."""
     report = view.report
     return {

@@ -51,20 +51,14 @@ planner's task is cancelled and awaited in every case, so no task outlives the m
 from __future__ import annotations
 
 import asyncio
-from typing import Any, Literal
+import math
+from typing import Any, Generic, Literal
 
 from .._clock import is_virtual
 from .._errors import MissionError, ObservationError, PlannerError
 from .._model.classification import Classification, classify
-from .._model.world import (
-    POSITION_TOLERANCE,
-    Belief,
-    World,
-    detour_destination,
-    gate_destination,
-    posterior,
-    vision_sigma,
-)
+from .._model.space import Point, WorldModel, at_or_past, updated_belief
+from .._model.world import Belief
 from .._planning.report import CycleReport, Planner, PlanningEpisode
 from .._robot.protocol import Robot
 from .channel import Channel, Finished, pump
@@ -75,15 +69,18 @@ from .motion import Motion
 from .preparing import Preparing
 from .results import CycleRecord, MissionResult, Observation, Outcome
 from .robot_calls import RobotCalls
-from .strategies import Strategy, get_strategy
+from .strategies import DEFAULT_STRATEGY, Strategy, get_strategy
 
 __all__ = ["Executive", "Fallback"]
 
 Fallback = Literal["feasible", "stop"]
 
 
-class Executive:
+class Executive(Generic[Point]):
     """Runs one mission: plans with ``planner``, drives ``robot``, decides with ``strategy``.
+
+    The executive knows the world only through :class:`~pacexec._model.space.WorldModel`
+    (the corridor, :class:`~pacexec.World`, is one), and the robot's points are the world's.
 
     ``await executive.run()`` inside any running loop, virtual or wall clock, next to the
     application's other tasks; it returns the :class:`MissionResult`. ``trace`` is any
@@ -94,10 +91,10 @@ class Executive:
 
     def __init__(
         self,
-        world: World,
-        robot: Robot,
-        planner: Planner,
-        strategy: str | Strategy = "parallel",
+        world: WorldModel[Point],
+        robot: Robot[Point],
+        planner: Planner[Point],
+        strategy: str | Strategy = DEFAULT_STRATEGY,
         *,
         trace: EventSink | None = None,
         call_timeout: float | None = 5.0,
@@ -111,10 +108,23 @@ class Executive:
             raise ValueError(f"observe_retries must be >= 0; got {observe_retries}")
         if observe_fallback not in ("feasible", "stop"):
             raise ValueError(f"observe_fallback must be feasible or stop; got {observe_fallback!r}")
+        if call_timeout is not None and not 0.0 < call_timeout < math.inf:
+            raise ValueError(
+                f"call_timeout must be positive and finite, or None; got {call_timeout}"
+            )
+        if max_episodes < 1:
+            raise ValueError(f"max_episodes must be at least 1; got {max_episodes}")
+        planner_world = getattr(planner, "world", world)
+        if planner_world is not world and planner_world != world:
+            raise ValueError(
+                f"the planner ({type(planner).__name__}) was built for another world than the "
+                "executive's; build both from one world"
+            )
         self.world = world
         self.robot = robot
         self.planner = planner
         self.strategy = get_strategy(strategy)
+        self.strategy.check_planner(planner)
         self.call_timeout = call_timeout
         self.max_episodes = max_episodes
         self.observe_retries = observe_retries
@@ -125,17 +135,21 @@ class Executive:
         self._sink: EventSink = NullSink() if trace is None else trace
         self._loop: asyncio.AbstractEventLoop | None = None
         self._clock_name: Literal["virtual", "wall"] = "virtual"
-        self._books = Ledger(position=world.x0)
+        self._books = Ledger(world=world, position=world.start_point())
         self._motion = Motion(
-            RobotCalls(robot, call_timeout), self._books, self._sink, self._now, world.v_max
+            RobotCalls(robot, call_timeout, world.as_point),
+            self._books,
+            self._sink,
+            self._now,
+            world.v_max,
         )
-        self._result: MissionResult | None = None
+        self._result: MissionResult[Point] | None = None
         # planning while acting (model page, section 7): .preparing
         self._preparing = Preparing(
             planner, self.strategy.preparing, self._books, lambda: self._sink, self._now
         )
 
-    async def run(self) -> MissionResult:
+    async def run(self) -> MissionResult[Point]:
         """Run the mission to its end (or fault); on cancellation stop, trace it, re-raise."""
         if self._loop is not None:
             raise RuntimeError("an Executive runs one mission; make a new one")
@@ -156,7 +170,7 @@ class Executive:
             raise
         return self._finish("normal", None)
 
-    def partial(self) -> MissionResult:
+    def partial(self) -> MissionResult[Point]:
         """The result so far (outcome ``cancelled`` unless the mission has finished)."""
         if self._result is not None:
             return self._result
@@ -183,24 +197,21 @@ class Executive:
             try:
                 belief, verdict = await self._observe(belief)
             except ObservationError as exc:
-                if (
-                    self.observe_fallback == "stop"
-                    or books.position >= world.x_star - POSITION_TOLERANCE
-                ):
+                exact = world.exact_point()
+                if self.observe_fallback == "stop" or at_or_past(world, books.position, exact):
                     raise
-                # The feasible plan: one exact observation at x*, nothing from the planner.
+                # The feasible plan: one exact observation, nothing from the planner.
                 self._event(
-                    "fallback", plan="feasible", x=books.position, target=world.x_star,
-                    error=str(exc),
-                )  # fmt: skip
-                await motion.drive(world.x_star, reason="fallback")
+                    "fallback", plan="feasible", x=books.position, target=exact, error=str(exc)
+                )
+                await motion.drive(exact, reason="fallback")
                 belief, verdict = await self._observe(belief)
             await self._preparing.stop(verdict, books.observations)
             if verdict != "unknown":
                 await self._act(verdict)
                 return
 
-    async def _plan(self, number: int, belief: Belief) -> float:
+    async def _plan(self, number: int, belief: Belief) -> Point:
         """One planning episode; returns the observation point chosen at commit."""
         began = self._now()
         self._books.begin_planning(began)
@@ -214,7 +225,7 @@ class Executive:
             ) from exc
         channel: Channel = asyncio.Queue()
         task = asyncio.create_task(pump(episode, channel), name=f"pacexec-planner-{number}")
-        last: CycleView | None = None
+        last: CycleView[Point] | None = None
         try:
             while True:
                 item = await channel.get()
@@ -252,19 +263,21 @@ class Executive:
             await episode.aclose()
             self._books.end_planning(began, self._now())
 
-    async def _provisional(self, episode: PlanningEpisode, channel: Channel, point: float) -> float:
+    async def _provisional(
+        self, episode: PlanningEpisode[Point], channel: Channel, point: Point
+    ) -> Point:
         """Drive to the committed observation point while the planner refines on, and switch
         to its FP* whenever that is a point still ahead: the commitment is final on arrival
         (``Strategy.provisional``). Candidates the robot passes are dropped by the planner
         (``robot_moved``), so the planner's FP* is always one it can still reach.
         """
-        motion, v_max = self._motion, self.world.v_max
+        motion, world = self._motion, self.world
         while True:
             await motion.head_for(point, reason="observe")
             x = await motion.read_position()
-            while x < point - POSITION_TOLERANCE:
+            while not at_or_past(world, x, point):
                 get = asyncio.ensure_future(channel.get())
-                done, _ = await asyncio.wait([get], timeout=(point - x) / v_max)
+                done, _ = await asyncio.wait([get], timeout=world.distance(x, point) / world.v_max)
                 if not done:  # arrived (or nearly): look again where the robot is
                     get.cancel()
                     x = await motion.read_position()
@@ -276,7 +289,7 @@ class Executive:
                 x = await motion.read_position()
                 episode.robot_moved(x)
                 new = item.fp_star_first
-                switch = new > x + POSITION_TOLERANCE and abs(new - point) > POSITION_TOLERANCE
+                switch = not at_or_past(world, x, new) and not world.same_point(new, point)
                 target = new if switch else point
                 self._log_cycle(self._assess(item, x), Verdict(True, "provisional"), target)
                 if switch:
@@ -302,9 +315,8 @@ class Executive:
                     raise ObservationError(f"{exc} ({tries} tries at x={x:g})") from exc
             finally:
                 self._books.observed(t_start, self._now())
-        s = float(vision_sigma(world, x))
-        mu1, s1 = posterior(belief.mu, belief.sigma, z, s)
-        new = Belief(float(mu1), float(s1))
+        s = world.noise(x)
+        new = updated_belief(world, belief, x, z)
         verdict = classify(world, new)
         self._books.observations.append(
             Observation(
@@ -323,21 +335,21 @@ class Executive:
         if verdict == "passable":
             self._event("route", route="gate", reason="passable")
             self._books.route = "gate"
-            destination = gate_destination(world)
+            destination = world.destination("gate")
             end = await motion.drive(destination, reason="gate")
-            if end >= destination - POSITION_TOLERANCE:
+            if at_or_past(world, end, destination):
                 return
             # The robot believed "passable" but the gate stopped it: detour from here.
             self._event("blocked", x=end)
         reason = "blocked" if verdict == "passable" else "impassable"
         self._event("route", route="detour", reason=reason)
         self._books.route = "detour"
-        await motion.drive(detour_destination(world), reason="detour")
+        await motion.drive(world.destination("detour"), reason="detour")
 
-    def _assess(self, report: CycleReport, position: float) -> CycleView:
-        return assess(report, position, self.world.v_max)
+    def _assess(self, report: CycleReport[Point], position: Point) -> CycleView[Point]:
+        return assess(report, position, self.world)
 
-    def _log_cycle(self, view: CycleView, verdict: Verdict, target: float | None) -> None:
+    def _log_cycle(self, view: CycleView[Point], verdict: Verdict, target: Point | None) -> None:
         report = view.report
         self._books.cycle_log.append(
             CycleRecord(
@@ -348,7 +360,7 @@ class Executive:
         )  # fmt: skip
         self._event("cycle", **cycle_fields(view, verdict, target))
 
-    def _commit(self, view: CycleView, verdict: Verdict) -> None:
+    def _commit(self, view: CycleView[Point], verdict: Verdict) -> None:
         report = view.report
         self._event(
             "commit", episode=report.episode, cycle=report.cycle, case=verdict.case,
@@ -364,20 +376,20 @@ class Executive:
     def _event(self, name: str, **fields: Any) -> None:
         self._sink.event(name, **fields)
 
-    async def _end_early(self, reason: str, outcome: Outcome, cause: str) -> MissionResult:
+    async def _end_early(self, reason: str, outcome: Outcome, cause: str) -> MissionResult[Point]:
         try:
             await self._motion.halt(reason)
         finally:
             result = self._finish(outcome, cause)
         return result
 
-    def _finish(self, outcome: Outcome, cause: str | None) -> MissionResult:
+    def _finish(self, outcome: Outcome, cause: str | None) -> MissionResult[Point]:
         self._books.close_move(self._books.position, self._now())
         result = self._result = self._build(outcome, cause)
         self._event("end", **{k: v for k, v in result.summary().items() if k != "observations"})
         return result
 
-    def _build(self, outcome: Outcome, cause: str | None) -> MissionResult:
+    def _build(self, outcome: Outcome, cause: str | None) -> MissionResult[Point]:
         return self._books.result(
             strategy=self.strategy.name, clock=self._clock_name, seed=self.seed,
             true_width=self.true_width, outcome=outcome, cause=cause, now=self._now(),

@@ -20,8 +20,9 @@ exactly one of four terms::
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Literal
+from typing import Generic, Literal
 
+from .._model.space import Point, WorldModel
 from .results import CycleRecord, MissionResult, Observation, Outcome, Route
 
 __all__ = ["Ledger", "Move"]
@@ -33,46 +34,46 @@ _EPSILON = 1e-9
 
 
 @dataclass(frozen=True, slots=True)
-class Move:
+class Move(Generic[Point]):
     """A move in progress: when and where it began, and its predicted end (mission time)."""
 
     t_start: float
-    x_start: float
+    x_start: Point
     eta: float
-    target: float | None = None
+    target: Point | None = None
     """Where the move heads (None: unknown; the robot is then taken to stay at ``x_start``)."""
 
-    def position_at(self, t: float) -> float:
-        """Where the move has taken the robot at mission time ``t`` (constant speed to ``eta``)."""
+    def position_at(self, t: float, world: WorldModel[Point]) -> Point:
+        """Where the move has taken the robot at mission time ``t`` (constant speed to ``eta``
+        along ``world``'s shortest path)."""
         if self.target is None or t <= self.t_start:
             return self.x_start
         if t >= self.eta:
             return self.target
-        return self.x_start + (self.target - self.x_start) * (t - self.t_start) / (
-            self.eta - self.t_start
-        )
+        return world.along(self.x_start, self.target, t - self.t_start, self.eta - self.t_start)
 
 
 @dataclass(slots=True)
-class Ledger:
-    """What the executive has recorded of one mission so far."""
+class Ledger(Generic[Point]):
+    """What the executive has recorded of one mission so far (points of ``world``)."""
 
-    position: float
-    move: Move | None = None
+    world: WorldModel[Point]
+    position: Point
+    move: Move[Point] | None = None
     moves: list[Interval] = field(default_factory=list)
     planning: list[Interval] = field(default_factory=list)
     planning_since: float | None = None
-    path: list[tuple[float, float]] = field(default_factory=list)
+    path: list[tuple[float, Point]] = field(default_factory=list)
     distance: float = 0.0
     observation_time: float = 0.0
     looks: list[Interval] = field(default_factory=list)
     """When the robot observed (failed tries included)."""
-    observations: list[Observation] = field(default_factory=list)
-    cycle_log: list[CycleRecord] = field(default_factory=list)
+    observations: list[Observation[Point]] = field(default_factory=list)
+    cycle_log: list[CycleRecord[Point]] = field(default_factory=list)
     episodes: int = 0
     route: Route | None = None
 
-    def start(self, position: float) -> None:
+    def start(self, position: Point) -> None:
         self.position = position
         self.path.append((0.0, position))
 
@@ -88,7 +89,7 @@ class Ledger:
         self.observation_time += now - began
         self.looks.append((began, now))
 
-    def redirect(self, x: float, t_read: float, now: float) -> float:
+    def redirect(self, x: Point, t_read: float, now: float) -> Point:
         """Close the move in progress for a new one commanded at ``now``; return its position.
 
         ``x`` is the robot's position read at ``t_read``, before the command was sent. A command
@@ -99,11 +100,11 @@ class Ledger:
         if move is None or now <= t_read:
             self.close_move(x, now)
             return x
-        along = Move(t_read, x, max(move.eta, t_read), move.target).position_at(now)
+        along = Move(t_read, x, max(move.eta, t_read), move.target).position_at(now, self.world)
         self.close_move(along, now)
         return along
 
-    def close_move(self, x: float, now: float) -> None:
+    def close_move(self, x: Point, now: float) -> None:
         """Account for the move in progress (if any) as it stands at position ``x`` now."""
         move = self.move
         if move is None:
@@ -112,7 +113,7 @@ class Ledger:
         self.move = None
         if t_end > move.t_start or x != move.x_start:
             self.moves.append((move.t_start, t_end))
-            self.distance += abs(x - move.x_start)
+            self.distance += self.world.distance(move.x_start, x)
             if self.path[-1] != (move.t_start, move.x_start):
                 self.path.append((move.t_start, move.x_start))
             self.path.append((t_end, x))
@@ -127,7 +128,7 @@ class Ledger:
         outcome: Outcome,
         cause: str | None,
         now: float,
-    ) -> MissionResult:
+    ) -> MissionResult[Point]:
         """The result as the books stand at mission time ``now``."""
         planning = list(self.planning)
         if self.planning_since is not None:

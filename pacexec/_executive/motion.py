@@ -10,8 +10,10 @@ far as it went.
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import Generic
 
 from .._errors import MissionError
+from .._model.space import Point
 from .events import EventSink
 from .ledger import Ledger, Move
 from .robot_calls import RobotCalls
@@ -19,13 +21,13 @@ from .robot_calls import RobotCalls
 __all__ = ["Motion"]
 
 
-class Motion:
+class Motion(Generic[Point]):
     """The robot's commanded target, its calls, and the ledger they write to."""
 
     def __init__(
         self,
-        calls: RobotCalls,
-        ledger: Ledger,
+        calls: RobotCalls[Point],
+        ledger: Ledger[Point],
         sink: EventSink,
         now: Callable[[], float],
         v_max: float,
@@ -35,15 +37,15 @@ class Motion:
         self.sink = sink
         self.now = now
         self.v_max = v_max
-        self.target: float | None = None
+        self.target: Point | None = None
         self.t0 = 0.0
         """The loop time at which the mission began (arrival times come on the loop's clock)."""
 
-    async def read_position(self) -> float:
+    async def read_position(self) -> Point:
         self.ledger.position = await self.calls.position()
         return self.ledger.position
 
-    async def head_for(self, target: float | None, *, reason: str) -> None:
+    async def head_for(self, target: Point | None, *, reason: str) -> None:
         """Command the robot towards ``target`` (stand still for None) unless it already is."""
         if target == self.target:
             return
@@ -63,7 +65,7 @@ class Motion:
         self.ledger.move = Move(now, start, max(eta, now), target)
         self.sink.event("retarget", x=x, target=target, speed=self.v_max, eta=eta, reason=reason)
 
-    async def drive(self, target: float, *, reason: str) -> float:
+    async def drive(self, target: Point, *, reason: str) -> Point:
         """Drive to ``target`` and wait for the move to end; return where it ended."""
         await self.head_for(target, reason=reason)
         move = self.ledger.move

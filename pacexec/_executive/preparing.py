@@ -19,9 +19,10 @@ from __future__ import annotations
 
 import asyncio
 from collections.abc import Awaitable, Callable, Sequence, Sized
-from typing import Any, Protocol
+from typing import Any, Generic, Protocol
 
 from .._model.classification import Classification
+from .._model.space import Point
 from .._model.world import Belief
 from .._planning.report import Planner, PlanningEpisode
 from .events import EventSink
@@ -31,7 +32,7 @@ from .results import Observation
 __all__ = ["Preparation", "Preparing"]
 
 
-class Preparation(Protocol):
+class Preparation(Protocol[Point]):
     """What a planner's ``preparation(episode)`` returns (:class:`pacexec._planning.prepare.
     Preparation` is one)."""
 
@@ -46,19 +47,19 @@ class Preparation(Protocol):
     async def run(self) -> None:
         """Prepare, charging the clock, until done or cancelled."""
 
-    def hint(self, x: float, z: float) -> float | None:
+    def hint(self, x: Point, z: float) -> Point | None:
         """A likely first observation point for the episode after reading ``z`` at ``x``."""
 
 
-class Preparing:
+class Preparing(Generic[Point]):
     """The preparation in flight (task and preparation) and the hint it left for the next
     episode; see the module docstring."""
 
     def __init__(
         self,
-        planner: Planner,
+        planner: Planner[Point],
         enabled: bool,
-        books: Ledger,
+        books: Ledger[Point],
         sink: Callable[[], EventSink],
         now: Callable[[], float],
     ) -> None:
@@ -67,9 +68,9 @@ class Preparing:
         self._books = books
         self._sink = sink
         self._now = now
-        self._preparation: Preparation | None = None
+        self._preparation: Preparation[Point] | None = None
         self._task: asyncio.Task[None] | None = None
-        self.hint_for_next: float | None = None
+        self.hint_for_next: Point | None = None
 
     def _event(self, name: str, **fields: Any) -> None:
         self._sink().event(name, **fields)
@@ -81,29 +82,29 @@ class Preparing:
         finally:
             await self.stop(None, ())
 
-    def episode(self, x: float, belief: Belief, number: int) -> PlanningEpisode:
+    def episode(self, x: Point, belief: Belief, number: int) -> PlanningEpisode[Point]:
         """The planner's episode, started from the prepared hint if there is one."""
         hint, self.hint_for_next = self.hint_for_next, None
         if hint is None:
             return self.planner.episode(x, belief, number=number)
-        episode: PlanningEpisode = self.planner.episode(  # type: ignore[call-arg]
+        episode: PlanningEpisode[Point] = self.planner.episode(  # type: ignore[call-arg]
             x, belief, number=number, hint=hint
         )
         self._event("prepared-episode", episode=number, hint=hint)
         return episode
 
-    def start(self, episode: PlanningEpisode) -> None:
+    def start(self, episode: PlanningEpisode[Point]) -> None:
         """After a commit: prepare the episode that follows "unknown", while FP* executes."""
         make = getattr(self.planner, "preparation", None)
         if not self.enabled or make is None:
             return
-        preparation: Preparation | None = make(episode)
+        preparation: Preparation[Point] | None = make(episode)
         if preparation is None:
             return
         self._preparation = preparation
         self._task = asyncio.create_task(self._run(preparation), name="pacexec-preparation")
 
-    async def _run(self, preparation: Preparation) -> None:
+    async def _run(self, preparation: Preparation[Point]) -> None:
         began = self._now()
         try:
             await preparation.run()
@@ -116,7 +117,7 @@ class Preparing:
             )  # fmt: skip
 
     async def stop(
-        self, verdict: Classification | None, observations: Sequence[Observation]
+        self, verdict: Classification | None, observations: Sequence[Observation[Point]]
     ) -> None:
         """Stop the preparation (what it has done stays); after "unknown" keep its hint."""
         task, preparation = self._task, self._preparation

@@ -3,21 +3,21 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Literal
+from typing import Any, Generic, Literal
 
 from .._model.classification import Classification
+from .._model.space import Point, Route
 
 __all__ = ["CycleRecord", "MissionResult", "Observation", "Outcome", "Route"]
 
-Route = Literal["gate", "detour"]
 Outcome = Literal["normal", "cancelled", "fault"]
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
-class Observation:
+class Observation(Generic[Point]):
     """One observation of the gate and what the robot concluded from it."""
 
-    position: float
+    position: Point
     time: float
     """Mission time at which the observation ended [s]."""
     measurement: float
@@ -39,22 +39,23 @@ class Observation:
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
-class CycleRecord:
+class CycleRecord(Generic[Point]):
     """One planner report as the executive read it (for charts such as Fig. 11)."""
 
     episode: int
     cycle: int
     time: float
-    position: float
-    fss: tuple[float, ...]
-    p_star: float | None
-    target: float | None
+    position: Point
+    fss: tuple[Point, ...]
+    p_star: Point | None
+    target: Point | None
     case: str
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
-class MissionResult:
-    """What happened in one mission. Times are mission times [s], distances metres."""
+class MissionResult(Generic[Point]):
+    """What happened in one mission. Times are mission times [s], distances metres; points
+    are the world's (line coordinates on the corridor)."""
 
     strategy: str
     clock: Literal["virtual", "wall"]
@@ -73,16 +74,16 @@ class MissionResult:
     """Time the robot stood neither planning nor observing (robot calls answering late, stops,
     retries): ``mission_time = motion_time + observation_time + idle_time + waiting_time``."""
     distance: float
-    position: float
-    """Where the robot was at the end (the destination's line coordinate when normal)."""
+    position: Point
+    """Where the robot was at the end (the destination when normal)."""
     cycles: int
     episodes: int
-    observations: tuple[Observation, ...]
+    observations: tuple[Observation[Point], ...]
     route: Route | None
     """``gate`` or ``detour``; None if the mission did not get that far."""
-    path: tuple[tuple[float, float], ...] = field(repr=False)
-    """(time, position) waypoints of the robot; straight lines between them."""
-    cycle_log: tuple[CycleRecord, ...] = field(repr=False)
+    path: tuple[tuple[float, Point], ...] = field(repr=False)
+    """(time, position) waypoints of the robot; shortest paths between them."""
+    cycle_log: tuple[CycleRecord[Point], ...] = field(repr=False)
 
     def summary(self) -> dict[str, Any]:
         """A JSON-ready summary (everything but the path and the cycle log)."""

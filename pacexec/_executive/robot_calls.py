@@ -13,10 +13,12 @@ value, never a number the executive computes with.
 from __future__ import annotations
 
 import asyncio
-import numbers
-from collections.abc import Awaitable
+from collections.abc import Awaitable, Callable
+from typing import Generic, TypeVar
 
 from .._errors import MissionError, MotionError, ObservationError, excerpt
+from .._model.limits import MAX_MAGNITUDE, finite_number
+from .._model.space import Point
 from .._robot.protocol import Robot
 
 __all__ = ["HALT_TIMEOUT", "MAX_MAGNITUDE", "RobotCalls"]
@@ -24,54 +26,81 @@ __all__ = ["HALT_TIMEOUT", "MAX_MAGNITUDE", "RobotCalls"]
 #: The deadline [s] of the stop sent on the way out when ``call_timeout`` is None.
 HALT_TIMEOUT = 5.0
 
-#: The largest number a robot may answer: a billion km, or 30,000 years of loop time.
-MAX_MAGNITUDE = 1e12
+Answer = TypeVar("Answer")
 
 
-class RobotCalls:
-    """The robot's five coroutines with the executive's deadlines."""
+def _number(value: object) -> float | None:
+    return finite_number(value, MAX_MAGNITUDE)
 
-    def __init__(self, robot: Robot, call_timeout: float | None) -> None:
+
+class RobotCalls(Generic[Point]):
+    """The robot's five coroutines with the executive's deadlines.
+
+    ``as_point`` reads a robot's answer as a point of its world (None: not one); the world's
+    :meth:`~pacexec._model.space.WorldModel.as_point`.
+    """
+
+    def __init__(
+        self,
+        robot: Robot[Point],
+        call_timeout: float | None,
+        as_point: Callable[[object], Point | None],
+        point_kind: str = f"a finite number of at most {MAX_MAGNITUDE:g} in size",
+    ) -> None:
         self.robot = robot
         self.call_timeout = call_timeout
+        self._as_point = as_point
+        self._point_kind = point_kind
 
-    async def position(self) -> float:
-        return await self._call("position", self.robot.position(), self.call_timeout)
+    async def position(self) -> Point:
+        return await self._point("position", self.robot.position(), self.call_timeout)
 
-    async def move_to(self, target: float, speed: float) -> float:
+    async def move_to(self, target: Point, speed: float) -> float:
         """Command a move; returns the predicted arrival time on the loop's clock."""
         return await self._call(
-            "move_to", self.robot.move_to(target, speed), self.call_timeout, "arrival time"
-        )
+            "move_to", self.robot.move_to(target, speed), self.call_timeout, _number,
+            "arrival time",
+        )  # fmt: skip
 
-    async def stop(self) -> float:
-        return await self._call("stop", self.robot.stop(), self.call_timeout)
+    async def stop(self) -> Point:
+        return await self._point("stop", self.robot.stop(), self.call_timeout)
 
-    async def halt(self) -> float:
+    async def halt(self) -> Point:
         """The stop on the way out of an abnormal end (never without a deadline)."""
         timeout = HALT_TIMEOUT if self.call_timeout is None else self.call_timeout
-        return await self._call("stop", self.robot.stop(), timeout)
+        return await self._point("stop", self.robot.stop(), timeout)
 
-    async def arrived(self, travel: float) -> float:
+    async def arrived(self, travel: float) -> Point:
         """Wait for the move in progress, predicted to take ``travel`` more seconds."""
-        return await self._call("arrived", self.robot.arrived(), self._on_top(travel))
+        return await self._point("arrived", self.robot.arrived(), self._on_top(travel))
 
     async def observe(self, t_obs: float) -> float:
         return await self._call(
-            "observe", self.robot.observe(t_obs), self._on_top(t_obs), "width", ObservationError
-        )
+            "observe", self.robot.observe(t_obs), self._on_top(t_obs), _number, "width",
+            error=ObservationError,
+        )  # fmt: skip
 
     def _on_top(self, expected: float) -> float | None:
         return None if self.call_timeout is None else expected + self.call_timeout
+
+    async def _point(
+        self, what: str, awaitable: Awaitable[object], deadline: float | None
+    ) -> Point:
+        return await self._call(
+            what, awaitable, deadline, self._as_point, "position", kind=self._point_kind
+        )
 
     @staticmethod
     async def _call(
         what: str,
         awaitable: Awaitable[object],
         deadline: float | None,
-        answer: str = "position",
+        read: Callable[[object], Answer | None],
+        answer: str,
+        *,
         error: type[MissionError] = MotionError,
-    ) -> float:
+        kind: str = f"a finite number of at most {MAX_MAGNITUDE:g} in size",
+    ) -> Answer:
         try:
             async with asyncio.timeout(deadline):
                 value = await awaitable
@@ -81,21 +110,7 @@ class RobotCalls:
             raise
         except Exception as exc:
             raise error(f"robot.{what}() raised {type(exc).__name__}: {exc}") from exc
-        number = _finite(value)
-        if number is not None:
-            return number
-        raise error(
-            f"robot.{what}() answered {excerpt(value)} as its {answer}; expected a finite "
-            f"number of at most {MAX_MAGNITUDE:g} in size"
-        )
-
-
-def _finite(value: object) -> float | None:
-    """``value`` as a float within :data:`MAX_MAGNITUDE`, or None (NaN, inf, True, "1", 1e300)."""
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        return None
-    try:
-        number = float(value)
-    except OverflowError:  # an int beyond any float
-        return None
-    return number if abs(number) <= MAX_MAGNITUDE else None  # False for NaN
+        read_value = read(value)
+        if read_value is not None:
+            return read_value
+        raise error(f"robot.{what}() answered {excerpt(value)} as its {answer}; expected {kind}")

@@ -42,7 +42,14 @@ from .criteria import (
     towards_target_min,
 )
 
-__all__ = ["STRATEGIES", "STRATEGY_NAMES", "Strategy", "StrategyName", "get_strategy"]
+__all__ = [
+    "DEFAULT_STRATEGY",
+    "STRATEGIES",
+    "STRATEGY_NAMES",
+    "Strategy",
+    "StrategyName",
+    "get_strategy",
+]
 
 StrategyName = Literal[
     "parallel",
@@ -58,6 +65,10 @@ StrategyName = Literal[
 """The names of the built-in strategies (scenario files and the CLI accept these)."""
 
 STRATEGY_NAMES: tuple[StrategyName, ...] = get_args(StrategyName)
+
+DEFAULT_STRATEGY: StrategyName = "hiding"
+"""The strategy of the CLI, of scenario files and of :class:`~pacexec.Executive` when none is
+named: the fastest in every figure of ``benchmarks/RESULTS.md``."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -90,6 +101,34 @@ class Strategy:
     refine: Literal["sliced", "whole"] = "sliced"
     """How a sliced planner runs refinement cycles: one candidate a slice, or whole (the
     built-in strategies slice them; ``"whole"`` is what they did before, for comparison)."""
+
+    def check_planner(self, planner: object) -> None:
+        """Raise ValueError, naming both, unless ``planner`` gives what this strategy needs.
+
+        A planner says what it offers by ``reports_slices`` (its reports may be partial
+        cycles: :class:`~pacexec.SlicedPlanner`) and ``preparation`` (planning while acting);
+        a planner without ``reports_slices`` reports whole cycles. A slicing strategy needs a
+        planner that slices; a strategy that reads only whole cycles must not get partial ones (it
+        would take the first slice for a finished cycle and commit on it); a preparing
+        strategy needs ``preparation``.
+        """
+        name = type(planner).__name__
+        slices = bool(getattr(planner, "reports_slices", False))
+        if self.slicing and not slices:
+            raise ValueError(
+                f"strategy {self.name!r} slices its first cycle and needs a planner that "
+                f"reports slices (SlicedPlanner); got {name}"
+            )
+        if slices and not self.slicing:
+            raise ValueError(
+                f"strategy {self.name!r} reads whole cycles, but {name} reports slices of "
+                f"cycles; use AnytimePlanner, or a slicing strategy such as {DEFAULT_STRATEGY!r}"
+            )
+        if self.preparing and not callable(getattr(planner, "preparation", None)):
+            raise ValueError(
+                f"strategy {self.name!r} prepares the next episode while acting and needs a "
+                f"planner with preparation() (SlicedPlanner); got {name}"
+            )
 
 
 STRATEGIES: dict[str, Strategy] = {

@@ -7,12 +7,12 @@ belief, so the executive and the simulators cannot disagree.
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import Literal, Protocol
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .world import Belief, World
+from .world import Belief
 
 __all__ = ["Classification", "classify", "classify_arrays"]
 
@@ -22,7 +22,19 @@ Classification = Literal["passable", "impassable", "unknown"]
 BoolArray = NDArray[np.bool_]
 
 
-def classify_arrays(world: World, mu: ArrayLike, sigma: ArrayLike) -> tuple[BoolArray, BoolArray]:
+class Thresholds(Protocol):
+    """What the rule needs of a world: the robot's width W and the confidence multiplier k."""
+
+    @property
+    def robot_width(self) -> float: ...
+
+    @property
+    def k(self) -> float: ...
+
+
+def classify_arrays(
+    world: Thresholds, mu: ArrayLike, sigma: ArrayLike
+) -> tuple[BoolArray, BoolArray]:
     """(passable, impassable) masks of the beliefs N(mu, sigma^2), broadcast together.
 
     Passable where mu - k sigma > W, impassable where mu + k sigma < W, unknown where neither
@@ -38,7 +50,7 @@ def classify_arrays(world: World, mu: ArrayLike, sigma: ArrayLike) -> tuple[Bool
     return passable, impassable
 
 
-def classify(world: World, belief: Belief) -> Classification:
+def classify(world: Thresholds, belief: Belief) -> Classification:
     """The classification of one belief (:func:`classify_arrays`, the rule, for one)."""
     passable, impassable = classify_arrays(world, belief.mu, belief.sigma)
     if passable:

@@ -26,13 +26,19 @@ Choices this module makes where the model page leaves room:
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any, Self
+from typing import TYPE_CHECKING, Any, Self
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 from scipy.special import ndtr, ndtri
+
+from .limits import MAX_MAGNITUDE, finite_number
+
+if TYPE_CHECKING:
+    from .space import Route
 
 __all__ = [
     "MAX_SECONDS",
@@ -155,6 +161,54 @@ class World(BaseModel):
     def prior(self) -> Belief:
         """The prior belief N(mu0, sigma0^2) about the gate width."""
         return Belief(self.prior_mean, self.sigma0)
+
+    # -- the world interface (:class:`~pacexec._model.space.WorldModel`): points on the line --
+
+    def as_point(self, value: object) -> float | None:
+        """A finite line coordinate of at most :data:`~pacexec._model.limits.MAX_MAGNITUDE`."""
+        return finite_number(value, MAX_MAGNITUDE)
+
+    def start_point(self) -> float:
+        """x0."""
+        return self.x0
+
+    def exact_point(self) -> float:
+        """x*: a look there measures the width exactly."""
+        return self.x_star
+
+    def destination(self, route: Route) -> float:
+        """The line coordinate where ``route`` ends (:func:`gate_destination`,
+        :func:`detour_destination`)."""
+        return gate_destination(self) if route == "gate" else detour_destination(self)
+
+    def noise(self, point: float) -> float:
+        """s(x) of one look from ``point`` (:func:`vision_sigma`)."""
+        return float(vision_sigma(self, point))
+
+    def distance(self, a: float, b: float) -> float:
+        """|b - a|: the corridor is a line."""
+        return abs(b - a)
+
+    def along(self, a: float, b: float, done: float, total: float) -> float:
+        """a + (b - a) done / total."""
+        return a + (b - a) * done / total
+
+    def same_point(self, a: float, b: float) -> bool:
+        """Within :data:`POSITION_TOLERANCE`."""
+        return abs(a - b) <= POSITION_TOLERANCE
+
+    def passed(self, position: float, point: float) -> bool:
+        """``point`` lies behind ``position`` (beyond the tolerance)."""
+        return point < position - POSITION_TOLERANCE
+
+    def consistent_target(
+        self, position: float, points: Sequence[float], towards: float | None
+    ) -> float:
+        """The nearest of ``points`` not behind ``position`` (on the way to all of them,
+        wherever ``towards`` is); ``position`` when every one is behind it (only a strategy
+        that drove past its points gets there, and it must not move on)."""
+        ahead = [p for p in points if not self.passed(position, p)]
+        return max(min(ahead), position) if ahead else position
 
 
 @dataclass(frozen=True, slots=True)

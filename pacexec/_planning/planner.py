@@ -43,7 +43,7 @@ import asyncio
 import math
 from collections.abc import AsyncIterator, Callable
 from dataclasses import dataclass
-from typing import Literal, TypeVar
+from typing import ClassVar, Literal, TypeVar
 
 import numpy as np
 from numpy.typing import NDArray
@@ -102,6 +102,9 @@ class AnytimePlanner:
     docstring); open nodes reached with probability below ``settings.min_reach`` are closed.
     """
 
+    reports_slices: ClassVar[bool] = False
+    """Its reports are whole cycles (:class:`~pacexec.SlicedPlanner`'s may be slices)."""
+
     def __init__(
         self,
         world: World,
@@ -158,10 +161,10 @@ class AnytimeEpisode:
 
     # -- the protocol ----------------------------------------------------------------------
 
-    def __aiter__(self) -> AsyncIterator[CycleReport]:
+    def __aiter__(self) -> AsyncIterator[CycleReport[float]]:
         return self
 
-    async def __anext__(self) -> CycleReport:
+    async def __anext__(self) -> CycleReport[float]:
         if self._done:
             raise StopAsyncIteration
         settings = self._planner.settings
@@ -270,7 +273,7 @@ class AnytimeEpisode:
         # its trees, so dC also counts what revisable choices below the root may gain
         return forest.predicted_improvement(chosen)
 
-    def _finish(self, charged: float) -> CycleReport:
+    def _finish(self, charged: float) -> CycleReport[float]:
         forest = self._forest
         assert forest is not None
         self._alive &= forest.cand_x >= self._position - POSITION_TOLERANCE
@@ -301,7 +304,7 @@ class AnytimeEpisode:
         exhausted: bool,
         pending: int = 0,
         fp_star_bracketed: bool = True,
-    ) -> CycleReport:
+    ) -> CycleReport[float]:
         """The report of the state now: the FSS, FP* and C_FP* as they stand; p* and min C_new
         over the ``scored`` FSS members (a sliced cycle 0 scores only the evaluated ones)."""
         forest = self._forest
@@ -341,10 +344,10 @@ def run_to_exhaustion(
     belief: Belief,
     *,
     clock: Literal["virtual", "wall"] = "virtual",
-) -> tuple[list[CycleReport], AnytimeEpisode]:
+) -> tuple[list[CycleReport[float]], AnytimeEpisode]:
     """Run one episode's cycles until exhausted (no commitment, the robot standing still)."""
 
-    async def main() -> tuple[list[CycleReport], AnytimeEpisode]:
+    async def main() -> tuple[list[CycleReport[float]], AnytimeEpisode]:
         ep = planner.episode(position, belief)
         return [r async for r in ep], ep
 

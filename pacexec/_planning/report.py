@@ -8,39 +8,42 @@ from __future__ import annotations
 
 from collections.abc import AsyncIterator
 from dataclasses import dataclass
-from typing import Protocol, runtime_checkable
+from typing import Generic, Protocol, runtime_checkable
 
+from .._model.space import Point
 from .._model.world import Belief
 
 __all__ = ["CycleReport", "Planner", "PlanningEpisode"]
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
-class CycleReport:
+class CycleReport(Generic[Point]):
     """The state of one planning episode at the end of one candidate-reducing cycle.
 
-    Costs are expected times in seconds counted from ``origin``, the robot position at which the
-    episode began. Moving forward shifts the costs of every candidate ahead by the same travel
-    time, so comparisons between them do not change; subtract ``(r - origin) / v_max`` to get
-    costs from a robot at ``r``.
+    Points are the world's (floats on the corridor's line). Costs are expected times in
+    seconds counted from ``origin``, the robot position at which the episode began. On the
+    corridor, moving forward shifts the costs of every candidate ahead by the same travel time,
+    so comparisons between them do not change; subtract ``(r - origin) / v_max`` to get costs
+    from a robot at ``r``.
     """
 
     episode: int
     """Number of the planning episode within the mission, from 1."""
     cycle: int
     """0 for the initial evaluation of the candidates, then 1, 2, ... per refinement step."""
-    origin: float
-    """Robot position [m] from which the costs below count."""
-    fss: tuple[float, ...]
-    """Feasible subgoal space: first observation points with C_new < C_FP*, ascending [m]."""
-    p_star: float | None
+    origin: Point
+    """Robot position from which the costs below count."""
+    fss: tuple[Point, ...]
+    """Feasible subgoal space: first observation points with C_new < C_FP*, in the world's
+    candidate order (ascending on the corridor)."""
+    p_star: Point | None
     """First observation point of argmin C_new over the FSS (Eq. 2); None when the FSS is empty."""
     min_c_new: float
     """min C_new over the FSS [s]; ``inf`` when the FSS is empty."""
     c_fp_star: float
     """Cost of the incumbent FP*, the best fully specified plan so far [s]."""
-    fp_star_first: float
-    """First observation point of FP* [m]."""
+    fp_star_first: Point
+    """First observation point of FP*."""
     c_exp_next: float
     """Predicted duration of the next refinement step [s]; 0 when nothing is left to expand.
     In a partial report of a sliced cycle, the rest of that cycle."""
@@ -59,7 +62,7 @@ class CycleReport:
 
 
 @runtime_checkable
-class PlanningEpisode(Protocol):
+class PlanningEpisode(Protocol[Point]):
     """One planning episode: an async iterator of cycle reports, told when the robot moves.
 
     Each ``__anext__`` performs one cycle (charging its compute time to the running loop's
@@ -67,17 +70,18 @@ class PlanningEpisode(Protocol):
     abandons the episode (the executive does this when it commits).
     """
 
-    def __aiter__(self) -> AsyncIterator[CycleReport]:
+    def __aiter__(self) -> AsyncIterator[CycleReport[Point]]:
         """The iterator of reports (usually the episode itself)."""
         ...
 
-    async def __anext__(self) -> CycleReport:
+    async def __anext__(self) -> CycleReport[Point]:
         """Run one cycle, charging its compute time to the clock; raise StopAsyncIteration
         when the episode is exhausted."""
         ...
 
-    def robot_moved(self, position: float) -> None:
-        """The robot is now at ``position``; candidates behind it are never offered again."""
+    def robot_moved(self, position: Point) -> None:
+        """The robot is now at ``position`` (on the corridor, candidates behind it are never
+        offered again)."""
 
     async def aclose(self) -> None:
         """Abandon the episode: release what it holds. Called once, after the last cycle."""
@@ -85,9 +89,11 @@ class PlanningEpisode(Protocol):
 
 
 @runtime_checkable
-class Planner(Protocol):
+class Planner(Protocol[Point]):
     """Makes planning episodes."""
 
-    def episode(self, position: float, belief: Belief, *, number: int = 1) -> PlanningEpisode:
+    def episode(
+        self, position: Point, belief: Belief, *, number: int = 1
+    ) -> PlanningEpisode[Point]:
         """Start an episode for a robot at ``position`` holding ``belief`` about the gate."""
         ...

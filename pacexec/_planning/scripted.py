@@ -30,7 +30,7 @@ def cycle_report(
     exhausted: bool = False,
     episode: int = 1,
     origin: float = 0.0,
-) -> CycleReport:
+) -> CycleReport[float]:
     """A :class:`~pacexec.CycleReport` with defaults for what a test does not care about.
 
     ``p_star`` defaults to the first FSS point; ``min_c_new`` is ``inf`` for an empty FSS.
@@ -58,17 +58,19 @@ class ScriptedEpisode:
     the positions it was told of (:attr:`moved`) and whether it was closed (:attr:`closed`).
     """
 
-    def __init__(self, reports: Sequence[CycleReport], fail: Exception | None = None) -> None:
+    def __init__(
+        self, reports: Sequence[CycleReport[float]], fail: Exception | None = None
+    ) -> None:
         self._reports = list(reports)
         self._fail = fail
         self.moved: list[float] = []
         self.closed = False
 
-    def __aiter__(self) -> AsyncIterator[CycleReport]:
+    def __aiter__(self) -> AsyncIterator[CycleReport[float]]:
         """The episode is its own iterator."""
         return self
 
-    async def __anext__(self) -> CycleReport:
+    async def __anext__(self) -> CycleReport[float]:
         """The next report, after its cycle time has passed on the running loop's clock."""
         if not self._reports:
             if self._fail is not None:
@@ -99,12 +101,14 @@ class ScriptedPlanner:
                                     cycle_report(1, (10.0,), 10.0)]])
     """
 
-    scripts: list[list[CycleReport]]
+    scripts: list[list[CycleReport[float]]]
     fail: Exception | None = None
     started: list[tuple[float, Belief, int]] = field(default_factory=list)
     episodes: list[ScriptedEpisode] = field(default_factory=list)
 
-    def episode(self, position: float, belief: Belief, *, number: int = 1) -> PlanningEpisode:
+    def episode(
+        self, position: float, belief: Belief, *, number: int = 1
+    ) -> PlanningEpisode[float]:
         """Start episode ``number``, which replays ``scripts[number - 1]``."""
         if not 1 <= number <= len(self.scripts):
             raise IndexError(

@@ -67,7 +67,7 @@ others next to nothing, which is what really happens.
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import TYPE_CHECKING, Literal
+from typing import TYPE_CHECKING, ClassVar, Literal
 
 import numpy as np
 from numpy.typing import NDArray
@@ -114,6 +114,9 @@ class SlicedPlanner(AnytimePlanner):
     run: ``"sliced"`` (the default) one candidate a slice with a report after each
     (:mod:`pacexec._planning.refining`), ``"whole"`` as the plain planner runs them.
     """
+
+    reports_slices: ClassVar[bool] = True
+    """Its reports may be partial cycles (a strategy must read them as such)."""
 
     def __init__(
         self,
@@ -194,7 +197,7 @@ class SlicedEpisode(AnytimeEpisode):
         await self._schedule.charge(work, cost)
         return cost
 
-    async def __anext__(self) -> CycleReport:
+    async def __anext__(self) -> CycleReport[float]:
         world, settings = self._world, self._planner.settings
         grid = settings.grid(world)
         n_candidates = int(np.count_nonzero(grid >= self.origin - POSITION_TOLERANCE))
@@ -330,7 +333,7 @@ class SlicedEpisode(AnytimeEpisode):
                 return False
         return True
 
-    def _partial(self, charged: float) -> CycleReport:
+    def _partial(self, charged: float) -> CycleReport[float]:
         """A report after a slice of cycle 0 (the rules of the module docstring)."""
         forest = self._forest
         assert forest is not None
@@ -344,7 +347,7 @@ class SlicedEpisode(AnytimeEpisode):
             inc, self._evaluated, charged, pending=pending, rest=rest, bracketed=bracketed
         )
 
-    async def _refinement_slice(self) -> CycleReport:
+    async def _refinement_slice(self) -> CycleReport[float]:
         """One slice of a refinement cycle: one candidate's open nodes (:mod:`.refining`)."""
         forest = self._forest
         assert forest is not None
@@ -400,7 +403,7 @@ class SlicedEpisode(AnytimeEpisode):
         pending: int,
         rest: float,
         bracketed: bool,
-    ) -> CycleReport:
+    ) -> CycleReport[float]:
         """A report in the middle of a sliced cycle: FP* is ``inc``; a ``known`` candidate
         (evaluated in cycle 0, refined in a refinement cycle) leaves the FSS for good when
         C_new >= C_FP*; ``rest`` is the modelled cost of the cycle's remaining slices."""

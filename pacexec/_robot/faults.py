@@ -158,7 +158,7 @@ class FaultyRobot:
 
     def __init__(
         self,
-        robot: Robot,
+        robot: Robot[float],
         plan: FaultPlan,
         *,
         seed: int = 0,

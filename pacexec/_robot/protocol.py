@@ -1,6 +1,8 @@
 """The robot as the executive sees it: a small async protocol of five coroutines.
 
-Coordinates are the gate world's line (the model page's Fig. 7)::
+A robot's positions are points of its world (:class:`~pacexec._model.space.WorldModel`):
+``Robot[float]`` on the corridor, ``Robot[tuple[float, float]]`` on a map. On the corridor,
+coordinates are the gate world's line (the model page's Fig. 7)::
 
     hallway (x < x0) <---- x0 ------------- x* --[gate at x_gate]---- l_after ----> destination
 
@@ -19,23 +21,26 @@ from __future__ import annotations
 
 from typing import Protocol, runtime_checkable
 
+from .._model.space import Point
+
 __all__ = ["Robot"]
 
 
 @runtime_checkable
-class Robot(Protocol):
-    """What the executive needs of a robot. All positions are line coordinates [m].
+class Robot(Protocol[Point]):
+    """What the executive needs of a robot. Positions are points of its world (line
+    coordinates [m] on the corridor).
 
     Motion is commanded, not awaited: :meth:`move_to` starts (or redirects) a move and returns
     at once, so the executive can keep reading planner reports while the robot drives; it
     awaits :meth:`arrived` only when it has nothing else to do.
     """
 
-    async def position(self) -> float:
+    async def position(self) -> Point:
         """Where the robot is now."""
         ...
 
-    async def move_to(self, target: float, speed: float) -> float:
+    async def move_to(self, target: Point, speed: float) -> float:
         """Head for ``target`` at ``speed`` [m/s] from wherever the robot is, also mid-move.
 
         Returns at once with the predicted arrival time on the running loop's clock; the robot
@@ -44,11 +49,11 @@ class Robot(Protocol):
         """
         ...
 
-    async def stop(self) -> float:
+    async def stop(self) -> Point:
         """Stop where the robot is; return that position."""
         ...
 
-    async def arrived(self) -> float:
+    async def arrived(self) -> Point:
         """Wait until the current move has ended; return the position where it ended.
 
         A position short of the target means the way was blocked.

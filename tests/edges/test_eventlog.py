@@ -17,7 +17,7 @@ def mission(trace: pacexec.EventSink | None) -> pacexec.MissionResult:
     async def main() -> pacexec.MissionResult:
         robot = pacexec.SimulatedRobot(world, true_width=0.9, rng=np.random.default_rng(0))
         planner = pacexec.AnytimePlanner(world)
-        return await pacexec.Executive(world, robot, planner, trace=trace).run()
+        return await pacexec.Executive(world, robot, planner, "parallel", trace=trace).run()
 
     return pacexec.run(main())
 

@@ -50,9 +50,15 @@ class TestMission:
     """Missions built from scenarios."""
 
     def test_a_missions_width_and_noise_come_from_the_seed(self) -> None:
-        a = Mission(Scenario(seed=3), planner=lambda w, t, s: ScriptedPlanner([]))
-        b = Mission(Scenario(seed=3), planner=lambda w, t, s: ScriptedPlanner([]))
-        c = Mission(Scenario(seed=4), planner=lambda w, t, s: ScriptedPlanner([]))
+        a = Mission(
+            Scenario(seed=3), strategy="parallel", planner=lambda w, t, s: ScriptedPlanner([])
+        )
+        b = Mission(
+            Scenario(seed=3), strategy="parallel", planner=lambda w, t, s: ScriptedPlanner([])
+        )
+        c = Mission(
+            Scenario(seed=4), strategy="parallel", planner=lambda w, t, s: ScriptedPlanner([])
+        )
 
         assert a.true_width == b.true_width != c.true_width
         assert a.width_sampled

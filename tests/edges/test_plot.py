@@ -28,7 +28,7 @@ def mission(true_width: float) -> MissionResult:
     def planner(world: World, timing: str, scenario: Scenario) -> ScriptedPlanner:
         return ScriptedPlanner([[report(0, (4.0, 6.0), 10.0, c_exp=2.0), report(1, (), 6.0)], []])
 
-    return run_mission_sync(Scenario(true_width=true_width), planner=planner)
+    return run_mission_sync(Scenario(true_width=true_width), strategy="parallel", planner=planner)
 
 
 class TestPlotMissions:

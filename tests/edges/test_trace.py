@@ -43,7 +43,9 @@ def short_mission(trace: Trace) -> None:
     async def main() -> None:
         robot = SimulatedRobot(WORLD, true_width=0.5, rng=np.random.default_rng(0), position=9.0)
         planner = ScriptedPlanner([[report(0, (), 10.0, cycle_time=0.25, c_fp=40.0)]])
-        executive = Executive(WORLD, robot, planner, trace=trace, seed=1, true_width=0.5)
+        executive = Executive(
+            WORLD, robot, planner, "parallel", trace=trace, seed=1, true_width=0.5
+        )
         await executive.run()
 
     run(main())
@@ -95,7 +97,9 @@ class TestTrace:
         texts = []
         for _ in range(2):
             trace = Trace.in_memory()
-            run(Mission(Scenario(seed=5), trace=trace, planner=_scripted).run())
+            run(
+                Mission(Scenario(seed=5), strategy="parallel", trace=trace, planner=_scripted).run()
+            )
             assert isinstance(trace.sink, MemorySink)
             texts.append(trace.sink.text)
 
@@ -202,7 +206,7 @@ class TestFileSink:
         ]
         planner = ScriptedPlanner([script])
         with FileSink(path) as sink:
-            executive = Executive(WORLD, robot, planner, trace=Trace(sink))
+            executive = Executive(WORLD, robot, planner, "parallel", trace=Trace(sink))
 
             async def main() -> None:
                 task = asyncio.create_task(executive.run())

@@ -314,13 +314,13 @@ class TestAssess:
     """The quantities of §5 for one report."""
 
     def test_target_min_is_the_nearest_of_the_fss_and_fp_stars_first_point(self) -> None:
-        view = assess(report(0, (6.0, 8.0), 4.0, c_exp=6.0), 1.0, 0.5)
+        view = assess(report(0, (6.0, 8.0), 4.0, c_exp=6.0), 1.0, WORLD)
 
         assert (view.target_min, view.d_to_min, view.d_all, view.penalty) == (4.0, 3.0, 3.0, 0.0)
         assert not view.settled
 
     def test_the_penalty_is_the_time_the_robot_would_stand(self) -> None:
-        view = assess(report(0, (2.0, 8.0), 9.0, c_exp=10.0), 1.0, 0.5)
+        view = assess(report(0, (2.0, 8.0), 9.0, c_exp=10.0), 1.0, WORLD)
 
         assert (view.d_to_min, view.d_all, view.penalty) == (1.0, 5.0, 8.0)
 
@@ -336,10 +336,10 @@ class TestAssess:
     def test_settled_means_empty_or_only_fp_stars_first_point(
         self, fss: tuple[float, ...], fp: float, settled: bool
     ) -> None:
-        assert assess(report(0, fss, fp), 0.0, 0.5).settled is settled
+        assert assess(report(0, fss, fp), 0.0, WORLD).settled is settled
 
     def test_points_behind_the_robot_are_not_targets(self) -> None:
-        view = assess(report(0, (2.0, 8.0), 1.0), 3.0, 0.5)
+        view = assess(report(0, (2.0, 8.0), 1.0), 3.0, WORLD)
 
         assert (view.target_min, view.observation_point) == (8.0, 3.0)
 
@@ -553,7 +553,7 @@ class TestFaults:
         trace = Trace.in_memory()
         robot = SimulatedRobot(WORLD, true_width=0.8, rng=np.random.default_rng(0))
         planner = ScriptedPlanner([[report(0, (), 10.0, cycle_time=1.0)]])
-        executive = Executive(WORLD, robot, planner, trace=trace)
+        executive = Executive(WORLD, robot, planner, "parallel", trace=trace)
 
         async def main() -> None:
             task = asyncio.create_task(executive.run())

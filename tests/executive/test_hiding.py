@@ -21,6 +21,7 @@ from pacexec._executive import (
     goodwin_commitment,
     hiding_commitment,
 )
+from pacexec._model.world import World
 from pacexec._planning.report import CycleReport
 
 ROOT = Path(__file__).resolve().parent.parent.parent
@@ -160,7 +161,7 @@ class TestCriteria:
         return dataclasses.replace(base, **over)
 
     def view(self, report: CycleReport, x: float = 0.0) -> CycleView:
-        return assess(report, x, 0.5)
+        return assess(report, x, World(v_max=0.5))
 
     def test_hiding_never_commits_on_a_partial_report_before_fp_star_is_bracketed(self) -> None:
         assert hiding_commitment(self.view(self.report())).case == "slice-search"

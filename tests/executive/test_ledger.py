@@ -10,24 +10,32 @@ from pacexec._edges.mission import run_mission_sync
 from pacexec._edges.scenario import load_scenario
 from pacexec._executive import STRATEGY_NAMES
 from pacexec._executive.ledger import Ledger, Move
+from pacexec._model.world import World
 
 ROOT = Path(__file__).resolve().parents[2]
 SCENARIOS = sorted((ROOT / "scenarios").glob("*.yaml"))
+LINE = World()
 
 
 class TestMove:
     def test_it_is_where_constant_speed_takes_it(self) -> None:
         move = Move(t_start=2.0, x_start=1.0, eta=6.0, target=3.0)
 
-        assert [move.position_at(t) for t in (0.0, 2.0, 4.0, 6.0, 9.0)] == [1.0, 1.0, 2.0, 3.0, 3.0]
+        assert [move.position_at(t, LINE) for t in (0.0, 2.0, 4.0, 6.0, 9.0)] == [
+            1.0,
+            1.0,
+            2.0,
+            3.0,
+            3.0,
+        ]
 
     def test_without_a_target_it_stays_where_it_began(self) -> None:
-        assert Move(0.0, 1.0, 5.0).position_at(3.0) == 1.0
+        assert Move(0.0, 1.0, 5.0).position_at(3.0, LINE) == 1.0
 
 
 class TestLedger:
     def test_a_command_answered_late_leaves_the_old_move_running_meanwhile(self) -> None:
-        books = Ledger(position=0.0)
+        books = Ledger(world=LINE, position=0.0)
         books.start(0.0)
         books.move = Move(0.0, 0.0, 10.0, target=5.0)  # 0.5 m/s towards 5 m
 
@@ -38,7 +46,7 @@ class TestLedger:
         assert books.distance == pytest.approx(2.25)
 
     def test_a_command_answered_at_once_closes_the_move_where_it_was_read(self) -> None:
-        books = Ledger(position=0.0)
+        books = Ledger(world=LINE, position=0.0)
         books.start(0.0)
         books.move = Move(0.0, 0.0, 10.0, target=5.0)
 
@@ -46,7 +54,7 @@ class TestLedger:
         assert books.moves == [(0.0, 4.0)]
 
     def test_standing_that_is_neither_planning_nor_observing_is_waiting(self) -> None:
-        books = Ledger(position=0.0)
+        books = Ledger(world=LINE, position=0.0)
         books.start(0.0)
         books.planning.append((0.0, 2.0))
         books.moves.append((3.0, 5.0))
@@ -62,7 +70,7 @@ class TestLedger:
     def test_planning_while_the_robot_moves_or_observes_is_not_idle(self) -> None:
         # a preparation (model page, section 7) runs from the commit through the drive and
         # the observation: only the part where the robot stands doing neither is idle
-        books = Ledger(position=0.0)
+        books = Ledger(world=LINE, position=0.0)
         books.start(0.0)
         books.planning += [(0.0, 1.0), (1.0, 6.0)]  # an episode, then a preparation
         books.moves.append((1.0, 3.0))

@@ -68,7 +68,7 @@ def sliced_cycle(
             now = loop.time()
             if advance and slices:
                 # during the slice the robot drove towards the previous report's target_min
-                target = assess(slices[-1], x, world.v_max).target_min
+                target = assess(slices[-1], x, world).target_min
                 x = min(target, x + world.v_max * (now - last_t))
                 ep.robot_moved(x)
             last_t = now

@@ -46,7 +46,7 @@ class Answering:
 
 def mission(robot: Any) -> Any:
     planner = AnytimePlanner(WORLD, settings=PLANNER)
-    return run(Executive(WORLD, robot, planner, call_timeout=1.0).run())
+    return run(Executive(WORLD, robot, planner, "parallel", call_timeout=1.0).run())
 
 
 class TestNonFiniteAnswers:

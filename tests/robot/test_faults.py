@@ -89,8 +89,9 @@ def fly(
 
     async def mission() -> MissionResult:
         executive = Executive(
-            WORLD, faulty, scripted if planner is None else planner, trace=trace, **settings
-        )
+            WORLD, faulty, scripted if planner is None else planner, "parallel", trace=trace,
+            **settings,
+        )  # fmt: skip
         return await executive.run()
 
     result = run(mission())
@@ -160,7 +161,7 @@ class TestMotionFaults:
         faulty = FaultyRobot(sim, FaultPlan(rules=(FaultRule(call="position", nth=5),)))
 
         async def mission() -> tuple[MissionResult, float, float]:
-            result = await Executive(WORLD, faulty, ScriptedPlanner(MOVING)).run()
+            result = await Executive(WORLD, faulty, ScriptedPlanner(MOVING), "parallel").run()
             here = await sim.position()
             await asyncio.sleep(60.0)
             return result, here, await sim.position()
@@ -307,7 +308,7 @@ class TestPlannerFaults:
         planner = ScriptedPlanner([MOVING[0][:1]], fail=RuntimeError("boom"))
 
         async def mission() -> set[asyncio.Task[Any]]:
-            await Executive(WORLD, simulated(), planner).run()
+            await Executive(WORLD, simulated(), planner, "parallel").run()
             return asyncio.all_tasks() - {asyncio.current_task()}
 
         assert run(mission()) == set()
@@ -357,7 +358,9 @@ def cancel_after(
 ) -> tuple[Executive, list[dict[str, Any]], set[asyncio.Task[Any]]]:
     """Start a mission, cancel its task after ``seconds``; what is left afterwards."""
     trace = Trace.in_memory()
-    executive = Executive(WORLD, robot, ScriptedPlanner(MOVING), trace=trace, **settings)
+    executive = Executive(
+        WORLD, robot, ScriptedPlanner(MOVING), "parallel", trace=trace, **settings
+    )
 
     async def application() -> set[asyncio.Task[Any]]:
         task = asyncio.create_task(executive.run())
@@ -418,7 +421,7 @@ class TestCancellation:
     def test_cancelling_during_an_observation_stops_the_robot_too(self) -> None:
         robot = SlowStopRobot(0.0)
         trace = Trace.in_memory()
-        executive = Executive(WORLD, robot, ScriptedPlanner(AT_X_STAR), trace=trace)
+        executive = Executive(WORLD, robot, ScriptedPlanner(AT_X_STAR), "parallel", trace=trace)
 
         async def application() -> None:
             task = asyncio.create_task(executive.run())
@@ -435,7 +438,7 @@ class TestCancellation:
     def test_a_failing_sibling_in_a_task_group_stops_the_mission(self) -> None:
         robot = simulated()
         trace = Trace.in_memory()
-        executive = Executive(WORLD, robot, ScriptedPlanner(MOVING), trace=trace)
+        executive = Executive(WORLD, robot, ScriptedPlanner(MOVING), "parallel", trace=trace)
 
         async def watchdog() -> None:
             await asyncio.sleep(1.5)
