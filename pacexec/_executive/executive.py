@@ -43,8 +43,9 @@ trace's last event, ``end``, has both)::
       (Ctrl-C, a watchdog, a TaskGroup)      (the result: partial())
     a criterion, or pacexec, raises        stop; the exception propagates      fault
 
-"stop" is ``robot.stop()`` within ``call_timeout`` (5 s if None); the trace records
-``stop`` with the reason (``fault``, ``cancelled``, ``error``) or ``stop-failed``. The
+"stop" is ``robot.stop()`` within ``call_timeout`` (5 s if None), carried through to its end
+even when the task is cancelled again meanwhile; the trace records ``stop`` with the reason
+(``fault``, ``cancelled``, ``error``) or ``stop-failed``. The
 planner's task is cancelled and awaited in every case, so no task outlives the mission.
 """
 
@@ -377,10 +378,25 @@ class Executive(Generic[Point]):
         self._sink.event(name, **fields)
 
     async def _end_early(self, reason: str, outcome: Outcome, cause: str) -> MissionResult[Point]:
+        """Stop the robot and finish the books; a cancellation meanwhile waits for the stop.
+
+        The stop runs as a task of its own, shielded: a second cancel (a second Ctrl-C, a
+        watchdog) while it is under way must not leave the robot driving. The stop is bounded
+        by its deadline (``call_timeout``, else :data:`HALT_TIMEOUT`), so waiting for it
+        cannot hang; the cancellation is raised once the robot was told to stop.
+        """
+        halting = asyncio.ensure_future(self._motion.halt(reason))
+        cancelled = False
         try:
-            await self._motion.halt(reason)
+            while not halting.done():
+                try:
+                    await asyncio.shield(halting)
+                except asyncio.CancelledError:
+                    cancelled = True
         finally:
             result = self._finish(outcome, cause)
+        if cancelled:
+            raise asyncio.CancelledError
         return result
 
     def _finish(self, outcome: Outcome, cause: str | None) -> MissionResult[Point]:

@@ -10,7 +10,9 @@ import asyncio
 import math
 from collections.abc import AsyncIterator, Sequence
 from dataclasses import dataclass, field
+from typing import Generic
 
+from .._model.space import Point
 from .._model.world import Belief
 from .report import CycleReport, PlanningEpisode
 
@@ -51,7 +53,7 @@ def cycle_report(
     )
 
 
-class ScriptedEpisode:
+class ScriptedEpisode(Generic[Point]):
     """Replays ``reports`` in order; each cycle first sleeps its report's ``cycle_time``.
 
     After the last report the iteration ends, or raises ``fail`` if one is given. It records
@@ -59,18 +61,18 @@ class ScriptedEpisode:
     """
 
     def __init__(
-        self, reports: Sequence[CycleReport[float]], fail: Exception | None = None
+        self, reports: Sequence[CycleReport[Point]], fail: Exception | None = None
     ) -> None:
         self._reports = list(reports)
         self._fail = fail
-        self.moved: list[float] = []
+        self.moved: list[Point] = []
         self.closed = False
 
-    def __aiter__(self) -> AsyncIterator[CycleReport[float]]:
+    def __aiter__(self) -> AsyncIterator[CycleReport[Point]]:
         """The episode is its own iterator."""
         return self
 
-    async def __anext__(self) -> CycleReport[float]:
+    async def __anext__(self) -> CycleReport[Point]:
         """The next report, after its cycle time has passed on the running loop's clock."""
         if not self._reports:
             if self._fail is not None:
@@ -80,7 +82,7 @@ class ScriptedEpisode:
         await asyncio.sleep(item.cycle_time)
         return item
 
-    def robot_moved(self, position: float) -> None:
+    def robot_moved(self, position: Point) -> None:
         """Record where the executive said the robot is."""
         self.moved.append(position)
 
@@ -90,7 +92,7 @@ class ScriptedEpisode:
 
 
 @dataclass
-class ScriptedPlanner:
+class ScriptedPlanner(Generic[Point]):
     """A :class:`~pacexec.Planner` with one list of reports per planning episode.
 
     ``scripts[i]`` is what episode ``i + 1`` reports; ``fail`` is raised by every episode after
@@ -101,14 +103,16 @@ class ScriptedPlanner:
                                     cycle_report(1, (10.0,), 10.0)]])
     """
 
-    scripts: list[list[CycleReport[float]]]
+    scripts: list[list[CycleReport[Point]]]
     fail: Exception | None = None
-    started: list[tuple[float, Belief, int]] = field(default_factory=list)
-    episodes: list[ScriptedEpisode] = field(default_factory=list)
+    reports_slices: bool = False
+    """Say that the scripts hold partial cycles (so slicing strategies accept the planner)."""
+    started: list[tuple[Point, Belief, int]] = field(default_factory=list)
+    episodes: list[ScriptedEpisode[Point]] = field(default_factory=list)
 
     def episode(
-        self, position: float, belief: Belief, *, number: int = 1
-    ) -> PlanningEpisode[float]:
+        self, position: Point, belief: Belief, *, number: int = 1
+    ) -> PlanningEpisode[Point]:
         """Start episode ``number``, which replays ``scripts[number - 1]``."""
         if not 1 <= number <= len(self.scripts):
             raise IndexError(

@@ -570,6 +570,57 @@ class TestFaults:
         assert trace.sink.events[-1]["outcome"] == "cancelled"
         assert trace.sink.events[-1]["t"] == 5.0
 
+    def test_a_second_cancel_during_the_stop_still_stops_the_robot(self) -> None:
+        trace = Trace.in_memory()
+        sim = SimulatedRobot(WORLD, true_width=0.8, rng=np.random.default_rng(0))
+        robot = SlowStop(sim, delay=0.5)
+        # The robot drives towards 10 m from t = 1 s; the mission is cancelled at 5 s.
+        planner = ScriptedPlanner([[report(0, (10.0,), 10.0, cycle_time=1.0, c_exp=100.0)]])
+        executive = Executive(WORLD, robot, planner, "parallel", trace=trace)
+
+        async def main() -> float:
+            task = asyncio.create_task(executive.run())
+            await asyncio.sleep(5.0)
+            task.cancel()
+            await asyncio.sleep(0.2)  # the stop is under way
+            task.cancel()
+            with pytest.raises(asyncio.CancelledError):
+                await task
+            stopped_at = await sim.position()
+            await asyncio.sleep(5.0)
+            assert await sim.position() == stopped_at  # it no longer moves
+            return stopped_at
+
+        stopped_at = run(main())
+
+        assert isinstance(trace.sink, MemorySink)
+        [stop] = [e for e in trace.sink.events if e["event"] == "stop"]
+        assert (stop["reason"], stop["x"]) == ("cancelled", pytest.approx(stopped_at))
+        assert trace.sink.events[-1]["outcome"] == "cancelled"
+
+
+class SlowStop:
+    """A robot whose stop takes ``delay`` seconds to be carried out."""
+
+    def __init__(self, robot: SimulatedRobot, delay: float) -> None:
+        self.robot, self.delay = robot, delay
+
+    async def position(self) -> float:
+        return await self.robot.position()
+
+    async def move_to(self, target: float, speed: float) -> float:
+        return await self.robot.move_to(target, speed)
+
+    async def stop(self) -> float:
+        await asyncio.sleep(self.delay)
+        return await self.robot.stop()
+
+    async def arrived(self) -> float:
+        return await self.robot.arrived()
+
+    async def observe(self, duration: float) -> float:
+        return await self.robot.observe(duration)
+
 
 # -- invariants over random planners -----------------------------------------------------------
 
