@@ -19,8 +19,9 @@ What is measured, on one core (the process is pinned to one CPU where the OS all
   ``repeats`` runs.
 
 for grids of 21, 51, 101 points (``--full``: and 201) and K = 4, 8, 16 bins (``--full``: and
-32). The script also runs against the code before issue 10 (``PYTHONPATH=<old tree>``): the
-revised kernel is then skipped. Targets, at the default world (21 points, K = 8): kernels >=
+32). The script also runs against code whose trees keep no alternatives
+(``PYTHONPATH=<old tree>``): the revised kernel is then skipped. Targets, at the default world (21
+points, K = 8): kernels >=
 1,000,000 evaluations/s and episode < 0.5 s. Exits 1 when a target is missed.
 
 The shipped predictor is loaded once, outside the timings. It also tabulates a bound of its
@@ -50,7 +51,7 @@ GRIDS = (21, 51, 101, 201)
 KS = (4, 8, 16, 32)
 TARGET_RATE = 1_000_000.0
 TARGET_EPISODE = 0.5
-#: Whether this PlanForest keeps alternatives (issue 10) and takes a predictor.
+#: Whether this PlanForest keeps alternatives below the root and takes a predictor.
 REVISED = "predictor" in inspect.signature(PlanForest).parameters
 
 

@@ -10,7 +10,7 @@ plan's expected cost (:func:`pacexec.optimal_plan`, continuous beliefs, zero pla
 time, looks in place allowed) with the optimum's own error estimate, FP*'s first observation
 point against the optimum's (and their distance in grid steps), the episode's evaluations and
 wall time, and a seeded Monte Carlo estimate of what the exhausted plan really costs when
-executed (:func:`pacexec._planning.plan_reference.simulate_plan`), as a Markdown table. Exits 1
+executed (:func:`pacexec._planning.plans.reference.simulate_plan`), as a Markdown table. Exits 1
 when a gap exceeds 0.5 % or a first point lies more than one grid step from the optimum's.
 """
 
@@ -30,7 +30,7 @@ from pacexec._planning import (
     run_to_exhaustion,
 )
 from pacexec._planning.optimal import optimal_plan
-from pacexec._planning.plan_reference import simulate_plan
+from pacexec._planning.plans.reference import simulate_plan
 
 #: (label, world parameters) of every case; K is set per run.
 CASES: list[tuple[str, dict[str, float]]] = [

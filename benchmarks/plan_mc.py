@@ -4,7 +4,7 @@ Usage: ``.venv/bin/python benchmarks/plan_mc.py [--missions N]``
 
 For the default world with p_passable 0.1, 0.25, 0.4, 0.8, one planning episode from x0 is
 refined to exhaustion (shipped learned predictor); its incumbent plan is then simulated with
-:func:`pacexec._planning.plan_reference.simulate_plan` twice, with the same seed: "acting" pays the
+:func:`pacexec._planning.plans.reference.simulate_plan` twice, with the same seed: "acting" pays the
 classification's outcome (the model page's costs, which the planner's claim uses) and "truth at
 gate" lets the true width decide at the gate (a wrong "passable" detours from the gate).
 """
@@ -18,7 +18,7 @@ import numpy as np
 
 from pacexec._model import World
 from pacexec._planning import AnytimePlanner, PlannerSettings, run_to_exhaustion
-from pacexec._planning.plan_reference import simulate_plan
+from pacexec._planning.plans.reference import simulate_plan
 
 
 def main(argv: list[str] | None = None) -> int:

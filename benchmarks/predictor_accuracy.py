@@ -15,7 +15,7 @@ import sys
 
 import numpy as np
 
-from pacexec._planning.learn import DEFAULT_GRID, QUICK_GRID, collect, thin
+from pacexec._planning.learning.learn import DEFAULT_GRID, QUICK_GRID, collect, thin
 from pacexec._planning.predictor import N_P_BINS, DataSet, KnnPredictor, p_bin
 
 KS = (1, 3, 5, 10)

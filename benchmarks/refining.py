@@ -6,7 +6,7 @@ Usage: ``.venv/bin/python benchmarks/refining.py [--lever sliced|provisional]
 Levers (``Strategy`` fields):
 
 - ``sliced`` (on in the built-in sliced strategies): refinement cycles one candidate a slice
-  (:mod:`pacexec._planning.refining`), against ``refine="whole"``;
+  (:mod:`pacexec._planning.hiding.refining`), against ``refine="whole"``;
 - ``provisional`` (off in the built-in strategies): after the commitment keep refining while
   the robot drives to the observation point and switch to the planner's FP* while it is
   still ahead (``provisional=True``), against the built-in strategy.

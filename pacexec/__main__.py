@@ -1,4 +1,4 @@
-"""``python -m pacexec``: the command line (see :mod:`pacexec._cli`)."""
+"""``python -m pacexec``: the command line (see :mod:`pacexec._edges.cli`)."""
 
 from __future__ import annotations
 

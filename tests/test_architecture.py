@@ -116,3 +116,27 @@ class TestAContractFailsWhenBroken:
         broken = [row for row in result.stdout.splitlines() if row.endswith("BROKEN")]
         assert len(broken) == 1
         assert broken[0].startswith(contract)
+
+
+#: The most lines a module, and a class, may have: beyond these a reader loses the thread.
+MAX_MODULE_LINES = 500
+MAX_CLASS_LINES = 300
+
+
+class TestSizes:
+    def test_no_module_of_the_package_is_over_500_lines(self) -> None:
+        sizes = {
+            str(path.relative_to(PACKAGE)): len(path.read_text(encoding="utf-8").splitlines())
+            for path in PACKAGE.rglob("*.py")
+        }
+        assert {name: n for name, n in sizes.items() if n > MAX_MODULE_LINES} == {}
+
+    def test_no_class_of_the_package_is_over_300_lines(self) -> None:
+        long = {}
+        for path in PACKAGE.rglob("*.py"):
+            for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+                if isinstance(node, ast.ClassDef) and node.end_lineno is not None:
+                    n = node.end_lineno - node.lineno + 1
+                    if n > MAX_CLASS_LINES:
+                        long[f"{path.relative_to(PACKAGE)}:{node.name}"] = n
+        assert long == {}

@@ -159,7 +159,9 @@ class TestThePackage:
         """The walk sees the package, its clock and its plugin, and the modules inside layers."""
         modules = set(package_modules())
         assert {"pacexec", "pacexec._clock", "pacexec._clock.loop", "pacexec.testing"} <= modules
-        assert {"pacexec._model.world", "pacexec._planning.plan", "pacexec._edges.cli"} <= modules
+        assert {
+            "pacexec._model.world", "pacexec._planning.plans.forest", "pacexec._edges.cli"
+        } <= modules  # fmt: skip
 
 
 class TestTheChecker:

@@ -385,7 +385,7 @@ def _learn(argv: Sequence[str], out: TextIO) -> int:
     args = parser.parse_args(argv)
     if args.workers is not None and args.workers < 1:
         raise UsageError(f"--workers: must be at least 1, got {args.workers}")
-    from .._planning.learn import learn_main  # noqa: PLC0415
+    from .._planning.learning.learn import learn_main  # noqa: PLC0415
 
     return learn_main(Path(args.out), quick=args.quick, workers=args.workers)
 

@@ -52,8 +52,8 @@ def sliced_planner_factory(
     """A planner factory making :class:`~pacexec.SlicedPlanner` (model page, section 7)."""
 
     def factory(world: World, timing: Timing, scenario: Scenario) -> Planner[float]:
+        from .._planning.hiding.slicing import SlicedPlanner  # noqa: PLC0415
         from .._planning.predictor import DataSet, KnnPredictor  # noqa: PLC0415
-        from .._planning.slicing import SlicedPlanner  # noqa: PLC0415
 
         settings = scenario.planner
         predictor = None if settings.data is None else KnnPredictor(DataSet.load(settings.data))

@@ -14,8 +14,16 @@ from typing import Any, Protocol, runtime_checkable
 
 from .._model.space import Point
 from .criteria import CycleView, Verdict
+from .results import CycleRecord
 
-__all__ = ["EventSink", "NullSink", "cycle_fields", "on_mission_clock"]
+__all__ = [
+    "EventSink",
+    "NullSink",
+    "commit_fields",
+    "cycle_fields",
+    "cycle_record",
+    "on_mission_clock",
+]
 
 
 @runtime_checkable
@@ -63,3 +71,24 @@ def cycle_fields(view: CycleView[Point], verdict: Verdict, target: Point | None)
         "commit": verdict.commit,
         "target": target,
     }
+
+
+def cycle_record(
+    view: CycleView[Point], verdict: Verdict, target: Point | None, time: float
+) -> CycleRecord[Point]:
+    """The cycle as the result's cycle log keeps it (for charts such as Fig. 11)."""
+    report = view.report
+    return CycleRecord(
+        episode=report.episode, cycle=report.cycle, time=time, position=view.position,
+        fss=report.fss, p_star=report.p_star, target=target, case=verdict.case,
+    )  # fmt: skip
+
+
+def commit_fields(view: CycleView[Point], verdict: Verdict) -> dict[str, Any]:
+    """The fields of a ``commit`` event: which cycle decided, by which rule, to look where."""
+    report = view.report
+    return {
+        "episode": report.episode, "cycle": report.cycle, "case": verdict.case,
+        "x": view.position, "fp_star_first": report.fp_star_first,
+        "c_fp_star": report.c_fp_star, "observe_at": view.observation_point,
+    }  # fmt: skip

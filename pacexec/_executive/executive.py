@@ -64,11 +64,18 @@ from .._planning.report import CycleReport, Planner, PlanningEpisode
 from .._robot.protocol import Robot
 from .channel import Channel, Finished, pump
 from .criteria import CycleView, Verdict, assess
-from .events import EventSink, NullSink, cycle_fields, on_mission_clock
+from .events import (
+    EventSink,
+    NullSink,
+    commit_fields,
+    cycle_fields,
+    cycle_record,
+    on_mission_clock,
+)
 from .ledger import Ledger
 from .motion import Motion
 from .preparing import Preparing
-from .results import CycleRecord, MissionResult, Observation, Outcome
+from .results import MissionResult, Observation, Outcome
 from .robot_calls import RobotCalls
 from .strategies import DEFAULT_STRATEGY, Strategy, get_strategy
 
@@ -77,18 +84,32 @@ __all__ = ["Executive", "Fallback"]
 Fallback = Literal["feasible", "stop"]
 
 
+def _check_arguments(
+    world: object, planner: object, call_timeout: float | None, max_episodes: int, retries: int
+) -> None:
+    """Raise ValueError, naming the argument, for what no mission can run with."""
+    if retries < 0:
+        raise ValueError(f"observe_retries must be >= 0; got {retries}")
+    if call_timeout is not None and not 0.0 < call_timeout < math.inf:
+        raise ValueError(f"call_timeout must be positive and finite, or None; got {call_timeout}")
+    if max_episodes < 1:
+        raise ValueError(f"max_episodes must be at least 1; got {max_episodes}")
+    planner_world = getattr(planner, "world", world)
+    if planner_world is not world and planner_world != world:
+        raise ValueError(
+            f"the planner ({type(planner).__name__}) was built for another world than the "
+            "executive's; build both from one world"
+        )
+
+
 class Executive(Generic[Point]):
-    """Runs one mission: plans with ``planner``, drives ``robot``, decides with ``strategy``.
+    """Runs one mission: plans with ``planner``, drives ``robot``, decides with ``strategy``,
+    knowing the world only as a :class:`~pacexec._model.space.WorldModel` (points its own).
 
-    The executive knows the world only through :class:`~pacexec._model.space.WorldModel`
-    (the corridor, :class:`~pacexec.World`, is one), and the robot's points are the world's.
-
-    ``await executive.run()`` inside any running loop, virtual or wall clock, next to the
-    application's other tasks; it returns the :class:`MissionResult`. ``trace`` is any
-    :class:`EventSink` (a :class:`~pacexec.Trace`); ``seed`` and ``true_width`` are only
-    recorded in the result. Use each executive for one :meth:`run`. How a mission ends,
-    whatever happens, is the module docstring's table.
-    """
+    ``await executive.run()`` in any running loop, virtual or wall clock, beside other tasks;
+    it returns the :class:`MissionResult`. ``trace`` is any :class:`EventSink`; ``seed`` and
+    ``true_width`` are only recorded. One :meth:`run` an executive; how a mission ends,
+    whatever happens, is the module docstring's table."""
 
     def __init__(
         self,
@@ -105,22 +126,9 @@ class Executive(Generic[Point]):
         seed: int | None = None,
         true_width: float | None = None,
     ) -> None:
-        if observe_retries < 0:
-            raise ValueError(f"observe_retries must be >= 0; got {observe_retries}")
+        _check_arguments(world, planner, call_timeout, max_episodes, observe_retries)
         if observe_fallback not in ("feasible", "stop"):
             raise ValueError(f"observe_fallback must be feasible or stop; got {observe_fallback!r}")
-        if call_timeout is not None and not 0.0 < call_timeout < math.inf:
-            raise ValueError(
-                f"call_timeout must be positive and finite, or None; got {call_timeout}"
-            )
-        if max_episodes < 1:
-            raise ValueError(f"max_episodes must be at least 1; got {max_episodes}")
-        planner_world = getattr(planner, "world", world)
-        if planner_world is not world and planner_world != world:
-            raise ValueError(
-                f"the planner ({type(planner).__name__}) was built for another world than the "
-                "executive's; build both from one world"
-            )
         self.world = world
         self.robot = robot
         self.planner = planner
@@ -269,9 +277,8 @@ class Executive(Generic[Point]):
     ) -> Point:
         """Drive to the committed observation point while the planner refines on, and switch
         to its FP* whenever that is a point still ahead: the commitment is final on arrival
-        (``Strategy.provisional``). Candidates the robot passes are dropped by the planner
-        (``robot_moved``), so the planner's FP* is always one it can still reach.
-        """
+        (``Strategy.provisional``). The planner drops what the robot passes (``robot_moved``),
+        so its FP* is always one the robot can still reach."""
         motion, world = self._motion, self.world
         while True:
             await motion.head_for(point, reason="observe")
@@ -351,23 +358,11 @@ class Executive(Generic[Point]):
         return assess(report, position, self.world)
 
     def _log_cycle(self, view: CycleView[Point], verdict: Verdict, target: Point | None) -> None:
-        report = view.report
-        self._books.cycle_log.append(
-            CycleRecord(
-                episode=report.episode, cycle=report.cycle, time=self._now(),
-                position=view.position, fss=report.fss, p_star=report.p_star, target=target,
-                case=verdict.case,
-            )
-        )  # fmt: skip
+        self._books.cycle_log.append(cycle_record(view, verdict, target, self._now()))
         self._event("cycle", **cycle_fields(view, verdict, target))
 
     def _commit(self, view: CycleView[Point], verdict: Verdict) -> None:
-        report = view.report
-        self._event(
-            "commit", episode=report.episode, cycle=report.cycle, case=verdict.case,
-            x=view.position, fp_star_first=report.fp_star_first, c_fp_star=report.c_fp_star,
-            observe_at=view.observation_point,
-        )  # fmt: skip
+        self._event("commit", **commit_fields(view, verdict))
 
     # -- time and results ------------------------------------------------------------------
 
@@ -378,13 +373,9 @@ class Executive(Generic[Point]):
         self._sink.event(name, **fields)
 
     async def _end_early(self, reason: str, outcome: Outcome, cause: str) -> MissionResult[Point]:
-        """Stop the robot and finish the books; a cancellation meanwhile waits for the stop.
-
-        The stop runs as a task of its own, shielded: a second cancel (a second Ctrl-C, a
-        watchdog) while it is under way must not leave the robot driving. The stop is bounded
-        by its deadline (``call_timeout``, else :data:`HALT_TIMEOUT`), so waiting for it
-        cannot hang; the cancellation is raised once the robot was told to stop.
-        """
+        """Stop the robot and finish the books. The stop runs shielded, so that a second cancel
+        meanwhile cannot leave the robot driving; it is bounded by its deadline, so waiting
+        for it cannot hang; the cancellation is raised once the stop is done."""
         halting = asyncio.ensure_future(self._motion.halt(reason))
         cancelled = False
         try:

@@ -33,7 +33,7 @@ __all__ = ["Preparation", "Preparing"]
 
 
 class Preparation(Protocol[Point]):
-    """What a planner's ``preparation(episode)`` returns (:class:`pacexec._planning.prepare.
+    """What a planner's ``preparation(episode)`` returns (:class:`pacexec._planning.hiding.prepare.
     Preparation` is one)."""
 
     evaluations: int

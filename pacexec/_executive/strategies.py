@@ -89,7 +89,7 @@ class Strategy:
     report after each candidate. Needs the default planner factory."""
     preparing: bool = False
     """Prepare the episode after an "unknown" outcome while FP* is executed (planning while
-    acting, :mod:`pacexec._planning.prepare`); needs a planner with ``preparation`` (the
+    acting, :mod:`pacexec._planning.hiding.prepare`); needs a planner with ``preparation`` (the
     sliced one)."""
     guess: Literal["coarse", "nearest"] = "coarse"
     """How a sliced cycle 0 without a prepared hint finds its likely incumbent."""

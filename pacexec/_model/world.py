@@ -28,7 +28,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, Self
+from typing import Any, Literal, Self
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -36,9 +36,6 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 from scipy.special import ndtr, ndtri
 
 from .limits import MAX_MAGNITUDE, finite_number
-
-if TYPE_CHECKING:
-    from .space import Route
 
 __all__ = [
     "MAX_SECONDS",
@@ -176,7 +173,7 @@ class World(BaseModel):
         """x*: a look there measures the width exactly."""
         return self.x_star
 
-    def destination(self, route: Route) -> float:
+    def destination(self, route: Literal["gate", "detour"]) -> float:
         """The line coordinate where ``route`` ends (:func:`gate_destination`,
         :func:`detour_destination`)."""
         return gate_destination(self) if route == "gate" else detour_destination(self)
@@ -198,8 +195,18 @@ class World(BaseModel):
         return abs(a - b) <= POSITION_TOLERANCE
 
     def passed(self, position: float, point: float) -> bool:
-        """``point`` lies behind ``position`` (beyond the tolerance)."""
-        return point < position - POSITION_TOLERANCE
+        """``point`` lies behind ``position`` (beyond the tolerance): not :meth:`ahead`."""
+        return not bool(self.ahead(position, point))
+
+    def ahead(self, position: float, points: ArrayLike) -> NDArray[np.bool_]:
+        """Which ``points`` lie at or ahead of ``position`` (within :data:`POSITION_TOLERANCE`):
+        the corridor's one rule of "not passed", for the planner's arrays and the criteria."""
+        return np.asarray(points, dtype=np.float64) >= position - POSITION_TOLERANCE
+
+    def candidate_points(self, count: int) -> NDArray[np.float64]:
+        """The planner's candidate observation points: ``count`` evenly spaced on [x0, x*],
+        x* included, in ascending order."""
+        return np.linspace(self.x0, self.x_star, count)
 
     def consistent_target(
         self, position: float, points: Sequence[float], towards: float | None
@@ -262,6 +269,18 @@ def vision_sigma(world: World, x: ArrayLike) -> FloatArray:
     return np.where(distance > 0.0, s, 0.0)
 
 
+def _posterior_variance(
+    sigma: FloatArray, s: FloatArray
+) -> tuple[NDArray[np.bool_], FloatArray, FloatArray]:
+    """(exact, safe s, s1^2) of a look with noise ``s`` from beliefs of sd ``sigma``: the one
+    place the variance update 1/s1^2 = 1/sigma^2 + 1/s^2 is written (0 where s = 0, exact;
+    ``safe s`` is s with 1 where exact, so that callers may divide by it)."""
+    exact = s == 0.0
+    safe_s = np.where(exact, 1.0, s)
+    var1 = np.where(exact, 0.0, 1.0 / (1.0 / sigma**2 + 1.0 / safe_s**2))
+    return exact, safe_s, var1
+
+
 def posterior(
     mu: ArrayLike, sigma: ArrayLike, z: ArrayLike, s: ArrayLike
 ) -> tuple[FloatArray, FloatArray]:
@@ -269,9 +288,7 @@ def posterior(
     mu_a, sigma_a, z_a, s_a = np.broadcast_arrays(
         *(np.asarray(v, dtype=np.float64) for v in (mu, sigma, z, s))
     )
-    exact = s_a == 0.0
-    safe_s = np.where(exact, 1.0, s_a)
-    var1 = np.where(exact, 0.0, 1.0 / (1.0 / sigma_a**2 + 1.0 / safe_s**2))
+    exact, safe_s, var1 = _posterior_variance(sigma_a, s_a)
     mu1 = np.where(exact, z_a, var1 * (mu_a / sigma_a**2 + z_a / safe_s**2))
     return mu1, np.sqrt(var1)
 
@@ -316,9 +333,7 @@ def outcomes(world: World, mu: ArrayLike, sigma: ArrayLike, x: ArrayLike) -> Out
         np.asarray(mu, dtype=np.float64), np.asarray(sigma, dtype=np.float64), s
     )
     width = world.robot_width
-    exact = s_a == 0.0
-    safe_s = np.where(exact, 1.0, s_a)
-    var1 = np.where(exact, 0.0, 1.0 / (1.0 / sigma_a**2 + 1.0 / safe_s**2))
+    exact, safe_s, var1 = _posterior_variance(sigma_a, s_a)
     s1 = np.sqrt(var1)
     safe_var1 = np.where(exact, 1.0, var1)
     z_hi = np.where(

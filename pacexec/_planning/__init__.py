@@ -6,17 +6,19 @@ A planner is async only at its seam: it awaits once per cycle (charging the cycl
 time to the clock) and yields a :class:`CycleReport`.
 """
 
-from .plan import Plan as Plan
-from .plan import PlanForest as PlanForest
+from .hiding.slicing import SlicedEpisode as SlicedEpisode
+from .hiding.slicing import SlicedPlanner as SlicedPlanner
+from .learning.shipped import default_predictor as default_predictor
 from .planner import AnytimeEpisode as AnytimeEpisode
 from .planner import AnytimePlanner as AnytimePlanner
 from .planner import CandidateState as CandidateState
 from .planner import run_to_exhaustion as run_to_exhaustion
+from .plans.forest import Plan as Plan
+from .plans.forest import PlanForest as PlanForest
 from .predictor import DataSet as DataSet
 from .predictor import ImprovementPredictor as ImprovementPredictor
 from .predictor import KnnPredictor as KnnPredictor
 from .predictor import UpperBoundPredictor as UpperBoundPredictor
-from .predictor import default_predictor as default_predictor
 from .report import CycleReport as CycleReport
 from .report import Planner as Planner
 from .report import PlanningEpisode as PlanningEpisode
@@ -26,5 +28,3 @@ from .scripted import cycle_report as cycle_report
 from .settings import TIMINGS as TIMINGS
 from .settings import PlannerSettings as PlannerSettings
 from .settings import Timing as Timing
-from .slicing import SlicedEpisode as SlicedEpisode
-from .slicing import SlicedPlanner as SlicedPlanner

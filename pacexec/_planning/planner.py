@@ -1,9 +1,10 @@
 """The anytime refinement planner of the model page, section 3, as an async iterator.
 
-:class:`AnytimePlanner` makes :class:`AnytimeEpisode` objects (the :class:`~pacexec._report.
-Planner` and :class:`~pacexec._report.PlanningEpisode` protocols). Each ``__anext__`` runs one
-candidate-reducing cycle, charges its compute time to the running loop's clock through
-:func:`pacexec._clock.compute`, and returns an immutable :class:`~pacexec._report.CycleReport`:
+:class:`AnytimePlanner` makes :class:`AnytimeEpisode` objects (the
+:class:`~pacexec._planning.report.Planner` and :class:`~pacexec._planning.report.PlanningEpisode`
+protocols). Each ``__anext__`` runs one candidate-reducing cycle, charges its compute time to
+the running loop's clock through :func:`pacexec._clock.compute`, and returns an immutable
+:class:`~pacexec._planning.report.CycleReport`:
 
 - **cycle 0** evaluates every candidate first observation point (the grid points at or ahead of
   the robot): C_temp, the incumbent FP*, dC, C_new and the FSS. It costs K evaluations per
@@ -11,7 +12,7 @@ candidate-reducing cycle, charges its compute time to the running loop's clock t
 - **cycle n >= 1** is one refinement step: every expandable open node of every FSS candidate is
   expanded, then C_temp, FP*, dC, C_new and the FSS are recomputed. It costs
   K x |grid in [x, x*]| evaluations per expanded node at x (a look again in place included),
-  over the plan's open nodes and those of its live alternatives (issue 10).
+  over the plan's open nodes and those of its live alternatives.
 
 The report with ``exhausted=True`` (no open node left in any FSS candidate, in particular an
 empty FSS) is the last one: the next ``__anext__`` raises :class:`StopAsyncIteration`.
@@ -32,14 +33,14 @@ Choices made where the model page leaves room:
   ``factor`` x the CPU time the cycle really used; "none" charges nothing (an oracle). In every
   mode ``c_exp_next`` is the modelled prediction tau x evaluations of the next step, and
   ``cycle_time`` is what the cycle charged.
-- dC of a candidate is :meth:`~pacexec._planning.plan.PlanForest.predicted_improvement`: over
-  its plan's open nodes, reach x clip(prediction, 0, dC_ub), plus the predicted gains of the
-  live alternatives below the root (issue 10).
+- dC of a candidate is
+  :meth:`~pacexec._planning.plans.forest.PlanForest.predicted_improvement`: over its plan's open
+  nodes, reach x clip(prediction, 0, dC_ub), plus the predicted gains of the
+  live alternatives below the root.
 """
 
 from __future__ import annotations
 
-import asyncio
 import math
 from collections.abc import AsyncIterator, Callable
 from dataclasses import dataclass
@@ -48,12 +49,15 @@ from typing import ClassVar, Literal, TypeVar
 import numpy as np
 from numpy.typing import NDArray
 
-from .._clock import compute, run
-from .._model.world import POSITION_TOLERANCE, Belief, World, check_on_corridor
-from .plan import Plan, PlanForest
-from .predictor import ImprovementPredictor, default_predictor
+from .._clock import run
+from .._model.world import Belief, World, check_on_corridor
+from .incumbent import keep_incumbent
+from .learning.shipped import default_predictor
+from .plans.forest import Plan, PlanForest
+from .predictor import ImprovementPredictor
 from .report import CycleReport
 from .settings import PlannerSettings, Timing
+from .timing import Schedule, charge
 
 __all__ = ["AnytimeEpisode", "AnytimePlanner", "CandidateState", "Timing", "run_to_exhaustion"]
 
@@ -81,16 +85,6 @@ class CandidateState:
     """Expandable open nodes left."""
     in_fss: bool
     """Whether the candidate is in the FSS."""
-
-
-def keep_incumbent(c_temp: FloatArray, alive: BoolArray, incumbent: int) -> int:
-    """FP* after a cycle: the cheapest live candidate (the smaller x on a tie) if it is strictly
-    cheaper than ``incumbent`` or ``incumbent`` has been passed; else ``incumbent``."""
-    live = np.flatnonzero(alive)
-    best = int(live[np.argmin(c_temp[live])])
-    if not alive[incumbent] or c_temp[best] < c_temp[incumbent]:
-        return best
-    return incumbent
 
 
 class AnytimePlanner:
@@ -151,6 +145,8 @@ class AnytimeEpisode:
         self.number = number
         self._position = origin
         self._forest: PlanForest | None = None
+        #: Modelled charges booked back to back (a sliced episode's), else each on its own.
+        self._schedule: Schedule | None = None
         self._cycle = 0
         self._done = False
         self._alive: BoolArray = np.empty(0, dtype=bool)  # not passed by the robot
@@ -170,7 +166,7 @@ class AnytimeEpisode:
         settings = self._planner.settings
         if self._forest is None:
             grid = settings.grid(self._world)
-            n_candidates = int(np.count_nonzero(grid >= self.origin - POSITION_TOLERANCE))
+            n_candidates = int(np.count_nonzero(self._world.ahead(self.origin, grid)))
             evaluations = settings.n_bins * max(n_candidates, 1)
             work: Callable[[], None] = self._initial
         else:
@@ -191,7 +187,7 @@ class AnytimeEpisode:
         """The robot is now at ``position``; candidates behind it are never offered again."""
         self._position = float(position)
         if self._forest is not None:
-            self._alive &= self._forest.cand_x >= self._position - POSITION_TOLERANCE
+            self._alive &= self._world.ahead(self._position, self._forest.cand_x)
 
     async def aclose(self) -> None:
         """Abandon the episode: iteration stops."""
@@ -233,21 +229,12 @@ class AnytimeEpisode:
 
     async def _charge(self, work: Callable[[], None], cost: float) -> float:
         """Run ``work`` and charge the clock per the planner's timing; returns the charge."""
-        settings = self._planner.settings
-        if settings.timing == "modelled":
-            await compute(work, cost=cost)
-            return cost
-        if settings.timing == "none":
-            await compute(work, cost=0.0)
-            return 0.0
-        loop = asyncio.get_running_loop()
-        began = loop.time()
-        await compute(work, factor=settings.factor)
-        return loop.time() - began
+        _, charged = await charge(self._planner.settings, work, cost, self._schedule)
+        return charged
 
     def _initial(self) -> None:
         planner = self._planner
-        # issue 10: the forest refines alternatives below the root with the planner's predictor
+        # the forest refines alternatives below the root with the planner's predictor
         forest = PlanForest(
             self._world,
             self.origin,
@@ -256,7 +243,7 @@ class AnytimeEpisode:
             predictor=planner.predictor,
         )
         n = forest.n_candidates
-        self._alive = forest.cand_x >= self._position - POSITION_TOLERANCE
+        self._alive = self._world.ahead(self._position, forest.cand_x)
         self._fss = np.ones(n, dtype=bool)
         self._incumbent = n - 1  # x*: the root's feasible plan
         self._c_fp = float(forest.c_temp[-1])
@@ -269,14 +256,14 @@ class AnytimeEpisode:
         self._dc = self._predict(self._forest, expand)
 
     def _predict(self, forest: PlanForest, chosen: BoolArray) -> FloatArray:
-        # issue 10: the forest backs the predictions (made with the planner's predictor) up
+        # the forest backs the predictions (made with the planner's predictor) up
         # its trees, so dC also counts what revisable choices below the root may gain
         return forest.predicted_improvement(chosen)
 
     def _finish(self, charged: float) -> CycleReport[float]:
         forest = self._forest
         assert forest is not None
-        self._alive &= forest.cand_x >= self._position - POSITION_TOLERANCE
+        self._alive &= self._world.ahead(self._position, forest.cand_x)
         alive = self._alive
         c_temp = forest.c_temp
         self._incumbent = keep_incumbent(c_temp, alive, self._incumbent)

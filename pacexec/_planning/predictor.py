@@ -31,7 +31,6 @@ import json
 import zipfile
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from functools import lru_cache
 from importlib import resources
 from pathlib import Path
 from typing import Any, Protocol, runtime_checkable
@@ -41,7 +40,6 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.spatial import cKDTree
 
 from .._errors import DataSetError
-from .learn_grid import DEFAULT_GRID
 
 __all__ = [
     "DEFAULT_DATASET",
@@ -53,7 +51,6 @@ __all__ = [
     "ImprovementPredictor",
     "KnnPredictor",
     "UpperBoundPredictor",
-    "default_predictor",
     "p_bin",
     "shipped_dataset_path",
 ]
@@ -382,13 +379,3 @@ class _BoundTable:
 def shipped_dataset_path() -> Path:
     """Path of the data set shipped in ``pacexec/data``."""
     return Path(str(resources.files("pacexec") / "data" / DEFAULT_DATASET))
-
-
-@lru_cache(maxsize=1)
-def default_predictor() -> KnnPredictor:
-    """The predictor over the shipped data set (loaded once, checked against the defaults),
-    its :meth:`~KnnPredictor.prediction_bound` tables made at once (other predictors make them
-    on first use)."""
-    predictor = KnnPredictor(DataSet.load(shipped_dataset_path(), expected=DEFAULT_GRID.to_dict()))
-    predictor.prediction_bound(np.zeros(1), np.zeros(1), np.zeros(1))
-    return predictor

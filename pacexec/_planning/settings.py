@@ -94,7 +94,7 @@ class PlannerSettings(BaseModel):
 
     def grid(self, world: World) -> NDArray[np.float64]:
         """Candidate observation points, evenly spaced on [x0, x*], x* included."""
-        return np.linspace(world.x0, world.x_star, self.n_grid)
+        return world.candidate_points(self.n_grid)
 
     def check(self, world: World) -> None:
         """Raise ValueError unless these settings can plan in ``world`` (vision on the grid)."""

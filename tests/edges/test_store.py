@@ -1,7 +1,7 @@
 """The sweep's store survives a crash at any byte, refuses what it cannot trust, and says so.
 
 Records are made up (no missions run) except in :class:`TestTheIssuesSession`, which replays
-the command line of issue 12 on the tiny scenario.
+the command line on the tiny scenario.
 """
 
 from __future__ import annotations

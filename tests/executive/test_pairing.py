@@ -21,7 +21,7 @@ def robot() -> SimulatedRobot:
 
 class TestPairing:
     def test_a_slicing_strategy_with_a_planner_of_whole_cycles_names_both(self) -> None:
-        with pytest.raises(ValueError, match="strategy 'hiding' slices .* got AnytimePlanner"):
+        with pytest.raises(ValueError, match=r"strategy 'hiding' slices .* got AnytimePlanner"):
             Executive(WORLD, robot(), AnytimePlanner(WORLD), "hiding")
 
     def test_a_strategy_of_whole_cycles_with_a_sliced_planner_names_both(self) -> None:
@@ -29,7 +29,7 @@ class TestPairing:
             Executive(WORLD, robot(), SlicedPlanner(WORLD), "parallel")
 
     def test_a_preparing_strategy_needs_a_planner_that_prepares(self) -> None:
-        with pytest.raises(ValueError, match="'hiding' prepares .* got ScriptedPlanner"):
+        with pytest.raises(ValueError, match=r"'hiding' prepares .* got ScriptedPlanner"):
             Executive(WORLD, robot(), ScriptedPlanner([], reports_slices=True), "hiding")
 
     def test_the_pairs_that_work_are_accepted(self) -> None:

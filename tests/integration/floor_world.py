@@ -39,7 +39,7 @@ class FloorWorld:
     t_obs: float = 2.0
     robot_width: float = 0.7
     k: float = 2.0
-    prior: Belief = Belief(0.75, 0.2)
+    prior: Belief = Belief(0.75, 0.2)  # noqa: RUF009 - a frozen value
     vision_a: float = 0.01
 
     def as_point(self, value: object) -> XY | None:

@@ -11,9 +11,9 @@ from pacexec import load_scenario
 from pacexec._clock import run
 from pacexec._executive import assess
 from pacexec._model import Belief, World
+from pacexec._planning.hiding.slicing import Guess, SlicedEpisode, SlicedPlanner
 from pacexec._planning.planner import AnytimeEpisode, AnytimePlanner
 from pacexec._planning.report import CycleReport
-from pacexec._planning.slicing import Guess, SlicedEpisode, SlicedPlanner
 
 ROOT = Path(__file__).resolve().parent.parent.parent
 DEFAULT = load_scenario(ROOT / "scenarios" / "default.yaml")

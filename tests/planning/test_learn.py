@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from pacexec._planning import DataSet, KnnPredictor, PlannerSettings
-from pacexec._planning.learn import (
+from pacexec._planning.learning.learn import (
     DEFAULT_GRID,
     QUICK_GRID,
     collect,

@@ -20,8 +20,8 @@ from pacexec._model import (
     prob_passable,
 )
 from pacexec._planning import PlanForest, PlannerSettings
-from pacexec._planning.plan import PlanObservation, expansion_evaluations
-from pacexec._planning.plan_reference import (
+from pacexec._planning.plans.forest import PlanObservation, expansion_evaluations
+from pacexec._planning.plans.reference import (
     reference_candidate_costs,
     reference_plan_cost,
     simulate_plan,
@@ -337,8 +337,8 @@ class TestRevision:
 class TestMonteCarlo:
     """The claimed cost of a plan agrees with seeded Monte Carlo missions that follow it.
 
-    The missions (:func:`pacexec._plan_reference.simulate_plan`) draw w from the root belief
-    and z from the vision model, keep the true posterior and classify by it, follow the bin z
+    The missions (:func:`pacexec._planning.plans.reference.simulate_plan`) draw w from the root
+    belief and z from the vision model, keep the true posterior and classify by it, follow the bin z
     falls in at an expanded unknown outcome (clamped to the plan's interval) and go to x* to
     measure exactly at an open leaf; the classification's outcome is paid (the robot acts on
     it, as the model page's costs do).

@@ -30,7 +30,7 @@ from pacexec._planning import (
     run_to_exhaustion,
 )
 from pacexec._planning.optimal import optimal_plan
-from pacexec._planning.plan_reference import (
+from pacexec._planning.plans.reference import (
     reference_candidate_costs,
     reference_plan_cost,
     simulate_plan,

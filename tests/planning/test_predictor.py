@@ -17,7 +17,7 @@ from pacexec._planning import (
     UpperBoundPredictor,
     default_predictor,
 )
-from pacexec._planning.learn import DEFAULT_GRID
+from pacexec._planning.learning.learn import DEFAULT_GRID
 from pacexec._planning.predictor import FORMAT_VERSION, p_bin, shipped_dataset_path
 
 from .predictor_support import random_data

@@ -9,9 +9,9 @@ import math
 import pytest
 
 from pacexec._clock import run
+from pacexec._planning.hiding.prepare import Preparation
+from pacexec._planning.hiding.slicing import SlicedPlanner
 from pacexec._planning.planner import AnytimeEpisode
-from pacexec._planning.prepare import Preparation
-from pacexec._planning.slicing import SlicedPlanner
 
 from .sliced_support import CASES, DEFAULT, GRID, SETTINGS, belief_at, sliced_cycle, whole_cycle
 

@@ -10,9 +10,9 @@ import pytest
 
 from pacexec._clock import run
 from pacexec._model import Belief, World
+from pacexec._planning.hiding.slicing import Refine, SlicedPlanner
 from pacexec._planning.planner import CandidateState
 from pacexec._planning.report import CycleReport
-from pacexec._planning.slicing import Refine, SlicedPlanner
 
 from .sliced_support import CASES, DEFAULT, EPS, SETTINGS, belief_at
 

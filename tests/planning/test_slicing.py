@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 
 from pacexec._clock import run
-from pacexec._planning.coarse import coarse_incumbent
+from pacexec._planning.hiding.coarse import coarse_incumbent
+from pacexec._planning.hiding.slicing import SlicedPlanner
 from pacexec._planning.report import CycleReport
-from pacexec._planning.slicing import SlicedPlanner
 
 from .sliced_support import (
     CASES,

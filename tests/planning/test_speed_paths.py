@@ -19,9 +19,9 @@ from pacexec._planning import (
     PlannerSettings,
     UpperBoundPredictor,
     default_predictor,
-    plan_kernel,
 )
-from pacexec._planning.plan_kernel import Split, SplitWork, Tables, evaluate, split_bins
+from pacexec._planning.plans import kernel as plan_kernel
+from pacexec._planning.plans.kernel import Split, SplitWork, Tables, evaluate, split_bins
 from pacexec._planning.predictor import BOUND_CELLS, BoundedPredictor, ImprovementPredictor
 
 from .predictor_support import random_data

@@ -28,8 +28,8 @@ conditional mean of z (a truncated normal's mean, in closed form).
   following its current choice; it is recomputed by backing costs up the tree after each
   expansion (below).
 
-Revisable choices below the root (issue 10)
--------------------------------------------
+Revisable choices below the root
+--------------------------------
 A bin state is an OR node, and the rule is the root's (model page, section 3) applied to
 every OR node, AO*-style:
 
@@ -100,9 +100,9 @@ Choices made where the model page leaves room
 Where the code lives
 --------------------
 This module keeps :class:`PlanForest` (the bookkeeping of one episode) and the rule above; it
-delegates to :mod:`.plan_tree` (the public tree and its export), :mod:`.plan_kernel` (world
-tables, the bin split, the one-step evaluation), :mod:`.plan_rows` (the growable row buffers),
-:mod:`.plan_expand` (one chunk of an expansion) and :mod:`.plan_backup` (the backup and
+delegates to :mod:`.tree` (the public tree and its export), :mod:`.kernel` (world
+tables, the bin split, the one-step evaluation), :mod:`.rows` (the growable row buffers),
+:mod:`.expand` (one chunk of an expansion) and :mod:`.backup` (the backup and
 revision), and re-exports the public names.
 
 dC_ub bounds an expansion's improvement only as long as observing takes time: the model pays
@@ -119,7 +119,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.special import ndtr
 
-from .._model.world import (
+from ..._model.world import (
     POSITION_TOLERANCE,
     Belief,
     World,
@@ -128,13 +128,13 @@ from .._model.world import (
     look_cost,
     prob_passable,
 )
-from .plan_backup import backup_trees
-from .plan_expand import expand_chunk, prediction_bound
-from .plan_kernel import Tables, dc_upper_bound, expansion_evaluations, safe_ratio, split_bins
-from .plan_rows import AltRows, NodeRows, StateRows, empty_rows
-from .plan_tree import Plan, PlanBin, PlanObservation, PlanUnknown, export_plan
-from .predictor import ImprovementPredictor, UpperBoundPredictor
-from .settings import PlannerSettings
+from ..predictor import ImprovementPredictor, UpperBoundPredictor
+from ..settings import PlannerSettings
+from .backup import backup_trees
+from .expand import expand_chunk, prediction_bound
+from .kernel import Tables, dc_upper_bound, expansion_evaluations, safe_ratio, split_bins
+from .rows import AltRows, NodeRows, StateRows, empty_rows
+from .tree import Plan, PlanBin, PlanObservation, PlanUnknown, export_plan
 
 __all__ = [
     "DEFAULT_MAX_NODES",
@@ -444,7 +444,7 @@ class PlanForest:
     # -- revision ------------------------------------------------------------------------
 
     def _backup(self, chosen: BoolArray | None) -> None:
-        """Back costs up the ``chosen`` candidates' trees (:func:`.plan_backup.backup_trees`),
+        """Back costs up the ``chosen`` candidates' trees (:func:`.backup.backup_trees`),
         then C_temp (never above its previous value) and the expandable open nodes."""
         nodes = self._nodes
         backup_trees(

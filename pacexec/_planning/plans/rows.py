@@ -1,6 +1,6 @@
 """The growable row buffers of plan trees: nodes, bin states and alternatives as flat columns.
 
-Split out of :mod:`pacexec._planning.plan`: a forest's trees are three tables of rows (open or
+Split out of :mod:`.forest`: a forest's trees are three tables of rows (open or
 expanded nodes, the K bin states of each expanded node, the kept next points of each state);
 each column is a view of an amortised growing buffer, so that a step appends in O(rows added).
 """

@@ -45,9 +45,9 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
-from .._model.world import POSITION_TOLERANCE
-from .plan import PlanForest
-from .planner import keep_incumbent
+from ..._model.world import POSITION_TOLERANCE
+from ..incumbent import keep_incumbent
+from ..plans.forest import PlanForest
 
 __all__ = ["RefinementCycle"]
 

@@ -1,15 +1,15 @@
-"""A plain recursive evaluator of plan trees: the slow oracle for :mod:`pacexec._planning.plan`.
+"""A plain recursive evaluator of plan trees: the slow oracle for :mod:`.forest`.
 
 Written independently of the vectorised code: Python floats, loops and :func:`math.erfc`, in
 measurement units (z) rather than the vectorised code's standardised margins, one (bin, action)
 at a time. It follows the model page (section 2) and the choices listed in
-:mod:`pacexec._planning.plan` (ties keep x*, then the nearest point; bins that carry no
+:mod:`pacexec._planning.plans.forest` (ties keep x*, then the nearest point; bins that carry no
 probability sit at their midpoint; reach below ``min_reach`` closes a node).
 
 - :func:`reference_candidate_costs` builds the greedy plan tree of one candidate first
   observation point and returns its C_temp after 0, 1, ..., ``depth`` refinement steps.
-- :func:`reference_plan_cost` evaluates an exported :class:`~pacexec._planning.plan.Plan` from
-  its structure alone (observation points and bin order), recomputing every probability and belief.
+- - :func:`reference_plan_cost` evaluates an exported :class:`~.forest.Plan` from its structure
+  alone (observation points and bin order), recomputing every probability and belief.
 """
 
 from __future__ import annotations
@@ -20,11 +20,11 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from .._model.classification import classify_arrays
-from .._model.world import World
-from .plan import DEFAULT_MIN_GAIN, Plan, PlanObservation
-from .predictor import ImprovementPredictor, UpperBoundPredictor
-from .settings import PlannerSettings
+from ..._model.classification import classify_arrays
+from ..._model.world import World
+from ..predictor import ImprovementPredictor, UpperBoundPredictor
+from ..settings import PlannerSettings
+from .forest import DEFAULT_MIN_GAIN, Plan, PlanObservation
 
 __all__ = ["reference_candidate_costs", "reference_plan_cost", "simulate_plan"]
 
@@ -191,7 +191,7 @@ def reference_candidate_costs(  # noqa: PLR0917 (a plain function, on purpose)
     keeps the best and every other point whose reach x (best - (q - punk x prediction)) exceeds
     ``min_gain`` x F(root) (the forest's ``max_nodes`` guard is not modelled). After the
     step every cost is backed up and every state's choice and the liveness of its alternatives
-    are revised (the rule of :mod:`pacexec._planning.plan`).
+    are revised (the rule of :mod:`pacexec._planning.plans.forest`).
     ``predictor`` defaults to the forest's default (dC = 0: greedy trees).
     """
     model = _Model(world, settings)

@@ -1,6 +1,6 @@
 """Expanding open nodes of plan trees: new bin states, kept alternatives and open nodes.
 
-Split out of :mod:`pacexec._planning.plan`: one chunk of an expansion step, the part of the
+Split out of :mod:`pacexec._planning.plans.forest`: one chunk of an expansion step, the part of the
 rule that decides, at expansion, which next points of each bin state are kept (the best one and
 those whose predicted gain passes the ``min_gain`` test, within the ``max_nodes`` guard).
 
@@ -17,7 +17,8 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.special import ndtr
 
-from .plan_kernel import (
+from ..predictor import BoundedPredictor, ImprovementPredictor
+from .kernel import (
     Tables,
     candidate_rows,
     dc_upper_bound,
@@ -26,8 +27,7 @@ from .plan_kernel import (
     safe_ratio,
     split_bins,
 )
-from .plan_rows import AltRows, NodeRows, StateRows, extend_rows
-from .predictor import BoundedPredictor, ImprovementPredictor
+from .rows import AltRows, NodeRows, StateRows, extend_rows
 
 __all__ = ["Predict", "expand_chunk", "prediction_bound"]
 

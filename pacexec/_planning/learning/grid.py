@@ -10,8 +10,8 @@ from dataclasses import asdict, dataclass
 from itertools import product
 from typing import Any
 
-from .._model.world import World
-from .settings import PlannerSettings
+from ..._model.world import World
+from ..settings import PlannerSettings
 
 __all__ = ["DEFAULT_GRID", "QUICK_GRID", "LearnGrid"]
 

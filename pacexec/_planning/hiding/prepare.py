@@ -8,7 +8,7 @@ the robot is busy, a :class:`Preparation` works on that next episode:
   their states are the posteriors at the bins' conditional means of z. If the outcome was
   expanded, each bin already carries its chosen next observation point: that is taken, free
   (it was charged when it was expanded). Otherwise the bin's likely incumbent is found by
-  the coarse pass (:func:`~pacexec._planning.coarse.coarse_incumbent`) on the bin state,
+  the coarse pass (:func:`~pacexec._planning.hiding.coarse.coarse_incumbent`) on the bin state,
   charged like any coarse pass; the most probable bins come first.
 - When the observation returns "unknown" with reading z, :meth:`Preparation.hint` gives the
   prepared likely incumbent of the bin holding z (None if that bin was not reached in time),
@@ -38,13 +38,13 @@ from typing import TYPE_CHECKING
 import numpy as np
 from scipy.special import ndtr
 
-from .._clock import compute
-from .._model.world import POSITION_TOLERANCE, Belief, vision_sigma
-from .coarse import Schedule, coarse_evaluations, coarse_incumbent
-from .plan import Plan
+from ..._model.world import Belief, vision_sigma
+from ..plans.forest import Plan
+from ..timing import Schedule, charge
+from .coarse import coarse_evaluations, coarse_incumbent
 
 if TYPE_CHECKING:
-    from .planner import AnytimePlanner
+    from ..planner import AnytimePlanner
 
 __all__ = ["Preparation", "PreparedBin"]
 
@@ -127,7 +127,7 @@ class Preparation:
         planner = self.planner
         world, settings = planner.world, planner.settings
         grid = settings.grid(world)
-        noisy = int(np.count_nonzero(grid >= self.x - POSITION_TOLERANCE)) - 1
+        noisy = int(np.count_nonzero(world.ahead(self.x, grid))) - 1
         order = sorted(range(len(self.bins)), key=lambda j: (-self.bins[j].probability, j))
         schedule = Schedule()
         for j in order:
@@ -139,15 +139,7 @@ class Preparation:
                 def work(belief: Belief = b.belief) -> float:
                     return coarse_incumbent(world, self.x, belief, settings)
 
-                if settings.timing == "modelled":
-                    guess = await schedule.charge(work, cost)
-                elif settings.timing == "none":
-                    guess = await compute(work, cost=0.0)
-                    cost = 0.0
-                else:
-                    loop_began = _now()
-                    guess = await compute(work, factor=settings.factor)
-                    cost = _now() - loop_began
+                guess, cost = await charge(settings, work, cost, schedule)
                 self.bins[j] = PreparedBin(b.z_lo, b.z_hi, b.probability, b.belief, guess)
                 self.evaluations += evaluations
                 self.charged += cost
@@ -155,15 +147,9 @@ class Preparation:
 
     def hint(self, x: float, z: float) -> float | None:
         """The prepared likely incumbent for reading ``z`` observed at ``x`` (None if none)."""
-        if abs(x - self.x) > POSITION_TOLERANCE or not self.bins:
+        if not self.planner.world.same_point(x, self.x) or not self.bins:
             return None
         for b in self.bins:
             if z <= b.z_hi:
                 return b.guess
         return self.bins[-1].guess
-
-
-def _now() -> float:
-    import asyncio  # noqa: PLC0415
-
-    return asyncio.get_running_loop().time()

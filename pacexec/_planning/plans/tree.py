@@ -1,6 +1,6 @@
 """The public plan tree (a plain, immutable AND/OR tree) and its export from a forest's rows.
 
-Split out of :mod:`pacexec._planning.plan`: what a caller sees of a plan -
+Split out of :mod:`pacexec._planning.plans.forest`: what a caller sees of a plan -
 :class:`PlanObservation` (OR: observe at x), :class:`PlanUnknown` (AND: the unknown outcome's
 bins), :class:`PlanBin` and :class:`Plan` - and how a forest's flat rows become one.
 """
@@ -10,9 +10,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from .._model.world import Belief
-from .plan_kernel import Tables
-from .plan_rows import AltRows, NodeRows, StateRows
+from ..._model.world import Belief
+from .kernel import Tables
+from .rows import AltRows, NodeRows, StateRows
 
 __all__ = ["Plan", "PlanBin", "PlanObservation", "PlanUnknown", "export_plan"]
 

@@ -4,7 +4,7 @@
 (:class:`SlicedEpisode`) run cycle 0 as a sequence of **slices**, each evaluating **one
 candidate** (K evaluations, tau K = 0.4 s at the shipped speed) and ending with a
 :class:`~pacexec._planning.report.CycleReport`. Cycles 1, 2, ... run as the planner's own, one
-candidate a slice (:mod:`pacexec._planning.refining`; ``refine="whole"``: unchanged).
+candidate a slice (:mod:`pacexec._planning.hiding.refining`; ``refine="whole"``: unchanged).
 
 Why one candidate a slice: a candidate is the smallest unit whose C_temp can be known exactly
 (its K bins together make F of its open node); at the shipped speed it is 0.4 s of modelled
@@ -46,7 +46,7 @@ The order, which only decides *when* things are known, never *what* (measured in
    It runs in this second slice, charged ``ceil(2 n / (2K + 2))`` evaluations (3 at the
    shipped grid: 0.15 s) out of x*'s K, which x* itself does not need; the rest of x*'s budget
    is charged with the last slice, so the cycle's total is unchanged. A ``hint`` (a prepared
-   incumbent, :mod:`pacexec._planning.prepare`) replaces the coarse pass (x*'s whole budget
+   incumbent, :mod:`pacexec._planning.hiding.prepare`) replaces the coarse pass (x*'s whole budget
    goes last).
    Evaluating the incumbent lowers C_FP* at once, so the near candidates, whose C_new is above
    it, leave the FSS as soon as they are evaluated.
@@ -66,20 +66,21 @@ others next to nothing, which is what really happens.
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from typing import TYPE_CHECKING, ClassVar, Literal
 
 import numpy as np
 from numpy.typing import NDArray
 
-from .._model.world import POSITION_TOLERANCE, Belief, World
-from .coarse import Schedule, coarse_evaluations, coarse_incumbent
-from .plan import Plan
-from .planner import AnytimeEpisode, AnytimePlanner
-from .predictor import ImprovementPredictor
+from ..._model.world import POSITION_TOLERANCE, Belief, World
+from ..incumbent import keep_incumbent
+from ..planner import AnytimeEpisode, AnytimePlanner
+from ..plans.forest import Plan
+from ..predictor import ImprovementPredictor
+from ..report import CycleReport
+from ..settings import PlannerSettings
+from ..timing import Schedule
+from .coarse import coarse_evaluations, coarse_incumbent
 from .refining import RefinementCycle
-from .report import CycleReport
-from .settings import PlannerSettings
 
 if TYPE_CHECKING:
     from .prepare import Preparation
@@ -112,7 +113,7 @@ class SlicedPlanner(AnytimePlanner):
     the robot is blocked, and whose mid-cycle FP* is not the finished cycle's in the worlds
     where the likely incumbent is one grid point off. ``refine`` says how cycles 1, 2, ...
     run: ``"sliced"`` (the default) one candidate a slice with a report after each
-    (:mod:`pacexec._planning.refining`), ``"whole"`` as the plain planner runs them.
+    (:mod:`pacexec._planning.hiding.refining`), ``"whole"`` as the plain planner runs them.
     """
 
     reports_slices: ClassVar[bool] = True
@@ -190,17 +191,10 @@ class SlicedEpisode(AnytimeEpisode):
         self.refinement_order: list[tuple[float, ...]] = []
         """For each finished sliced refinement cycle, its candidates in the order refined."""
 
-    async def _charge(self, work: Callable[[], None], cost: float) -> float:
-        """Modelled timing keeps to a schedule (:class:`Schedule`); the others as usual."""
-        if self._planner.settings.timing != "modelled":
-            return await super()._charge(work, cost)
-        await self._schedule.charge(work, cost)
-        return cost
-
     async def __anext__(self) -> CycleReport[float]:
         world, settings = self._world, self._planner.settings
         grid = settings.grid(world)
-        n_candidates = int(np.count_nonzero(grid >= self.origin - POSITION_TOLERANCE))
+        n_candidates = int(np.count_nonzero(self._world.ahead(self.origin, grid)))
         if not self._done and self._cycle > 0 and self._sliced_planner.refine == "sliced":
             return await self._refinement_slice()
         if self._done or self._cycle > 0 or n_candidates <= 1:  # whole refinement, or at x*
@@ -210,7 +204,7 @@ class SlicedEpisode(AnytimeEpisode):
         k = settings.n_bins
         first = self._forest is None
         if self._forest is not None:
-            self._alive &= self._forest.cand_x >= self._position - POSITION_TOLERANCE
+            self._alive &= self._world.ahead(self._position, self._forest.cand_x)
         remaining = n_candidates - 1 if first else int(np.count_nonzero(~self._evaluated))
         # the coarse pass runs in the slice that needs the guess: the second one
         coarse = self.slices == 1 and self.hint is None and self._sliced_planner.guess == "coarse"
@@ -316,13 +310,9 @@ class SlicedEpisode(AnytimeEpisode):
         """FP* among the evaluated live candidates, by the whole cycle's rule."""
         forest = self._forest
         assert forest is not None
-        n = forest.n_candidates
-        known = np.flatnonzero(self._evaluated[:-1] & self._alive[:-1])
-        if known.size:
-            best = int(known[np.argmin(forest.c_temp[known])])
-            if forest.c_temp[best] < forest.c_temp[n - 1]:
-                return best
-        return n - 1
+        known = self._evaluated & self._alive
+        known[-1] = True  # the feasible plan, x*, is always known
+        return keep_incumbent(forest.c_temp, known, forest.n_candidates - 1)
 
     def _bracketed(self, inc: int) -> bool:
         if self._sliced_planner.confirm == "likely" and self._guess == inc:
@@ -338,7 +328,7 @@ class SlicedEpisode(AnytimeEpisode):
         forest = self._forest
         assert forest is not None
         settings = self._planner.settings
-        self._alive &= forest.cand_x >= self._position - POSITION_TOLERANCE
+        self._alive &= self._world.ahead(self._position, forest.cand_x)
         inc = self._best_evaluated()
         pending = int(np.count_nonzero(~self._evaluated))
         rest = settings.tau * (settings.n_bins * pending + self._leftover)
@@ -352,7 +342,7 @@ class SlicedEpisode(AnytimeEpisode):
         forest = self._forest
         assert forest is not None
         settings = self._planner.settings
-        self._alive &= forest.cand_x >= self._position - POSITION_TOLERANCE
+        self._alive &= self._world.ahead(self._position, forest.cand_x)
         cycle = self._refining
         if cycle is None:
             cycle = self._refining = RefinementCycle.start(self._fss, self._alive, self._incumbent)
@@ -374,7 +364,7 @@ class SlicedEpisode(AnytimeEpisode):
         self._dc[c] = forest.predicted_improvement(one)[c]
         self.slices += 1
         if cycle.todo:
-            self._alive &= forest.cand_x >= self._position - POSITION_TOLERANCE
+            self._alive &= self._world.ahead(self._position, forest.cand_x)
             rest = settings.tau * cycle.rest_evaluations(forest)
             report = self._mid_report(
                 cycle.fp_star(forest, self._alive), cycle.refined, charged,

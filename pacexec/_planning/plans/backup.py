@@ -1,6 +1,6 @@
 """Backing costs and predicted improvements up plan trees: the revision step of the rule.
 
-Split out of :mod:`pacexec._planning.plan`, whose docstring states the rule: after every
+Split out of :mod:`pacexec._planning.plans.forest`, whose docstring states the rule: after every
 expansion step, bottom-up over depth, each alternative's q, each bin state's value and choice,
 each expanded node's cost and dC are recomputed, and alternatives that fail the gain test die.
 """
@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from .plan_rows import AltRows, NodeRows, StateRows
+from .rows import AltRows, NodeRows, StateRows
 
 __all__ = ["backup_trees"]
 

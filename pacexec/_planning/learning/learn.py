@@ -29,10 +29,10 @@ from typing import Any
 
 import numpy as np
 
-from .._model.world import World
-from .learn_grid import DEFAULT_GRID, QUICK_GRID, LearnGrid
-from .plan import PlanForest
-from .predictor import N_P_BINS, DataSet, p_bin
+from ..._model.world import World
+from ..plans.forest import PlanForest
+from ..predictor import N_P_BINS, DataSet, p_bin
+from .grid import DEFAULT_GRID, QUICK_GRID, LearnGrid
 
 __all__ = [
     "DEFAULT_GRID",

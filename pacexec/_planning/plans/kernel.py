@@ -1,8 +1,8 @@
 """The one-step kernel of plan trees: world tables, the K-bin split, evaluating next points.
 
-Split out of :mod:`pacexec._planning.plan` so that the forest reads as bookkeeping: everything
+Split out of :mod:`.forest` so that the forest reads as bookkeeping: everything
 here is a function of the world's tables and flat arrays (no tree), vectorised over nodes, bins
-and actions. The rule the kernel serves is described in :mod:`pacexec._planning.plan`.
+and actions. The rule the kernel serves is described in :mod:`pacexec._planning.plans.forest`.
 """
 
 from __future__ import annotations
@@ -14,8 +14,8 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.special import ndtr
 
-from .._model.world import World, detour_cost, pass_cost, vision_sigma
-from .settings import PlannerSettings
+from ..._model.world import World, detour_cost, pass_cost, vision_sigma
+from ..settings import PlannerSettings
 
 __all__ = [
     "CHUNK_ELEMENTS",

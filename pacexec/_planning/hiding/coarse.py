@@ -1,24 +1,19 @@
-"""The coarse pass and charging on a schedule, shared by sliced and prepared episodes.
+"""The coarse pass, shared by sliced and prepared episodes.
 
-Both belong to planning while acting (model page, section 7): :func:`coarse_incumbent` guesses
+It belongs to planning while acting (model page, section 7): :func:`coarse_incumbent` guesses
 the likely incumbent of a cycle 0 cheaply (:mod:`.slicing` evaluates it first, :mod:`.prepare`
-prepares it for the episode after an "unknown" outcome), and :class:`Schedule` charges a
-sequence of modelled computations against absolute deadlines.
+prepares it for the episode after an "unknown" outcome).
 """
 
 from __future__ import annotations
 
-import asyncio
 import math
-from collections.abc import Callable
 from typing import TypeVar
 
 import numpy as np
 from numpy.typing import NDArray
 
-from .._clock import compute
-from .._model.world import (
-    POSITION_TOLERANCE,
+from ..._model.world import (
     Belief,
     World,
     feasible_cost,
@@ -26,9 +21,10 @@ from .._model.world import (
     outcomes,
     prob_passable,
 )
-from .settings import PlannerSettings
+from ..incumbent import keep_incumbent
+from ..settings import PlannerSettings
 
-__all__ = ["Schedule", "coarse_costs", "coarse_evaluations", "coarse_incumbent"]
+__all__ = ["coarse_costs", "coarse_evaluations", "coarse_incumbent"]
 
 T = TypeVar("T")
 FloatArray = NDArray[np.float64]
@@ -46,7 +42,7 @@ def coarse_costs(
     :func:`~pacexec._model.world.look_cost`, :func:`~pacexec._model.world.feasible_cost`).
     """
     grid = settings.grid(world)
-    xs = grid[grid >= origin - POSITION_TOLERANCE]
+    xs = grid[world.ahead(origin, grid)]
     if xs.size == 0:
         xs = grid[-1:]
     noisy = xs[:-1]
@@ -67,10 +63,7 @@ def coarse_incumbent(
 ) -> float:
     """The coarse pass's FP*: its cheapest noisy candidate if cheaper than x*, else x*."""
     xs, cost = coarse_costs(world, origin, belief, settings)
-    best = int(np.argmin(cost[:-1])) if xs.size > 1 else xs.size - 1
-    if xs.size == 1 or not cost[best] < cost[-1]:
-        return float(xs[-1])
-    return float(xs[best])
+    return float(xs[keep_incumbent(cost, np.ones(xs.size, dtype=bool), xs.size - 1)])
 
 
 def coarse_evaluations(settings: PlannerSettings, candidates: int) -> int:
@@ -79,34 +72,3 @@ def coarse_evaluations(settings: PlannerSettings, candidates: int) -> int:
     Two normal CDFs a candidate against about 2K + 2 for one (bin x action) evaluation.
     """
     return math.ceil(2 * candidates / (2 * settings.n_bins + 2)) if candidates > 0 else 0
-
-
-class Schedule:
-    """Modelled charges booked back to back from the first one: each call ends at the loop
-    time at which the work so far would end, not ``cost`` after it began.
-
-    On the virtual clock this is the same as one ``compute(work, cost=cost)`` after another
-    (to the nanosecond). On the wall clock a sleep ends a little late (about 0.1 % plus the
-    scheduler's latency); with some twenty slices an episode, relative sleeps would add that
-    up, so the slices keep to the schedule instead and reports come at the virtual instants.
-    The work itself runs through :func:`pacexec._clock.compute` (a worker thread on the wall
-    clock).
-    """
-
-    __slots__ = ("_booked", "_start")
-
-    def __init__(self) -> None:
-        self._start: float | None = None
-        self._booked = 0.0
-
-    async def charge(self, work: Callable[[], T], cost: float) -> T:
-        """Run ``work`` and let the clock reach the end of the booked ``cost``."""
-        loop = asyncio.get_running_loop()
-        if self._start is None:
-            self._start = loop.time()
-        self._booked += cost
-        result = await compute(work, cost=0.0)
-        delay = self._start + self._booked - loop.time()
-        if delay > 0.0:
-            await asyncio.sleep(delay)
-        return result

@@ -1,0 +1,2 @@
+"""Hiding planning behind acting (model page, section 7): the sliced first cycle, sliced
+refinement cycles, the coarse pass and the preparation of the next episode."""

@@ -1,0 +1,2 @@
+"""Plan trees of the model page, section 2: the forest of an episode's candidates, its kernel,
+expansion, backup, rows, the exported tree, and the plain recursive reference."""
