@@ -41,7 +41,7 @@ trace's last event, ``end``, has both)::
     no decision after max_episodes         stop; MissionError                  fault
     the task running run() is cancelled    stop; CancelledError propagates     cancelled
       (Ctrl-C, a watchdog, a TaskGroup)      (the result: partial())
-    a criterion, or pacexec, raises        stop; the exception propagates      fault
+    a criterion, or pacexec, raises        stop; the exception propagates      error
 
 "stop" is ``robot.stop()`` within ``call_timeout`` (5 s if None), carried through to its end
 even when the task is cancelled again meanwhile; the trace records ``stop`` with the reason
@@ -175,7 +175,7 @@ class Executive(Generic[Point]):
         except MissionError as exc:
             return await self._end_early("fault", "fault", f"{type(exc).__name__}: {exc}")
         except Exception as exc:
-            await self._end_early("error", "fault", f"internal error: {type(exc).__name__}: {exc}")
+            await self._end_early("error", "error", f"{type(exc).__name__}: {exc}")
             raise
         return self._finish("normal", None)
 

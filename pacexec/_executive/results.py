@@ -10,7 +10,12 @@ from .._model.space import Point, Route
 
 __all__ = ["CycleRecord", "MissionResult", "Observation", "Outcome", "Route"]
 
-Outcome = Literal["normal", "cancelled", "fault"]
+Outcome = Literal["normal", "cancelled", "fault", "error"]
+"""How a mission ended: ``normal``; ``fault``: the world failed it (a robot call, an
+observation, the planner, no decision), and :meth:`~pacexec.Executive.run` returns the result;
+``error``: code raised (a criterion of the strategy, or pacexec itself), and ``run`` raises
+that exception after stopping the robot; ``cancelled``: the task was cancelled, and ``run``
+raises :class:`asyncio.CancelledError`. The trace's ``end`` and ``partial()`` say the same."""
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -62,7 +67,8 @@ class MissionResult(Generic[Point]):
     seed: int | None
     true_width: float | None
     outcome: Outcome
-    """``normal``, ``cancelled`` (the run was interrupted) or ``fault`` (see ``cause``)."""
+    """``normal``, ``fault`` (returned), ``error`` or ``cancelled`` (raised): see
+    :data:`Outcome`; ``cause`` says why."""
     cause: str | None
     mission_time: float
     planning_time: float

@@ -32,6 +32,7 @@ from pacexec._executive import (
     get_strategy,
     paper_commitment,
     stand_still,
+    towards_target_min,
 )
 from pacexec._model import Belief, World, classify
 from pacexec._planning import CycleReport, Planner, PlannerSettings, PlanningEpisode
@@ -597,6 +598,28 @@ class TestFaults:
         [stop] = [e for e in trace.sink.events if e["event"] == "stop"]
         assert (stop["reason"], stop["x"]) == ("cancelled", pytest.approx(stopped_at))
         assert trace.sink.events[-1]["outcome"] == "cancelled"
+
+    def test_a_criterion_that_raises_is_an_error_raised_with_the_trace_and_result_agreeing(
+        self,
+    ) -> None:
+        def broken(view: CycleView) -> Verdict:
+            raise ZeroDivisionError("the criterion divided by zero")
+
+        trace = Trace.in_memory()
+        robot = SimulatedRobot(WORLD, true_width=0.8, rng=np.random.default_rng(0))
+        planner = ScriptedPlanner([[report(0, (10.0,), 10.0, cycle_time=1.0)]])
+        strategy = Strategy("broken", towards_target_min, broken)
+        executive = Executive(WORLD, robot, planner, strategy, trace=trace)
+
+        with pytest.raises(ZeroDivisionError, match="divided by zero"):
+            run(executive.run())
+
+        partial = executive.partial()
+        assert isinstance(trace.sink, MemorySink)
+        end = trace.sink.events[-1]
+        assert (partial.outcome, end["outcome"]) == ("error", "error")
+        assert partial.cause == end["cause"] == "ZeroDivisionError: the criterion divided by zero"
+        assert [e["reason"] for e in trace.sink.events if e["event"] == "stop"] == ["error"]
 
 
 class SlowStop:
