@@ -1,0 +1,19 @@
+"""The 2-D map of section 8 of the model page: geometry, shortest paths, vision, candidates.
+
+Pure numpy/scipy/shapely, no asyncio, no pydantic. A world over a 2-D map is built on
+:class:`Map2D`; belief updates and classification are the 1-D world's, per gate.
+"""
+
+from .model import POSITION_TOLERANCE as POSITION_TOLERANCE
+from .model import Gate as Gate
+from .model import GateRef as GateRef
+from .model import Map2D as Map2D
+from .model import Observations as Observations
+from .model import Route as Route
+from .model import build_map2d as build_map2d
+from .model import load_map2d as load_map2d
+from .spec import DEFAULT_SPACING as DEFAULT_SPACING
+from .spec import GateSpec as GateSpec
+from .spec import MapSpec as MapSpec
+from .spec import VisionSpec as VisionSpec
+from .spec import map_spec_from_dict as map_spec_from_dict

@@ -1,0 +1,619 @@
+"""The built 2-D map: free space, gates with entries and exits, candidates, distance tables.
+
+A :class:`Map2D` is built once per map (:func:`build_map2d` from a :class:`~.spec.MapSpec`, or
+:func:`load_map2d` from a scenario's ``world2d:`` dict) and never changes. Points are numpy
+arrays ``[x, y]`` (metres); functions that take points accept one point, shape (2,), or many,
+shape (N, 2), and answer per point. Costs are seconds (a distance over ``v_max``).
+
+**Key points** are the points whose distances are tabled at build time, in this order:
+the candidates (see below), the start, the goal, every entry, every exit (gate order).
+``table[i, k]`` is d(points[i], points[k]) with every gate closed (inf where there is no path).
+A query about a key point (its exact coordinates) reads the table; any other point costs one
+sweep of sight tests against the graph's vertices.
+
+**Candidates**: the lattice points (spacing, aligned to the start; rows of increasing y, then x)
+that lie in the start's part of free space and see at least one gate, followed by each gate's
+entry that is no lattice point already (gate order). An entry the start cannot reach with every
+gate closed is no candidate. **Observations** are the (candidate, gate) pairs where the
+candidate sees the gate, ordered by candidate, then gate, with their noise s_j(q).
+
+**Routes with gates open.** With a set O of gates taken as open, a route may cross gate j in
+O along the segment e_j-o_j (either way). ``route_cost(q, O)`` is the best route from q to the
+goal; with O empty it is the hallway, ``detour_cost``. ``pass_cost(q, j, O)`` forces the
+crossing of j: (d_O(q, e_j) + |e_j o_j| + d_O(o_j, goal)) / v_max, which with O empty is
+section 8's formula. "The best route with every undecided gate closed" is ``route_cost(q, O)``
+with O the gates known to be passable.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Collection, Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import shapely
+from numpy.typing import ArrayLike, NDArray
+from scipy.special import ndtri
+from shapely.geometry import Polygon
+from shapely.geometry.base import BaseGeometry
+
+from ..._errors import ScenarioError
+from .geometry import (
+    check_jambs,
+    free_space,
+    gate_axes,
+    given_normal,
+    sight_space,
+    walls_polygon,
+)
+from .lattice import lattice_points
+from .paths import SIGHT_TOLERANCE, VisibilityGraph, min_plus
+from .spec import DEFAULT_P_PASSABLE, DEFAULT_SPACING, SECTION, MapSpec, map_spec_from_dict
+from .vision import visible, vision_noise
+
+__all__ = [
+    "POSITION_TOLERANCE",
+    "Gate",
+    "GateRef",
+    "Map2D",
+    "Observations",
+    "Route",
+    "build_map2d",
+    "load_map2d",
+]
+
+FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.intp]
+BoolArray = NDArray[np.bool_]
+
+#: A gate by index (gate order of the map) or by name.
+GateRef = int | str
+
+#: Points closer than this [m] are one point (an entry on a lattice point is not repeated).
+POSITION_TOLERANCE = 1e-9
+
+
+@dataclass(frozen=True, eq=False)
+class Gate:
+    """A gate of the built map: where it is, which side the robot comes from, its prior."""
+
+    index: int
+    name: str
+    jambs: FloatArray
+    midpoint: FloatArray
+    normal: FloatArray
+    entry: FloatArray
+    exit: FloatArray
+    mu0: float
+    sigma0: float
+
+    @property
+    def crossing(self) -> float:
+        """|e_j o_j| [m], the straight drive through the gap."""
+        return float(np.hypot(*(self.exit - self.entry)))
+
+
+@dataclass(frozen=True, eq=False)
+class Observations:
+    """The candidate observations (point, gate), ordered by candidate then gate."""
+
+    point: IntArray
+    gate: IntArray
+    noise: FloatArray
+
+    def __len__(self) -> int:
+        return len(self.point)
+
+
+@dataclass(frozen=True, eq=False)
+class Route:
+    """One route to the goal: its length [m], time [s], the gates it crosses in order, and the
+    polyline the robot follows (its first row the route's start, its last the goal)."""
+
+    length: float
+    seconds: float
+    gates: tuple[int, ...]
+    polyline: FloatArray
+
+
+@dataclass(frozen=True, eq=False)
+class Map2D:
+    """A 2-D map, built and checked; see the module's docstring for the conventions."""
+
+    spec: MapSpec
+    spacing: float
+    boundary: Polygon
+    obstacles: tuple[Polygon, ...]
+    free_space: BaseGeometry
+    sight_space: BaseGeometry
+    graph: VisibilityGraph
+    gates: tuple[Gate, ...]
+    start: FloatArray
+    goal: FloatArray
+    candidates: FloatArray
+    candidate_entry: IntArray
+    observations: Observations
+    points: FloatArray
+    table: FloatArray
+    _to_vertices: FloatArray
+    _key_index: Mapping[tuple[float, float], int]
+
+    # -- indices into points / table ------------------------------------------------------
+
+    @property
+    def n_candidates(self) -> int:
+        """How many candidate points (the first rows of ``points``)."""
+        return len(self.candidates)
+
+    @property
+    def start_index(self) -> int:
+        """The start's row in ``points`` and ``table``."""
+        return self.n_candidates
+
+    @property
+    def goal_index(self) -> int:
+        """The goal's row in ``points`` and ``table``."""
+        return self.n_candidates + 1
+
+    @property
+    def entry_indices(self) -> IntArray:
+        """Each gate's entry's row in ``points`` and ``table``."""
+        return self.n_candidates + 2 + np.arange(len(self.gates), dtype=np.intp)
+
+    @property
+    def exit_indices(self) -> IntArray:
+        """Each gate's exit's row in ``points`` and ``table``."""
+        return self.n_candidates + 2 + len(self.gates) + np.arange(len(self.gates), dtype=np.intp)
+
+    def gate_index(self, gate: GateRef) -> int:
+        """The index of a gate given by index or by name."""
+        if isinstance(gate, str):
+            for g in self.gates:
+                if g.name == gate:
+                    return g.index
+            raise KeyError(f"no gate named {gate!r}; the gates are {[g.name for g in self.gates]}")
+        if not 0 <= gate < len(self.gates):
+            raise IndexError(f"gate index {gate} out of range 0..{len(self.gates) - 1}")
+        return int(gate)
+
+    def prior(self, gate: GateRef) -> tuple[float, float]:
+        """(mu0, sigma0) of the gate's width [m]."""
+        g = self.gates[self.gate_index(gate)]
+        return g.mu0, g.sigma0
+
+    # -- distances and paths --------------------------------------------------------------
+
+    def key_distances(self, points: ArrayLike) -> FloatArray:
+        """(N, K): d(p, key point k) for each point p; rows of the table for key points."""
+        pts = _as_points(points)
+        out = np.empty((len(pts), len(self.points)))
+        unknown: list[int] = []
+        for i, p in enumerate(pts):
+            row = self._key_index.get((float(p[0]), float(p[1])))
+            if row is None:
+                unknown.append(i)
+            else:
+                out[i] = self.table[row]
+        if unknown:
+            others = pts[unknown]
+            via, _ = min_plus(self.graph.sight_weights(others), self._to_vertices.T)
+            out[unknown] = np.minimum(via, self.graph.direct(others, self.points))
+        return out
+
+    def distances(self, sources: ArrayLike, targets: ArrayLike) -> FloatArray:
+        """(N, M): d(p, q) in free space with every gate closed, inf where no path joins them."""
+        src, dst = _as_points(sources), _as_points(targets)
+        graph = self.graph
+        via_src, _ = min_plus(graph.sight_weights(src), graph.distances)
+        via, _ = min_plus(via_src, graph.sight_weights(dst).T)
+        return np.minimum(via, graph.direct(src, dst))
+
+    def distance(self, p: ArrayLike, q: ArrayLike) -> float:
+        """d(p, q) [m] with every gate closed (inf if no path joins them)."""
+        return float(self.distances(p, q)[0, 0])
+
+    def path(self, p: ArrayLike, q: ArrayLike) -> FloatArray:
+        """The shortest polyline from p to q with every gate closed, (k, 2), p and q included;
+        its length is :meth:`distance` (ValueError if no path joins them)."""
+        a, b = _as_points(p)[0], _as_points(q)[0]
+        graph = self.graph
+        direct = graph.direct(a, b)[0, 0]
+        from_a = graph.sight_weights(a)[0]
+        to_b = graph.sight_weights(b)[0]
+        total = from_a[:, None] + graph.distances + to_b[None, :]
+        if total.size and np.min(total) < direct:
+            u, v = np.unravel_index(int(np.argmin(total)), total.shape)
+            return np.vstack([a, graph.vertex_path(int(u), int(v)), b])
+        if math.isfinite(direct):
+            return np.vstack([a, b])
+        raise ValueError(f"no path joins {a.tolist()} and {b.tolist()} in free space")
+
+    # -- costs ----------------------------------------------------------------------------
+
+    def detour_cost(self, q: ArrayLike) -> FloatArray:
+        """d(q, goal) / v_max with every gate closed: the hallway [s]."""
+        return np.asarray(self.key_distances(q)[:, self.goal_index] / self.spec.v_max)
+
+    def pass_cost(
+        self, q: ArrayLike, gate: GateRef, open_gates: Collection[GateRef] = ()
+    ) -> FloatArray:
+        """(d_O(q, e_j) + |e_j o_j| + d_O(o_j, goal)) / v_max [s], O = ``open_gates``."""
+        j = self.gate_index(gate)
+        portals = self._portal_distances(open_gates)
+        to_portals = self._to_portals(q)
+        g = self.gates[j]
+        to_entry = np.min(to_portals + portals[None, :, 1 + j], axis=1)
+        exit_to_goal = portals[1 + len(self.gates) + j, 0]
+        return np.asarray((to_entry + g.crossing + exit_to_goal) / self.spec.v_max)
+
+    def route_cost(self, q: ArrayLike, open_gates: Collection[GateRef] = ()) -> FloatArray:
+        """The best route's time from q to the goal [s], crossing only the gates in
+        ``open_gates`` (none: the hallway)."""
+        portals = self._portal_distances(open_gates)
+        return np.asarray(
+            np.min(self._to_portals(q) + portals[None, :, 0], axis=1) / self.spec.v_max
+        )
+
+    def route(self, q: ArrayLike, open_gates: Collection[GateRef] = ()) -> Route:
+        """The best route from the point q to the goal through ``open_gates``, with its polyline."""
+        start = _as_points(q)[0]
+        portals, hop = self._portal_paths(open_gates)
+        total = self._to_portals(start)[0] + portals[:, 0]
+        first = int(np.argmin(total))
+        if not math.isfinite(total[first]):
+            raise ValueError(f"no route from {start.tolist()} to the goal")
+        stops = [first]
+        while stops[-1] != 0:
+            stops.append(int(hop[stops[-1], 0]))
+        portal_points = self._portal_points()
+        pieces = [self.path(start, portal_points[first])]
+        crossed: list[int] = []
+        for a, b in zip(stops, stops[1:], strict=False):
+            gate = self._crossing(a, b, open_gates)
+            if gate is not None:
+                crossed.append(gate)
+                pieces.append(np.vstack([portal_points[a], portal_points[b]]))
+            else:
+                pieces.append(self.path(portal_points[a], portal_points[b]))
+        polyline = _join(pieces)
+        return Route(
+            length=float(total[first]),
+            seconds=float(total[first]) / self.spec.v_max,
+            gates=tuple(crossed),
+            polyline=polyline,
+        )
+
+    def pass_route(
+        self, q: ArrayLike, gate: GateRef, open_gates: Collection[GateRef] = ()
+    ) -> Route:
+        """The route of :meth:`pass_cost`: to e_j, through the gap to o_j, on to the goal."""
+        j = self.gate_index(gate)
+        g = self.gates[j]
+        to_entry = self.route_to(q, g.entry, open_gates)
+        onwards = self.route(g.exit, {*open_gates, j})
+        length = to_entry.length + g.crossing + onwards.length
+        return Route(
+            length=length,
+            seconds=length / self.spec.v_max,
+            gates=(*to_entry.gates, j, *onwards.gates),
+            polyline=_join([to_entry.polyline, onwards.polyline]),
+        )
+
+    def route_to(self, q: ArrayLike, target: ArrayLike, open_gates: Collection[GateRef]) -> Route:
+        """The best route from q to ``target`` crossing only ``open_gates``."""
+        a, b = _as_points(q)[0], _as_points(target)[0]
+        direct = self.distance(a, b)
+        best = Route(direct, direct / self.spec.v_max, (), np.zeros((0, 2)))
+        best_pair: tuple[int, int] | None = None
+        portals, hop = self._portal_paths(open_gates)
+        if self._open_set(open_gates):
+            from_a = self._to_portals(a)[0]
+            to_b = self._to_portals(b)[0]
+            total = from_a[:, None] + portals + to_b[None, :]
+            i, k = np.unravel_index(int(np.argmin(total)), total.shape)
+            if total[i, k] < direct:
+                best_pair = (int(i), int(k))
+                best = Route(float(total[i, k]), float(total[i, k]) / self.spec.v_max, (), best.polyline)
+        if not math.isfinite(best.length):
+            raise ValueError(f"no route from {a.tolist()} to {b.tolist()}")
+        if best_pair is None:
+            return Route(best.length, best.seconds, (), self.path(a, b))
+        i, k = best_pair
+        stops = [i]
+        while stops[-1] != k:
+            stops.append(int(hop[stops[-1], k]))
+        points = self._portal_points()
+        pieces = [self.path(a, points[i])]
+        crossed: list[int] = []
+        for s, t in zip(stops, stops[1:], strict=False):
+            gate = self._crossing(s, t, open_gates)
+            if gate is not None:
+                crossed.append(gate)
+                pieces.append(np.vstack([points[s], points[t]]))
+            else:
+                pieces.append(self.path(points[s], points[t]))
+        pieces.append(self.path(points[k], b))
+        return Route(best.length, best.seconds, tuple(crossed), _join(pieces))
+
+    # -- vision ---------------------------------------------------------------------------
+
+    def visible(self, q: ArrayLike, gate: GateRef) -> BoolArray:
+        """Whether each point sees the gate (sight, range, viewing angle)."""
+        g = self.gates[self.gate_index(gate)]
+        return visible(_as_points(q), g.midpoint, g.normal, self.spec.vision, self.sight_space)
+
+    def noise(self, q: ArrayLike, gate: GateRef) -> FloatArray:
+        """s_j(q) [m] of a look from each point at the gate; inf where it does not see it."""
+        g = self.gates[self.gate_index(gate)]
+        pts = _as_points(q)
+        s = vision_noise(pts, g.midpoint, g.normal, self.spec.vision)
+        return np.asarray(np.where(self.visible(pts, gate), s, np.inf))
+
+    # -- the small graph of gates ---------------------------------------------------------
+
+    def _open_set(self, open_gates: Collection[GateRef]) -> frozenset[int]:
+        return frozenset(self.gate_index(g) for g in open_gates)
+
+    def _portal_points(self) -> FloatArray:
+        """Goal, entries, exits: the nodes of the gate graph."""
+        return self.points[self._portal_rows()]
+
+    def _portal_rows(self) -> IntArray:
+        return np.concatenate([[self.goal_index], self.entry_indices, self.exit_indices])
+
+    def _to_portals(self, q: ArrayLike) -> FloatArray:
+        return self.key_distances(q)[:, self._portal_rows()]
+
+    def _crossing(self, a: int, b: int, open_gates: Collection[GateRef]) -> int | None:
+        """The gate crossed by the hop between portals a and b, if it is an open gate's gap."""
+        n = len(self.gates)
+        for j in self._open_set(open_gates):
+            if {a, b} == {1 + j, 1 + n + j}:
+                return j
+        return None
+
+    def _portal_distances(self, open_gates: Collection[GateRef]) -> FloatArray:
+        return self._portal_paths(open_gates)[0]
+
+    def _portal_paths(self, open_gates: Collection[GateRef]) -> tuple[FloatArray, IntArray]:
+        """All shortest distances between goal, entries and exits with ``open_gates``' gaps
+        as extra edges, and the next hop (Floyd-Warshall on at most 2G + 1 nodes)."""
+        rows = self._portal_rows()
+        dist = self.table[np.ix_(rows, rows)].copy()
+        n = len(self.gates)
+        for j in self._open_set(open_gates):
+            a, b = 1 + j, 1 + n + j
+            gap = self.gates[j].crossing
+            dist[a, b] = min(dist[a, b], gap)
+            dist[b, a] = min(dist[b, a], gap)
+        size = len(rows)
+        hop = np.tile(np.arange(size, dtype=np.intp), (size, 1))
+        for via in range(size):
+            through = dist[:, via, None] + dist[None, via, :]
+            better = through < dist
+            dist = np.where(better, through, dist)
+            hop = np.where(better, hop[:, via, None], hop)
+        return dist, hop
+
+
+def _as_points(points: ArrayLike) -> FloatArray:
+    array = np.asarray(points, dtype=np.float64)
+    if array.shape == (2,):
+        return array[None, :]
+    if array.ndim != 2 or array.shape[1] != 2:
+        raise ValueError(f"expected a point [x, y] or an (N, 2) array; got shape {array.shape}")
+    return array
+
+
+def _join(pieces: list[FloatArray]) -> FloatArray:
+    """Polylines end to start, the shared point once."""
+    out: list[FloatArray] = []
+    for piece in pieces:
+        if len(piece) == 0:
+            continue
+        if out and np.array_equal(out[-1][-1], piece[0]):
+            piece = piece[1:]
+        out.append(piece)
+    return np.vstack(out) if out else np.zeros((0, 2))
+
+
+# -- building -------------------------------------------------------------------------------
+
+
+def load_map2d(data: Mapping[str, Any], *, spacing: float = DEFAULT_SPACING) -> Map2D:
+    """A built map from a dict shaped like a scenario's ``world2d:`` section."""
+    return build_map2d(map_spec_from_dict(data), spacing=spacing)
+
+
+def build_map2d(spec: MapSpec, *, spacing: float = DEFAULT_SPACING) -> Map2D:
+    """Build and check a map; every refusal is a ScenarioError naming the field."""
+    if not (math.isfinite(spacing) and spacing > 0.0):
+        raise ScenarioError("planner.spacing", f"must be a positive number; got {spacing!r}")
+    boundary, obstacles = walls_polygon(spec)
+    check_jambs(spec, boundary, obstacles)
+    sight = sight_space(boundary, obstacles)
+    shapely.prepare(sight)
+    free = free_space(spec, boundary, obstacles)
+    graph = VisibilityGraph.build(free)
+    start = np.asarray(spec.start, dtype=np.float64)
+    goal = np.asarray(spec.goal, dtype=np.float64)
+    _check_in_free_space(spec, "start", start, graph.region, boundary, obstacles)
+    _check_in_free_space(spec, "goal", goal, graph.region, boundary, obstacles)
+    # The start's part of free space: everything the robot can reach with every gate closed.
+    reachable = _part_containing(free, start)
+    if not shapely.covers(reachable, shapely.points(goal)):
+        raise ScenarioError(
+            f"{SECTION}.goal",
+            "no hallway route: the goal cannot be reached from the start with every gate closed",
+        )
+    gates = _gates(spec, graph, free, start)
+    lattice = lattice_points(spec.start, spacing, boundary.bounds)
+    inside = shapely.contains_xy(reachable, lattice[:, 0], lattice[:, 1]) | shapely.intersects_xy(
+        reachable.boundary, lattice[:, 0], lattice[:, 1]
+    )
+    lattice = lattice[inside]
+    sees = np.zeros(len(lattice), dtype=bool)
+    for g in gates:
+        sees |= visible(lattice, g.midpoint, g.normal, spec.vision, sight)
+    points = [lattice[sees]]
+    entry_of = [np.full(int(sees.sum()), -1, dtype=np.intp)]
+    for g in gates:
+        if not shapely.covers(reachable, shapely.points(g.entry)):
+            continue
+        same = np.flatnonzero(np.hypot(*(points[0] - g.entry).T) <= POSITION_TOLERANCE)
+        if len(same):
+            entry_of[0][same[0]] = g.index
+        else:
+            points.append(g.entry[None, :])
+            entry_of.append(np.asarray([g.index], dtype=np.intp))
+    candidates = np.vstack(points)
+    candidate_entry = np.concatenate(entry_of)
+    observations = _observations(spec, gates, candidates, sight)
+    if len(observations) == 0:
+        raise ScenarioError(
+            f"{SECTION}.gates",
+            "no candidate point sees a gate: no lattice point the start can reach, nor any "
+            f"entry, lies within vision.range = {spec.vision.range:g} m and "
+            f"vision.max_angle_deg = {spec.vision.max_angle_deg:g} of a gate in clear sight",
+        )
+    keys = np.vstack(
+        [candidates, start, goal, *(g.entry for g in gates), *(g.exit for g in gates)]
+    )
+    to_vertices, table = _tables(graph, keys)
+    key_index: dict[tuple[float, float], int] = {}
+    for i, (x, y) in enumerate(keys):
+        key_index.setdefault((float(x), float(y)), i)
+    return Map2D(
+        spec=spec,
+        spacing=spacing,
+        boundary=boundary,
+        obstacles=obstacles,
+        free_space=free,
+        sight_space=sight,
+        graph=graph,
+        gates=gates,
+        start=start,
+        goal=goal,
+        candidates=candidates,
+        candidate_entry=candidate_entry,
+        observations=observations,
+        points=keys,
+        table=table,
+        _to_vertices=to_vertices,
+        _key_index=key_index,
+    )
+
+
+def _tables(graph: VisibilityGraph, keys: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """d(key, vertex) (K, V) and the key-to-key table (K, K), symmetric with a zero diagonal."""
+    to_vertices, _ = min_plus(graph.sight_weights(keys), graph.distances)
+    via, _ = min_plus(to_vertices, graph.sight_weights(keys).T)
+    table = np.minimum(via, graph.direct(keys, keys))
+    # Sums taken in the other order differ in the last bit; one value per pair.
+    table = np.minimum(table, table.T)
+    np.fill_diagonal(table, 0.0)
+    return to_vertices, table
+
+
+def _check_in_free_space(
+    spec: MapSpec,
+    name: str,
+    point: FloatArray,
+    region: BaseGeometry,
+    boundary: Polygon,
+    obstacles: tuple[Polygon, ...],
+) -> None:
+    if shapely.covers(region, shapely.points(point)):
+        return
+    where = f"{SECTION}.{name}"
+    shown = point.tolist()
+    if not boundary.covers(shapely.points(point)):
+        raise ScenarioError(where, f"{shown} lies outside the boundary")
+    for i, obstacle in enumerate(obstacles):
+        if obstacle.covers(shapely.points(point)):
+            raise ScenarioError(where, f"{shown} lies inside obstacles[{i}]")
+    raise ScenarioError(
+        where,
+        f"{shown} is not in free space: closer than robot_width / 2 = "
+        f"{spec.robot_width / 2:g} m to a wall, an obstacle or a closed gate",
+    )
+
+
+def _part_containing(free: BaseGeometry, point: FloatArray) -> BaseGeometry:
+    """The connected part of free space that holds ``point`` (buffered by the tolerance)."""
+    target = shapely.points(point)
+    for part in shapely.get_parts(free):
+        grown = part.buffer(SIGHT_TOLERANCE, join_style="mitre")
+        if shapely.covers(grown, target):
+            shapely.prepare(grown)
+            return grown
+    raise AssertionError("the point was checked to lie in free space")  # pragma: no cover
+
+
+def _gates(
+    spec: MapSpec, graph: VisibilityGraph, free: BaseGeometry, start: FloatArray
+) -> tuple[Gate, ...]:
+    midpoints, perpendiculars = gate_axes(spec)
+    d_exact = spec.vision.d_exact
+    gates: list[Gate] = []
+    for j, gate in enumerate(spec.gates):
+        where = f"{SECTION}.gates[{j}]"
+        m = midpoints[j]
+        normal = given_normal(spec, j, perpendiculars[j])
+        if normal is None:
+            sides = np.vstack([m + d_exact * perpendiculars[j], m - d_exact * perpendiculars[j]])
+            via, _ = min_plus(
+                min_plus(graph.sight_weights(start), graph.distances)[0],
+                graph.sight_weights(sides).T,
+            )
+            reach = np.minimum(via, graph.direct(start, sides))[0]
+            if not np.isfinite(reach).any():
+                raise ScenarioError(
+                    where,
+                    f"gate {gate.name!r}: the start reaches neither side of the gate "
+                    f"(m +- d_exact n, d_exact = {d_exact:g} m, lie outside its free space)",
+                )
+            sign = 1.0 if reach[0] <= reach[1] else -1.0
+            normal = sign * perpendiculars[j]
+        entry, exit_ = m + d_exact * normal, m - d_exact * normal
+        for label, point in (("entry", entry), ("exit", exit_)):
+            if not shapely.covers(graph.region, shapely.points(point)):
+                raise ScenarioError(
+                    where,
+                    f"gate {gate.name!r}: its {label} {point.round(6).tolist()} (d_exact = "
+                    f"{d_exact:g} m from the midpoint) is not in free space; a larger "
+                    "vision.d_exact, or a gap with room on both sides, is needed",
+                )
+        p = DEFAULT_P_PASSABLE if gate.p_passable is None else gate.p_passable
+        mu0 = gate.mu0 if gate.mu0 is not None else spec.robot_width + gate.sigma0 * float(ndtri(p))
+        gates.append(
+            Gate(
+                index=j,
+                name=gate.name,
+                jambs=np.asarray(gate.jambs, dtype=np.float64),
+                midpoint=m,
+                normal=normal,
+                entry=entry,
+                exit=exit_,
+                mu0=mu0,
+                sigma0=gate.sigma0,
+            )
+        )
+    return tuple(gates)
+
+
+def _observations(
+    spec: MapSpec, gates: tuple[Gate, ...], candidates: FloatArray, sight: BaseGeometry
+) -> Observations:
+    sees = np.stack(
+        [visible(candidates, g.midpoint, g.normal, spec.vision, sight) for g in gates], axis=1
+    )
+    noise = np.stack(
+        [vision_noise(candidates, g.midpoint, g.normal, spec.vision) for g in gates], axis=1
+    )
+    point, gate = np.nonzero(sees)  # row-major: by candidate, then gate
+    return Observations(
+        point=point.astype(np.intp), gate=gate.astype(np.intp), noise=noise[point, gate]
+    )
