@@ -25,10 +25,10 @@ import yaml
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from _common import machine, save_png  # noqa: E402
+from _common import machine, save_png
 
-from pacexec._model.map2d import Map2D, load_map2d  # noqa: E402
-from pacexec._model.map2d.model import _tables  # noqa: E402
+from pacexec._model.map2d import Map2D, load_map2d
+from pacexec._model.map2d.model import _tables
 
 MAPS = Path(__file__).resolve().parents[1] / "scenarios" / "maps"
 
@@ -74,14 +74,23 @@ def draw(world: Map2D, path: Path, title: str) -> Path:
     ax.plot(*hallway.polyline.T, color="#c33", linewidth=1.5, label="hallway (gates closed)")
     for gate in world.gates:
         ax.plot(*gate.jambs.T, color="orange", linewidth=4, solid_capstyle="butt")
-        ax.annotate(gate.name, gate.midpoint, xytext=(6, 6), textcoords="offset points")
-        ax.scatter(*gate.entry, marker=">", color="blue", s=30, zorder=3)
-        ax.scatter(*gate.exit, marker="s", color="purple", s=20, zorder=3)
+        ax.annotate(
+            gate.name,
+            (gate.midpoint[0], gate.midpoint[1]),
+            xytext=(6, 6),
+            textcoords="offset points",
+        )
+        ax.scatter(gate.entry[0], gate.entry[1], marker=">", color="blue", s=30, zorder=3)
+        ax.scatter(gate.exit[0], gate.exit[1], marker="s", color="purple", s=20, zorder=3)
         through = world.pass_route(world.start, gate.index)
         ax.plot(*through.polyline.T, color="#33c", linewidth=1, linestyle="--")
     ax.plot([], [], color="#33c", linestyle="--", label="through each gate")
-    ax.scatter(*world.start, marker="o", color="black", s=40, zorder=4, label="start")
-    ax.scatter(*world.goal, marker="*", color="black", s=80, zorder=4, label="goal")
+    ax.scatter(
+        world.start[0], world.start[1], marker="o", color="black", s=40, zorder=4, label="start"
+    )
+    ax.scatter(
+        world.goal[0], world.goal[1], marker="*", color="black", s=80, zorder=4, label="goal"
+    )
     ax.legend(loc="best", fontsize=7)
     fig.tight_layout()
     out = save_png(fig, path)

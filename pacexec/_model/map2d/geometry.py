@@ -71,9 +71,7 @@ def sight_space(boundary: Polygon, obstacles: tuple[Polygon, ...]) -> BaseGeomet
     return boundary.difference(shapely.union_all(obstacles))
 
 
-def free_space(
-    spec: MapSpec, boundary: Polygon, obstacles: tuple[Polygon, ...]
-) -> BaseGeometry:
+def free_space(spec: MapSpec, boundary: Polygon, obstacles: tuple[Polygon, ...]) -> BaseGeometry:
     """Where the robot's centre may be with every gate closed (Polygon or MultiPolygon)."""
     radius = spec.robot_width / 2.0
     shrunk = boundary.buffer(-radius, quad_segs=ARC_SEGMENTS)

@@ -27,6 +27,7 @@ with O the gates known to be passable.
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Collection, Mapping
 from dataclasses import dataclass
@@ -218,6 +219,8 @@ class Map2D:
         """The shortest polyline from p to q with every gate closed, (k, 2), p and q included;
         its length is :meth:`distance` (ValueError if no path joins them)."""
         a, b = _as_points(p)[0], _as_points(q)[0]
+        if np.array_equal(a, b):
+            return a[None, :].copy()
         graph = self.graph
         direct = graph.direct(a, b)[0, 0]
         from_a = graph.sight_weights(a)[0]
@@ -257,33 +260,9 @@ class Map2D:
         )
 
     def route(self, q: ArrayLike, open_gates: Collection[GateRef] = ()) -> Route:
-        """The best route from the point q to the goal through ``open_gates``, with its polyline."""
-        start = _as_points(q)[0]
-        portals, hop = self._portal_paths(open_gates)
-        total = self._to_portals(start)[0] + portals[:, 0]
-        first = int(np.argmin(total))
-        if not math.isfinite(total[first]):
-            raise ValueError(f"no route from {start.tolist()} to the goal")
-        stops = [first]
-        while stops[-1] != 0:
-            stops.append(int(hop[stops[-1], 0]))
-        portal_points = self._portal_points()
-        pieces = [self.path(start, portal_points[first])]
-        crossed: list[int] = []
-        for a, b in zip(stops, stops[1:], strict=False):
-            gate = self._crossing(a, b, open_gates)
-            if gate is not None:
-                crossed.append(gate)
-                pieces.append(np.vstack([portal_points[a], portal_points[b]]))
-            else:
-                pieces.append(self.path(portal_points[a], portal_points[b]))
-        polyline = _join(pieces)
-        return Route(
-            length=float(total[first]),
-            seconds=float(total[first]) / self.spec.v_max,
-            gates=tuple(crossed),
-            polyline=polyline,
-        )
+        """The best route from the point q to the goal through ``open_gates``, with its polyline
+        (its time is :meth:`route_cost`)."""
+        return self.route_to(q, self.goal, open_gates)
 
     def pass_route(
         self, q: ArrayLike, gate: GateRef, open_gates: Collection[GateRef] = ()
@@ -292,7 +271,7 @@ class Map2D:
         j = self.gate_index(gate)
         g = self.gates[j]
         to_entry = self.route_to(q, g.entry, open_gates)
-        onwards = self.route(g.exit, {*open_gates, j})
+        onwards = self.route_to(g.exit, self.goal, open_gates)
         length = to_entry.length + g.crossing + onwards.length
         return Route(
             length=length,
@@ -301,41 +280,39 @@ class Map2D:
             polyline=_join([to_entry.polyline, onwards.polyline]),
         )
 
-    def route_to(self, q: ArrayLike, target: ArrayLike, open_gates: Collection[GateRef]) -> Route:
-        """The best route from q to ``target`` crossing only ``open_gates``."""
+    def route_to(
+        self, q: ArrayLike, target: ArrayLike, open_gates: Collection[GateRef] = ()
+    ) -> Route:
+        """The best route from q to ``target`` crossing only ``open_gates`` (ValueError if
+        there is none)."""
         a, b = _as_points(q)[0], _as_points(target)[0]
-        direct = self.distance(a, b)
-        best = Route(direct, direct / self.spec.v_max, (), np.zeros((0, 2)))
-        best_pair: tuple[int, int] | None = None
-        portals, hop = self._portal_paths(open_gates)
+        length = self.distance(a, b)
+        stops: list[int] = []
         if self._open_set(open_gates):
-            from_a = self._to_portals(a)[0]
-            to_b = self._to_portals(b)[0]
-            total = from_a[:, None] + portals + to_b[None, :]
-            i, k = np.unravel_index(int(np.argmin(total)), total.shape)
-            if total[i, k] < direct:
-                best_pair = (int(i), int(k))
-                best = Route(float(total[i, k]), float(total[i, k]) / self.spec.v_max, (), best.polyline)
-        if not math.isfinite(best.length):
+            portals, hop = self._portal_paths(open_gates)
+            total = self._to_portals(a)[0][:, None] + portals + self._to_portals(b)[0][None, :]
+            first, last = (int(i) for i in np.unravel_index(int(np.argmin(total)), total.shape))
+            if total[first, last] < length:
+                length = float(total[first, last])
+                stops = [first]
+                while stops[-1] != last:
+                    stops.append(int(hop[stops[-1], last]))
+        if not math.isfinite(length):
             raise ValueError(f"no route from {a.tolist()} to {b.tolist()}")
-        if best_pair is None:
-            return Route(best.length, best.seconds, (), self.path(a, b))
-        i, k = best_pair
-        stops = [i]
-        while stops[-1] != k:
-            stops.append(int(hop[stops[-1], k]))
+        if not stops:
+            return Route(length, length / self.spec.v_max, (), self.path(a, b))
         points = self._portal_points()
-        pieces = [self.path(a, points[i])]
+        pieces = [self.path(a, points[stops[0]])]
         crossed: list[int] = []
-        for s, t in zip(stops, stops[1:], strict=False):
+        for s, t in itertools.pairwise(stops):
             gate = self._crossing(s, t, open_gates)
-            if gate is not None:
+            if gate is None:
+                pieces.append(self.path(points[s], points[t]))
+            else:
                 crossed.append(gate)
                 pieces.append(np.vstack([points[s], points[t]]))
-            else:
-                pieces.append(self.path(points[s], points[t]))
-        pieces.append(self.path(points[k], b))
-        return Route(best.length, best.seconds, tuple(crossed), _join(pieces))
+        pieces.append(self.path(points[stops[-1]], b))
+        return Route(length, length / self.spec.v_max, tuple(crossed), _join(pieces))
 
     # -- vision ---------------------------------------------------------------------------
 
@@ -413,9 +390,8 @@ def _join(pieces: list[FloatArray]) -> FloatArray:
     for piece in pieces:
         if len(piece) == 0:
             continue
-        if out and np.array_equal(out[-1][-1], piece[0]):
-            piece = piece[1:]
-        out.append(piece)
+        repeated = bool(out) and np.array_equal(out[-1][-1], piece[0])
+        out.append(piece[1:] if repeated else piece)
     return np.vstack(out) if out else np.zeros((0, 2))
 
 
@@ -439,8 +415,10 @@ def build_map2d(spec: MapSpec, *, spacing: float = DEFAULT_SPACING) -> Map2D:
     graph = VisibilityGraph.build(free)
     start = np.asarray(spec.start, dtype=np.float64)
     goal = np.asarray(spec.goal, dtype=np.float64)
-    _check_in_free_space(spec, "start", start, graph.region, boundary, obstacles)
-    _check_in_free_space(spec, "goal", goal, graph.region, boundary, obstacles)
+    _check_in_free_space(
+        spec, "start", point=start, region=graph.region, walls=(boundary, obstacles)
+    )
+    _check_in_free_space(spec, "goal", point=goal, region=graph.region, walls=(boundary, obstacles))
     # The start's part of free space: everything the robot can reach with every gate closed.
     reachable = _part_containing(free, start)
     if not shapely.covers(reachable, shapely.points(goal)):
@@ -478,9 +456,7 @@ def build_map2d(spec: MapSpec, *, spacing: float = DEFAULT_SPACING) -> Map2D:
             f"entry, lies within vision.range = {spec.vision.range:g} m and "
             f"vision.max_angle_deg = {spec.vision.max_angle_deg:g} of a gate in clear sight",
         )
-    keys = np.vstack(
-        [candidates, start, goal, *(g.entry for g in gates), *(g.exit for g in gates)]
-    )
+    keys = np.vstack([candidates, start, goal, *(g.entry for g in gates), *(g.exit for g in gates)])
     to_vertices, table = _tables(graph, keys)
     key_index: dict[tuple[float, float], int] = {}
     for i, (x, y) in enumerate(keys):
@@ -520,11 +496,12 @@ def _tables(graph: VisibilityGraph, keys: FloatArray) -> tuple[FloatArray, Float
 def _check_in_free_space(
     spec: MapSpec,
     name: str,
+    *,
     point: FloatArray,
     region: BaseGeometry,
-    boundary: Polygon,
-    obstacles: tuple[Polygon, ...],
+    walls: tuple[Polygon, tuple[Polygon, ...]],
 ) -> None:
+    boundary, obstacles = walls
     if shapely.covers(region, shapely.points(point)):
         return
     where = f"{SECTION}.{name}"
@@ -576,7 +553,7 @@ def _gates(
                     f"(m +- d_exact n, d_exact = {d_exact:g} m, lie outside its free space)",
                 )
             sign = 1.0 if reach[0] <= reach[1] else -1.0
-            normal = sign * perpendiculars[j]
+            normal = sign * perpendiculars[j] + 0.0  # + 0.0: no -0.0 in a printed normal
         entry, exit_ = m + d_exact * normal, m - d_exact * normal
         for label, point in (("entry", entry), ("exit", exit_)):
             if not shapely.covers(graph.region, shapely.points(point)):

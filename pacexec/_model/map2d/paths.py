@@ -76,9 +76,7 @@ def reflex_vertices(free: BaseGeometry) -> tuple[FloatArray, FloatArray, FloatAr
     rings: list[FloatArray] = []
     for polygon in shapely.get_parts(oriented):
         rings.append(np.asarray(polygon.exterior.coords, dtype=np.float64)[:-1])
-        rings.extend(
-            np.asarray(ring.coords, dtype=np.float64)[:-1] for ring in polygon.interiors
-        )
+        rings.extend(np.asarray(ring.coords, dtype=np.float64)[:-1] for ring in polygon.interiors)
     vertices, before, after = [], [], []
     for ring in rings:
         prev = np.roll(ring, 1, axis=0)
@@ -153,9 +151,7 @@ class VisibilityGraph:
         length = np.hypot(*(vertices[i] - vertices[j]).T)
         graph = coo_array((length, (i, j)), shape=(count, count)).tocsr()
         if count:
-            dist, pred = shortest_path(
-                graph, method="D", directed=False, return_predecessors=True
-            )
+            dist, pred = shortest_path(graph, method="D", directed=False, return_predecessors=True)
         else:
             dist, pred = np.zeros((0, 0)), np.zeros((0, 0), dtype=np.intp)
         return cls(region, vertices, before, after, dist, np.asarray(pred, dtype=np.intp))

@@ -222,7 +222,9 @@ def _point(value: Any, where: str) -> Point:
         and all(_is_finite_number(c) for c in value)
     )
     if not ok:
-        raise ScenarioError(where, f"expected a point [x, y] of finite numbers; got {excerpt(value)}")
+        raise ScenarioError(
+            where, f"expected a point [x, y] of finite numbers; got {excerpt(value)}"
+        )
     return (float(value[0]), float(value[1]))
 
 
