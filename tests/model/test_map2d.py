@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import copy
-import re
 import math
+import re
 from typing import Any
 
 import numpy as np
@@ -36,7 +36,9 @@ def room() -> Map2D:
     return load_map2d(room_with_a_box())
 
 
-def string_below_two_circles(p: np.ndarray, q: np.ndarray, c1: np.ndarray, c2: np.ndarray, r: float) -> float:
+def string_below_two_circles(
+    p: np.ndarray, q: np.ndarray, c1: np.ndarray, c2: np.ndarray, r: float
+) -> float:
     """The length of a taut string from p to q passing below two circles of radius r whose
     centres c1, c2 lie on one horizontal line (p west of c1, q east of c2): a tangent to each
     circle, an arc round each down to its lowest point, and the straight piece between them."""
@@ -70,7 +72,11 @@ class TestDistances:
     ) -> None:
         r = room.spec.robot_width / 2
         exact = string_below_two_circles(
-            np.array([1.0, 5.0]), np.array([9.0, 5.0]), np.array([4.0, 4.0]), np.array([6.0, 4.0]), r
+            np.array([1.0, 5.0]),
+            np.array([9.0, 5.0]),
+            np.array([4.0, 4.0]),
+            np.array([6.0, 4.0]),
+            r,
         )
         got = room.distance([1, 5], [9, 5])
         # Chords cut the grown corners: never longer than the true arcs, and close to them.
@@ -127,7 +133,10 @@ class TestDistances:
         # part; the hallway check refuses the map, so measure on the exit's side instead.
         walled = load_map2d(
             room_with_a_box(
-                obstacles=[[[4, 4], [6, 4], [6, 6], [4, 6]], [[7, 0], [7.2, 0], [7.2, 10], [7, 10]]],
+                obstacles=[
+                    [[4, 4], [6, 4], [6, 6], [4, 6]],
+                    [[7, 0], [7.2, 0], [7.2, 10], [7, 10]],
+                ],
                 goal=[6.5, 2],
             )
         )
@@ -159,7 +168,8 @@ class TestGates:
 
         mu0, sigma0 = room.prior("top")
         world = World(robot_width=room.spec.robot_width, sigma0=sigma0, p_passable=0.4)
-        assert (mu0, sigma0) == (pytest.approx(world.prior.mu, rel=1e-15), world.prior.sigma)
+        assert mu0 == pytest.approx(world.prior.mu, rel=1e-15)
+        assert sigma0 == world.prior.sigma
 
     def test_pass_cost_is_to_the_entry_through_the_gap_and_from_the_exit_to_the_goal(
         self, room: Map2D
@@ -229,7 +239,12 @@ class TestVision:
         assert room.noise([4.7, 8.1], 0)[0] == 0.0
 
     def test_an_obstacle_between_blocks_the_view_and_the_gate_itself_does_not(self) -> None:
-        data = room_with_a_box(obstacles=[[[4, 4], [6, 4], [6, 6], [4, 6]], [[2.5, 7.5], [3, 7.5], [3, 8.5], [2.5, 8.5]]])
+        data = room_with_a_box(
+            obstacles=[
+                [[4, 4], [6, 4], [6, 6], [4, 6]],
+                [[2.5, 7.5], [3, 7.5], [3, 8.5], [2.5, 8.5]],
+            ]
+        )
         blocked = load_map2d(data)
         assert blocked.visible([[1.0, 8.0], [1.0, 9.5]], 0).tolist() == [False, True]
 
@@ -322,7 +337,11 @@ class TestBadMaps:
     @pytest.mark.parametrize(
         ("change", "field", "words"),
         [
-            ({"boundary": [[0, 0], [10, 10], [10, 0], [0, 10]]}, "world2d.boundary", "crosses itself"),
+            (
+                {"boundary": [[0, 0], [10, 10], [10, 0], [0, 10]]},
+                "world2d.boundary",
+                "crosses itself",
+            ),
             (
                 {"obstacles": [[[4, 4], [6, 6], [6, 4], [4, 6]]]},
                 "world2d.obstacles[0]",
@@ -345,7 +364,11 @@ class TestBadMaps:
             ({"gates": []}, "world2d.gates", "at least one gate"),
             ({"floor": 1}, "world2d.floor", "unknown field"),
             (
-                {"gates": [{"name": "top", "jambs": [[5, 6], [5, 10]], "mu0": 1, "p_passable": 0.5}]},
+                {
+                    "gates": [
+                        {"name": "top", "jambs": [[5, 6], [5, 10]], "mu0": 1, "p_passable": 0.5}
+                    ]
+                },
                 "world2d.gates[0].mu0",
                 "not both",
             ),
@@ -391,4 +414,3 @@ def _free_points(world: Map2D, rng: np.random.Generator, count: int) -> np.ndarr
 
 def test_the_tolerance_of_sight_is_far_below_a_millimetre() -> None:
     assert SIGHT_TOLERANCE < 1e-6
-

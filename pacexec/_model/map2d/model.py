@@ -220,7 +220,7 @@ class Map2D:
         its length is :meth:`distance` (ValueError if no path joins them)."""
         a, b = _as_points(p)[0], _as_points(q)[0]
         if np.array_equal(a, b):
-            return a[None, :].copy()
+            return np.asarray(a[None, :], dtype=np.float64).copy()
         graph = self.graph
         direct = graph.direct(a, b)[0, 0]
         from_a = graph.sight_weights(a)[0]
