@@ -141,6 +141,13 @@ class Map2D:
     _to_vertices: FloatArray
     _key_index: Mapping[tuple[float, float], int]
 
+    def __repr__(self) -> str:
+        gates = ", ".join(g.name for g in self.gates)
+        return (
+            f"Map2D(gates=[{gates}], candidates={self.n_candidates}, "
+            f"observations={len(self.observations)}, vertices={len(self.graph.vertices)})"
+        )
+
     # -- indices into points / table ------------------------------------------------------
 
     @property
@@ -438,7 +445,10 @@ def build_map2d(spec: MapSpec, *, spacing: float = DEFAULT_SPACING) -> Map2D:
     points = [lattice[sees]]
     entry_of = [np.full(int(sees.sum()), -1, dtype=np.intp)]
     for g in gates:
-        if not shapely.covers(reachable, shapely.points(g.entry)):
+        sees_a_gate = any(
+            visible(g.entry, h.midpoint, h.normal, spec.vision, sight)[0] for h in gates
+        )
+        if not (sees_a_gate and shapely.covers(reachable, shapely.points(g.entry))):
             continue
         same = np.flatnonzero(np.hypot(*(points[0] - g.entry).T) <= POSITION_TOLERANCE)
         if len(same):
@@ -461,6 +471,8 @@ def build_map2d(spec: MapSpec, *, spacing: float = DEFAULT_SPACING) -> Map2D:
     key_index: dict[tuple[float, float], int] = {}
     for i, (x, y) in enumerate(keys):
         key_index.setdefault((float(x), float(y)), i)
+    for array in (start, goal, candidates, candidate_entry, keys, table, to_vertices):
+        array.setflags(write=False)  # a built map never changes, its arrays neither
     return Map2D(
         spec=spec,
         spacing=spacing,
@@ -565,6 +577,8 @@ def _gates(
                 )
         p = DEFAULT_P_PASSABLE if gate.p_passable is None else gate.p_passable
         mu0 = gate.mu0 if gate.mu0 is not None else spec.robot_width + gate.sigma0 * float(ndtri(p))
+        for array in (m, normal, entry, exit_):
+            array.setflags(write=False)
         gates.append(
             Gate(
                 index=j,
