@@ -44,6 +44,8 @@ SIGHT_TOLERANCE = 1e-9
 
 #: Pairs tested per shapely call, to bound memory on big tables.
 _CHUNK = 200_000
+#: The largest min-plus product [elements] done in one broadcast rather than column by column.
+_BROADCAST = 2_000_000
 
 
 def segments_inside(region: BaseGeometry, a: FloatArray, b: FloatArray) -> BoolArray:
@@ -109,9 +111,19 @@ def _tangent_at(
 
 def min_plus(left: FloatArray, right: FloatArray) -> tuple[FloatArray, IntArray]:
     """C[i, k] = min_j left[i, j] + right[j, k] and the argmin j (-1 where C is infinite)."""
-    best = np.full((left.shape[0], right.shape[1]), np.inf)
+    n, m = left.shape
+    k = right.shape[1]
+    if n * m * k <= _BROADCAST:
+        # Small products (one query point against the graph): one broadcast beats a loop.
+        total = left[:, :, None] + right[None, :, :]
+        if m == 0:
+            return np.full((n, k), np.inf), np.full((n, k), -1, dtype=np.intp)
+        arg = np.argmin(total, axis=1)
+        best = np.take_along_axis(total, arg[:, None, :], axis=1)[:, 0, :]
+        return best, np.where(np.isfinite(best), arg, -1).astype(np.intp)
+    best = np.full((n, k), np.inf)
     arg = np.full(best.shape, -1, dtype=np.intp)
-    for j in range(left.shape[1]):
+    for j in range(m):
         column = left[:, j]
         if not np.isfinite(column).any():
             continue
