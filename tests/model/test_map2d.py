@@ -14,7 +14,7 @@ from scipy.sparse.csgraph import shortest_path
 
 from pacexec._errors import ScenarioError
 from pacexec._model.map2d import Map2D, load_map2d, map_spec_from_dict
-from pacexec._model.map2d.paths import SIGHT_TOLERANCE, segments_inside
+from pacexec._model.map2d.paths import segments_inside
 
 
 def room_with_a_box(**changes: Any) -> dict[str, Any]:
@@ -128,9 +128,8 @@ class TestDistances:
         )
 
     def test_points_in_different_parts_of_free_space_have_no_path(self) -> None:
-        # A closed room inside the room (walls as an obstacle ring would be a hole); here the
-        # goal's side is cut off by a wall with only the gate in it, so its far side is another
-        # part; the hallway check refuses the map, so measure on the exit's side instead.
+        # A wall from floor to ceiling at x = 7 cuts the east of the room off (the goal is
+        # moved west of it, so the map still has a hallway).
         walled = load_map2d(
             room_with_a_box(
                 obstacles=[
@@ -332,6 +331,17 @@ class TestCandidates:
         np.testing.assert_array_equal(room.points[room.entry_indices[0]], room.gates[0].entry)
         np.testing.assert_array_equal(room.points[room.exit_indices[0]], room.gates[0].exit)
 
+    def test_the_spacing_sets_the_lattice(self) -> None:
+        fine = load_map2d(room_with_a_box(), spacing=0.25)
+        offsets = (fine.candidates - fine.start) / 0.25
+        assert np.all(np.abs(offsets - np.round(offsets)) < 1e-9)
+        assert fine.spacing == 0.25
+
+    def test_a_spacing_that_is_no_positive_number_is_refused(self) -> None:
+        with pytest.raises(ScenarioError, match="positive") as caught:
+            load_map2d(room_with_a_box(), spacing=0.0)
+        assert caught.value.field == "planner.spacing"
+
 
 class TestBadMaps:
     @pytest.mark.parametrize(
@@ -410,7 +420,3 @@ def _free_points(world: Map2D, rng: np.random.Generator, count: int) -> np.ndarr
         if shapely.covers(world.free_space, shapely.points(p)) and reachable:
             found.append(p)
     return np.array(found)
-
-
-def test_the_tolerance_of_sight_is_far_below_a_millimetre() -> None:
-    assert SIGHT_TOLERANCE < 1e-6

@@ -91,6 +91,39 @@ def grid() -> np.ndarray:
     return np.linspace(world.x0, world.x_star, 21)
 
 
+class TestRoutesOverTwoGates:
+    def test_with_both_gates_open_the_route_takes_the_better_gap_or_the_hallway(
+        self, maps: dict[str, Map2D]
+    ) -> None:
+        world = maps["two_gates"]
+        q = world.candidates
+        best = np.minimum.reduce(
+            [world.pass_cost(q, "south"), world.pass_cost(q, "north"), world.detour_cost(q)]
+        )
+        np.testing.assert_allclose(world.route_cost(q, ["south", "north"]), best, rtol=1e-12)
+
+    def test_a_gate_found_closed_at_its_entry_leaves_the_route_through_the_other(
+        self, maps: dict[str, Map2D]
+    ) -> None:
+        world = maps["two_gates"]
+        south = world.gates[world.gate_index("south")]
+        onwards = world.route(south.entry, ["north"])
+        assert onwards.gates == (world.gate_index("north"),)
+        assert onwards.seconds < world.detour_cost(south.entry)[0]
+        length = float(np.sum(np.hypot(*np.diff(onwards.polyline, axis=0).T)))
+        assert length == pytest.approx(onwards.length, rel=1e-12)
+
+    def test_passing_one_gate_with_the_other_open_costs_no_more_than_with_it_closed(
+        self, maps: dict[str, Map2D]
+    ) -> None:
+        world = maps["two_gates"]
+        q = world.candidates
+        assert np.all(world.pass_cost(q, 0, [1]) <= world.pass_cost(q, 0) + 1e-12)
+        route = world.pass_route(world.start, "north")
+        assert route.seconds == pytest.approx(world.pass_cost(world.start, "north")[0], rel=1e-12)
+        assert route.gates == (world.gate_index("north"),)
+
+
 class TestCorridorDrawnIn2D:
     """Section 8's last paragraph: the default 1-D corridor, the same numbers."""
 
