@@ -87,7 +87,10 @@ class TestDistances:
     ) -> None:
         vertices = shapely.get_coordinates(room.free_space)
         rng = np.random.default_rng(7)
-        probes = _free_points(room, rng, 12)
+        # Points drawn at random, and key points (candidates, start, goal, entry, exit) whose
+        # distances come from the table built at load time.
+        keys = room.points[:: max(1, len(room.points) // 10)]
+        probes = np.vstack([_free_points(room, rng, 12), keys])
         nodes = np.vstack([vertices, probes])
         i, j = np.triu_indices(len(nodes), k=1)
         seen = segments_inside(room.graph.region, nodes[i], nodes[j])
@@ -95,6 +98,9 @@ class TestDistances:
         weights[i[seen], j[seen]] = np.hypot(*(nodes[i[seen]] - nodes[j[seen]]).T)
         brute = shortest_path(weights, method="D", directed=False)[len(vertices) :, len(vertices) :]
         np.testing.assert_allclose(room.distances(probes, probes), brute, rtol=1e-9, atol=1e-9)
+        np.testing.assert_allclose(
+            room.distances(probes, keys), brute[:, -len(keys) :], rtol=1e-9, atol=1e-9
+        )
 
     def test_random_pairs_keep_the_triangle_inequality(self, room: Map2D) -> None:
         rng = np.random.default_rng(11)
@@ -115,16 +121,18 @@ class TestDistances:
             assert length == pytest.approx(room.distance(a, b), rel=1e-12)
             assert segments_inside(room.graph.region, path[:-1], path[1:]).all()
 
-    def test_the_table_is_symmetric_and_agrees_with_point_queries(self, room: Map2D) -> None:
+    def test_the_table_is_symmetric_with_a_zero_diagonal(self, room: Map2D) -> None:
         np.testing.assert_array_equal(room.table, room.table.T)
-        picked = room.points[:: max(1, len(room.points) // 15)]
+        np.testing.assert_array_equal(np.diag(room.table), 0.0)
+
+    def test_a_point_off_the_key_points_is_measured_as_a_key_point_would_be(
+        self, room: Map2D
+    ) -> None:
+        # A hair away from a candidate, the graph's answer is the candidate's row of the table.
+        candidate = room.candidates[len(room.candidates) // 2]
+        nudged = candidate + np.array([1e-12, 0.0])
         np.testing.assert_allclose(
-            room.distances(picked, room.points), room.key_distances(picked), rtol=1e-12
-        )
-        # A point that is no key point is answered by the graph, the same way.
-        off_key = np.array([[2.3, 7.1]])
-        np.testing.assert_allclose(
-            room.key_distances(off_key), room.distances(off_key, room.points), rtol=1e-12
+            room.key_distances(nudged)[0], room.key_distances(candidate)[0], rtol=1e-9, atol=1e-9
         )
 
     def test_points_in_different_parts_of_free_space_have_no_path(self) -> None:

@@ -211,8 +211,15 @@ class Map2D:
         return out
 
     def distances(self, sources: ArrayLike, targets: ArrayLike) -> FloatArray:
-        """(N, M): d(p, q) in free space with every gate closed, inf where no path joins them."""
+        """(N, M): d(p, q) in free space with every gate closed, inf where no path joins them.
+
+        When every target is a key point the answer comes from the table (the sources' rows, or
+        one sweep for a source that is no key point), so it agrees with ``table`` to the bit.
+        """
         src, dst = _as_points(sources), _as_points(targets)
+        rows = [self._key_index.get((float(x), float(y))) for x, y in dst]
+        if all(row is not None for row in rows):
+            return self.key_distances(src)[:, [row for row in rows if row is not None]]
         graph = self.graph
         via_src, _ = min_plus(graph.sight_weights(src), graph.distances)
         via, _ = min_plus(via_src, graph.sight_weights(dst).T)
