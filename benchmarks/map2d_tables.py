@@ -101,17 +101,18 @@ def draw(world: Map2D, path: Path, title: str) -> Path:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=5, help="builds per map (best is shown)")
+    parser.add_argument("--spacing", type=float, default=0.5, help="lattice spacing [m]")
     parser.add_argument("--plot", type=Path, default=None, help="draw each map into this dir")
     parser.add_argument("maps", nargs="*", type=Path, help="map files (default: scenarios/maps)")
     args = parser.parse_args(argv)
     paths = args.maps or sorted(MAPS.glob("*.yaml"))
-    print(machine())
+    print(f"{machine()}; lattice spacing {args.spacing:g} m")
     header = f"{'map':<12} {'build [s]':>9} {'tables [s]':>10} {'cand':>5} {'obs':>5} {'K':>5}"
     print(f"{header} {'V':>5}")
     for path in paths:
         data = read_map(path)
-        world = load_map2d(data)
-        build = best_of(args.repeat, lambda data=data: load_map2d(data))
+        world = load_map2d(data, spacing=args.spacing)
+        build = best_of(args.repeat, lambda data=data: load_map2d(data, spacing=args.spacing))
         tables = best_of(args.repeat, lambda world=world: _tables(world.graph, world.points))
         print(
             f"{path.stem:<12} {build:>9.3f} {tables:>10.3f} {world.n_candidates:>5} "

@@ -2,6 +2,13 @@
 
 Pure numpy/scipy/shapely, no asyncio, no pydantic. A world over a 2-D map is built on
 :class:`Map2D`; belief updates and classification are the 1-D world's, per gate.
+
+- :func:`load_map2d` (a ``world2d:`` dict) or :func:`build_map2d` (a :class:`MapSpec`) builds
+  and checks a map once; bad maps raise :class:`~pacexec._errors.ScenarioError` naming the field.
+- :class:`Map2D` answers distances and polylines (``distance``, ``distances``, ``path``), costs
+  in seconds (``pass_cost``, ``detour_cost``, ``route_cost`` with a set of gates open), routes
+  with their polylines (``route``, ``route_to``, ``pass_route``), vision (``visible``,
+  ``noise``), and holds the candidates, the observations and the distance table.
 """
 
 from .model import POSITION_TOLERANCE as POSITION_TOLERANCE

@@ -503,9 +503,10 @@ def build_map2d(spec: MapSpec, *, spacing: float = DEFAULT_SPACING) -> Map2D:
 
 def _tables(graph: VisibilityGraph, keys: FloatArray) -> tuple[FloatArray, FloatArray]:
     """d(key, vertex) (K, V) and the key-to-key table (K, K), symmetric with a zero diagonal."""
-    to_vertices, _ = min_plus(graph.sight_weights(keys), graph.distances)
-    via, _ = min_plus(to_vertices, graph.sight_weights(keys).T)
-    table = np.minimum(via, graph.direct(keys, keys))
+    sight = graph.sight_weights(keys)
+    to_vertices, _ = min_plus(sight, graph.distances)
+    via, _ = min_plus(to_vertices, sight.T)
+    table = np.minimum(via, graph.direct_among(keys))
     # Sums taken in the other order differ in the last bit; one value per pair.
     table = np.minimum(table, table.T)
     np.fill_diagonal(table, 0.0)

@@ -123,14 +123,20 @@ def min_plus(left: FloatArray, right: FloatArray) -> tuple[FloatArray, IntArray]
         return best, np.where(np.isfinite(best), arg, -1).astype(np.intp)
     best = np.full((n, k), np.inf)
     arg = np.full(best.shape, -1, dtype=np.intp)
+    # Column by column, over the finite block only: a key point sees a few of the vertices,
+    # so most of left and right is inf and would only be added to be thrown away.
     for j in range(m):
-        column = left[:, j]
-        if not np.isfinite(column).any():
+        rows = np.flatnonzero(np.isfinite(left[:, j]))
+        cols = np.flatnonzero(np.isfinite(right[j]))
+        if len(rows) == 0 or len(cols) == 0:
             continue
-        candidate = column[:, None] + right[j][None, :]
-        better = candidate < best
-        best = np.where(better, candidate, best)
-        arg[better] = j
+        block = np.ix_(rows, cols)
+        candidate = left[rows, j][:, None] + right[j, cols][None, :]
+        current = best[block]
+        better = candidate < current
+        if better.any():
+            best[block] = np.where(better, candidate, current)
+            arg[block] = np.where(better, j, arg[block])
     return best, arg
 
 
@@ -184,6 +190,18 @@ class VisibilityGraph:
         p_idx, u_idx = p_idx[seen], u_idx[seen]
         weights[p_idx, u_idx] = np.hypot(*(points[p_idx] - self.vertices[u_idx]).T)
         return weights
+
+    def direct_among(self, points: FloatArray) -> FloatArray:
+        """:meth:`direct` of the points with themselves, each pair tested once: (K, K)."""
+        points = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+        i, k = np.triu_indices(len(points), k=1)
+        seen = segments_inside(self.region, points[i], points[k]) if len(i) else np.zeros(0, bool)
+        out = np.full((len(points), len(points)), np.inf)
+        length = np.hypot(*(points[i[seen]] - points[k[seen]]).T)
+        out[i[seen], k[seen]] = length
+        out[k[seen], i[seen]] = length
+        np.fill_diagonal(out, 0.0)
+        return out
 
     def direct(self, a: FloatArray, b: FloatArray) -> FloatArray:
         """|a_i b_k| where a_i sees b_k, else inf: (N, K)."""
