@@ -1,7 +1,8 @@
-# The gate behind a corner. The robot starts at the west end of a corridor along the bottom of
-# a block; a side corridor turns north at the block's south-east corner and ends at two
-# cabinets whose gap (0.9 m) is the gate into the room where the goal is. The hallway goes the
-# other way round the block: north along its west side and east along its top into the room.
+# The gate behind a corner. The robot starts in a corridor along the bottom of a block, 3 m
+# short of its corner; a side corridor turns north at the block's south-east corner and ends
+# at two cabinets whose gap (0.9 m) is the gate into the room where the goal is. The hallway
+# goes the other way round the block: back west, north along its west side and east along its
+# top into the room (about 31 m against 22 m through the gap).
 # Shows: every candidate lies beyond the corner (a point of the bottom corridor is either out of
 # range of the gate or cannot see up the side corridor), so every candidate's shortest path
 # from the start runs round that one corner, and under the strict consistency criterion the
@@ -13,7 +14,7 @@ world2d:
     - [[10.0, 0.0], [16.0, 0.0], [16.0, 15.5], [10.0, 15.5]]   # solid east of the side corridor
     - [[8.0, 15.0], [8.55, 15.0], [8.55, 15.5], [8.0, 15.5]]   # cabinet, west jamb
     - [[9.45, 15.0], [10.0, 15.0], [10.0, 15.5], [9.45, 15.5]] # cabinet, east jamb
-  start: [1.0, 1.0]
+  start: [5.0, 1.0]
   goal: [13.0, 18.0]
   gates:
     - name: cabinets

@@ -59,7 +59,9 @@ class TestShippedMaps:
         corner = maps["corner"]
         # The first bend of the path to any candidate is consistent with all of them.
         first_bend = corner.path(corner.start, corner.candidates[0])[1]
-        assert np.linalg.norm(first_bend - corner.start) > 5.0
+        block_corner = np.array([8.0, 2.0])  # the south-east corner of the block
+        radius = corner.spec.robot_width / 2
+        assert np.linalg.norm(first_bend - block_corner) == pytest.approx(radius, abs=1e-6)
         assert consistent(corner, first_bend, corner.candidates)
 
     def test_the_two_gates_candidates_form_two_clusters_with_nothing_consistent_between(
