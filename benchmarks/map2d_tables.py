@@ -28,7 +28,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from _common import machine, save_png
 
 from pacexec._model.map2d import Map2D, load_map2d
-from pacexec._model.map2d.model import _tables
+from pacexec._model.map2d.model import distance_tables
 
 MAPS = Path(__file__).resolve().parents[1] / "scenarios" / "maps"
 
@@ -113,7 +113,9 @@ def main(argv: list[str] | None = None) -> int:
         data = read_map(path)
         world = load_map2d(data, spacing=args.spacing)
         build = best_of(args.repeat, lambda data=data: load_map2d(data, spacing=args.spacing))
-        tables = best_of(args.repeat, lambda world=world: _tables(world.graph, world.points))
+        tables = best_of(
+            args.repeat, lambda world=world: distance_tables(world.graph, world.points)
+        )
         print(
             f"{path.stem:<12} {build:>9.3f} {tables:>10.3f} {world.n_candidates:>5} "
             f"{len(world.observations):>5} {len(world.points):>5} {len(world.graph.vertices):>5}"

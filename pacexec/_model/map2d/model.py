@@ -62,6 +62,7 @@ __all__ = [
     "Observations",
     "Route",
     "build_map2d",
+    "distance_tables",
     "load_map2d",
 ]
 
@@ -474,7 +475,7 @@ def build_map2d(spec: MapSpec, *, spacing: float = DEFAULT_SPACING) -> Map2D:
             f"vision.max_angle_deg = {spec.vision.max_angle_deg:g} of a gate in clear sight",
         )
     keys = np.vstack([candidates, start, goal, *(g.entry for g in gates), *(g.exit for g in gates)])
-    to_vertices, table = _tables(graph, keys)
+    to_vertices, table = distance_tables(graph, keys)
     key_index: dict[tuple[float, float], int] = {}
     for i, (x, y) in enumerate(keys):
         key_index.setdefault((float(x), float(y)), i)
@@ -501,7 +502,7 @@ def build_map2d(spec: MapSpec, *, spacing: float = DEFAULT_SPACING) -> Map2D:
     )
 
 
-def _tables(graph: VisibilityGraph, keys: FloatArray) -> tuple[FloatArray, FloatArray]:
+def distance_tables(graph: VisibilityGraph, keys: FloatArray) -> tuple[FloatArray, FloatArray]:
     """d(key, vertex) (K, V) and the key-to-key table (K, K), symmetric with a zero diagonal."""
     sight = graph.sight_weights(keys)
     to_vertices, _ = min_plus(sight, graph.distances)

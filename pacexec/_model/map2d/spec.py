@@ -3,7 +3,7 @@
 Nothing here computes geometry: these are frozen dataclasses of floats and tuples, checked only
 for what a field alone can get wrong (a number out of range, a point that is not two numbers).
 What needs the whole map (a polygon that crosses itself, a start inside a desk, a gate whose
-jambs touch nothing) is checked where the map is built, :class:`~.world.Map2D`. Every refusal is a
+jambs touch nothing) is checked where the map is built, :class:`~.model.Map2D`. Every refusal is a
 :class:`~pacexec._errors.ScenarioError` naming the dotted field, ``world2d.gates[1].jambs``.
 
 The prior of a gate's width is given as ``mu0`` or as ``p_passable`` (at most one of them); with
