@@ -20,9 +20,9 @@ What is measured, on one core (the process is pinned to one CPU where the OS all
 
 for grids of 21, 51, 101 points (``--full``: and 201) and K = 4, 8, 16 bins (``--full``: and
 32). The script also runs against code whose trees keep no alternatives
-(``PYTHONPATH=<old tree>``): the revised kernel is then skipped. Targets, at the default world (21
-points, K = 8): kernels >=
-1,000,000 evaluations/s and episode < 0.5 s. Exits 1 when a target is missed.
+(``PYTHONPATH=<old tree>``): the revised kernel is then skipped. Targets, at the default world
+(21 points, K = 8): kernels >= 1,000,000 evaluations/s and episode < 0.5 s. Exits 1 when a
+target is missed.
 
 The shipped predictor is loaded once, outside the timings. It also tabulates a bound of its
 predictions, with which a forest skips the predictions that the bound already decides; that
