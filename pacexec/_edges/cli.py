@@ -15,7 +15,9 @@ from __future__ import annotations
 import argparse
 import json
 import logging
+import signal
 import sys
+import threading
 import traceback
 from collections.abc import Callable, Sequence
 from importlib.metadata import PackageNotFoundError, version
@@ -418,6 +420,17 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = list(sys.argv[1:] if argv is None else argv)
     out = sys.stdout
     handler = SUBCOMMANDS.get(args[0]) if args else None
+    sigint = signal.getsignal(signal.SIGINT)
+    try:
+        return _dispatch(handler, args, out)
+    finally:
+        if threading.current_thread() is threading.main_thread():
+            signal.signal(signal.SIGINT, sigint)  # an interrupt ignored it (see _dispatch)
+
+
+def _dispatch(
+    handler: Callable[[Sequence[str], TextIO], int] | None, args: list[str], out: TextIO
+) -> int:
     try:
         if handler is not None:
             return handler(args[1:], out)
@@ -428,6 +441,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"{PROG}: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
     except KeyboardInterrupt:
+        # Stopping is under way: a second Ctrl-C (a terminal sends one per key press) must not
+        # cut short what is said and turn exit status 130 into a traceback or a death by signal.
+        if threading.current_thread() is threading.main_thread():
+            signal.signal(signal.SIGINT, signal.SIG_IGN)
         print(f"{PROG}: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
     except BrokenPipeError:  # `pacexec ... | head`

@@ -49,10 +49,18 @@ def run_sweep(
     finished = {r.key for r in results}
     pending = [t for t in wanted if (t.p, t.sample) not in finished]
     bar = Progress(len(wanted), len(wanted) - len(pending), progress)
-    for result in runner(spec, pending):
-        results.append(result)
-        if store is not None:
-            store.append(result)
-        bar.advance()
+    running = runner(spec, pending)
+    try:
+        for result in running:
+            results.append(result)
+            if store is not None:
+                store.append(result)
+            bar.advance()
+    finally:
+        # Interrupted between two results, a generator runner's own cleanup (its workers)
+        # runs now rather than whenever the generator is collected.
+        close = getattr(running, "close", None)
+        if close is not None:
+            close()
     points = aggregate(spec, results, optimal)
     return SweepRun(points, sorted(results, key=lambda r: r.key), len(finished), len(pending))

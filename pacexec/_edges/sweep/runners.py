@@ -7,6 +7,7 @@ independent and deterministic, so where they ran never shows in the aggregate.
 from __future__ import annotations
 
 import concurrent.futures
+import contextlib
 import multiprocessing
 import os
 import signal
@@ -97,17 +98,65 @@ def process_pool_runner(workers: int | None = None, *, batch: int | None = None)
             initializer=_pool_worker,
             initargs=(os.getpid(),),
         )
+        finished = False
         try:
-            futures = [
-                pool.submit(_run_batch, spec, tasks[i : i + size])
-                for i in range(0, len(tasks), size)
-            ]
+            # The workers are spawned by submit(): started with Ctrl-C ignored, a terminal's
+            # SIGINT to the process group cannot interrupt their imports (a traceback each).
+            with _sigint_ignored():
+                futures = [
+                    pool.submit(_run_batch, spec, tasks[i : i + size])
+                    for i in range(0, len(tasks), size)
+                ]
             for future in concurrent.futures.as_completed(futures):
                 yield from future.result()
+            finished = True
         finally:
-            pool.shutdown(wait=True, cancel_futures=True)
+            if finished:
+                pool.shutdown(wait=True)
+            else:
+                _abandon(pool)
 
     return runner
+
+
+@contextlib.contextmanager
+def _sigint_ignored() -> Iterator[None]:
+    """Ctrl-C ignored in this block (in the main thread; elsewhere signals never arrive)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
+#: How long [s] an abandoned pool's workers get to exit after SIGTERM before SIGKILL.
+ABANDON_GRACE = 2.0
+
+
+def _abandon(pool: concurrent.futures.ProcessPoolExecutor) -> None:
+    """End a pool now (an interrupt or an error): tasks cancelled, workers killed mid-task.
+
+    Waiting for the running batches could take minutes, and a second Ctrl-C arriving while
+    ``shutdown(wait=True)`` joins would leave the join to the interpreter's exit, which then
+    waits for the workers for good. So Ctrl-C is ignored while the pool is taken down, and
+    the workers are terminated rather than awaited: their results were not kept anyway.
+    """
+    with _sigint_ignored():
+        # A private attribute, read before shutdown() drops it: the only handle on the
+        # workers that ProcessPoolExecutor has (it offers no terminate()).
+        processes = list((getattr(pool, "_processes", None) or {}).values())
+        pool.shutdown(wait=False, cancel_futures=True)
+        for process in processes:
+            process.terminate()
+        for process in processes:
+            process.join(ABANDON_GRACE)
+            if process.is_alive():
+                process.kill()
+                process.join()
+        pool.shutdown(wait=True)  # the manager thread sees the workers gone and ends
 
 
 def _distributed() -> Any:

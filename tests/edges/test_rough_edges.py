@@ -1,0 +1,97 @@
+"""Rough edges of the command line and its files: each class pins one, and fails without its fix.
+
+The command line runs in-process except where a process must be signalled or a stream's
+encoding set.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from pacexec._edges.cli import main
+
+ROOT = Path(__file__).resolve().parents[2]
+TINY = ROOT / "scenarios" / "tiny.yaml"
+ENV = {**os.environ, "PYTHONPATH": str(ROOT)}
+
+
+def cli(capsys: pytest.CaptureFixture[str], *argv: str | Path) -> tuple[int, str, str]:
+    status = main([str(a) for a in argv])
+    captured = capsys.readouterr()
+    return status, captured.out, captured.err
+
+
+def refused(capsys: pytest.CaptureFixture[str], *argv: str | Path) -> str:
+    """The one line of a mistake: exit 2, nothing on stdout, no traceback."""
+    status, out, err = cli(capsys, *argv)
+    assert (status, out) == (2, ""), err
+    assert err.count("\n") == 1, err
+    assert err.startswith("pacexec: error: ")
+    return err.removeprefix("pacexec: error: ").rstrip("\n")
+
+
+def _children(parent: int) -> set[int]:
+    found = set()
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        if int(fields[1]) == parent and fields[0] != "Z":
+            found.add(int(stat.parent.name))
+    return found
+
+
+def _alive(pid: int) -> bool:
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except OSError:
+        return False
+    return state != "Z"
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
+class TestTwoCtrlCsDuringAPoolSweep:
+    """Two SIGINTs 50 ms apart to the process group (a terminal's) end a pool sweep at once."""
+
+    def test_the_sweep_exits_130_in_seconds_and_its_workers_are_gone(self, tmp_path: Path) -> None:
+        folder = tmp_path / "D"
+        argv = [sys.executable, "-m", "pacexec", "sweep", str(TINY), "--p", "0.5"]
+        proc = subprocess.Popen(
+            [*argv, "--samples", "64", "--workers", "2", "--out", str(folder)],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+            env=ENV,
+            start_new_session=True,
+        )
+        try:
+            deadline = time.monotonic() + 60.0
+            while not (folder / "results.jsonl").exists():  # the workers are at work
+                assert time.monotonic() < deadline, "the sweep did not start"
+                assert proc.poll() is None, proc.communicate()
+                time.sleep(0.1)
+            workers = _children(proc.pid)
+            os.killpg(proc.pid, signal.SIGINT)
+            time.sleep(0.05)
+            os.killpg(proc.pid, signal.SIGINT)
+            _, err = proc.communicate(timeout=20.0)
+        finally:
+            if proc.poll() is None:
+                os.killpg(proc.pid, signal.SIGKILL)
+                proc.wait()
+
+        assert proc.returncode == 130
+        assert "Traceback" not in err
+        assert err.strip().splitlines()[-1] == "pacexec: interrupted"
+        deadline = time.monotonic() + 5.0  # the resource tracker exits once its pipe closes
+        while any(_alive(pid) for pid in workers) and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert [pid for pid in workers if _alive(pid)] == []
