@@ -32,10 +32,15 @@ expected. Everything is checked before a mission starts:
 
 from __future__ import annotations
 
+import io
+import os
 import re
+import select
+import stat
+import sys
 from collections.abc import Hashable
 from pathlib import Path
-from typing import Any, Literal, Self
+from typing import Any, Literal, Self, TextIO
 
 import numpy as np
 import yaml
@@ -363,11 +368,16 @@ def parse_scenario(text: str, *, source: str | None = None) -> Scenario:
     return scenario
 
 
-def load_scenario(path: str | Path) -> Scenario:
-    """Read and validate a scenario file."""
+def load_scenario(path: str | Path, *, notices: TextIO | None = None) -> Scenario:
+    """Read and validate a scenario file.
+
+    At most :data:`MAX_DOCUMENT` characters (and one more, to know) are read, whatever the
+    file: ``/dev/zero`` or a huge file is refused after 100 kB, not read to the end. A named
+    pipe with no writer yet is said on ``notices`` (default stderr) before the wait for one.
+    """
     source = str(path)
     try:
-        text = Path(path).read_text(encoding="utf-8")
+        text = _read_bounded(Path(path), notices)
     except FileNotFoundError:
         raise ScenarioError("", "no such file", source=source) from None
     except IsADirectoryError:
@@ -376,7 +386,62 @@ def load_scenario(path: str | Path) -> Scenario:
         raise ScenarioError("", f"not UTF-8 text ({exc.reason})", source=source) from None
     except OSError as exc:
         raise ScenarioError("", f"cannot read: {exc.strerror}", source=source) from None
+    if len(text) > MAX_DOCUMENT:
+        raise ScenarioError(
+            "", f"more than {MAX_DOCUMENT:,} characters; expected at most {MAX_DOCUMENT:,}",
+            source=source,
+        )  # fmt: skip
     return parse_scenario(text, source=source)
+
+
+#: The bytes that surely hold more than :data:`MAX_DOCUMENT` characters (UTF-8: 1-4 a character).
+_MAX_BYTES = 4 * (MAX_DOCUMENT + 1)
+
+
+def _read_bounded(path: Path, notices: TextIO | None) -> str:
+    """The text of ``path``, or more than :data:`MAX_DOCUMENT` characters of it."""
+    if stat.S_ISFIFO(path.stat().st_mode):
+        data = _read_pipe(path, notices)
+    else:
+        with path.open("rb") as handle:
+            data = handle.read(_MAX_BYTES)
+    if len(data) >= _MAX_BYTES:
+        return "x" * (MAX_DOCUMENT + 1)  # too long: what it holds is never looked at
+    # What Path.read_text does (universal newlines), from the bytes read.
+    return io.TextIOWrapper(io.BytesIO(data), encoding="utf-8").read()
+
+
+def _read_pipe(path: Path, notices: TextIO | None) -> bytes:
+    """Up to ``_MAX_BYTES`` of a named pipe; one with no writer yet is said, then awaited.
+
+    Opened without blocking, a pipe reads end-of-file when it has no writer, and raises
+    BlockingIOError when it has one that has not written yet. The descriptor stays open while
+    waiting, so a writer that comes, writes and goes cannot lose its data.
+    """
+    descriptor = os.open(path, os.O_RDONLY | os.O_NONBLOCK)
+    try:
+        try:
+            first = os.read(descriptor, _MAX_BYTES)
+        except BlockingIOError:
+            first = None  # a writer, no data yet
+        if first == b"":
+            print(
+                f"pacexec: {path} is a pipe with no writer yet; waiting for one (Ctrl-C to stop)",
+                file=notices or sys.stderr,
+                flush=True,
+            )
+            # Readable once a writer has written or come and gone; Ctrl-C interrupts the wait.
+            select.select([descriptor], [], [])
+            first = os.read(descriptor, _MAX_BYTES)
+        os.set_blocking(descriptor, True)
+        chunks = [first or b""]
+        size = len(chunks[0])
+        while size < _MAX_BYTES and (chunk := os.read(descriptor, _MAX_BYTES - size)):
+            chunks.append(chunk)
+            size += len(chunk)
+        return b"".join(chunks)
+    finally:
+        os.close(descriptor)
 
 
 def _validate(document: dict[str, Any], *, source: str | None, strict: bool = False) -> Scenario:

@@ -95,3 +95,70 @@ class TestTwoCtrlCsDuringAPoolSweep:
         while any(_alive(pid) for pid in workers) and time.monotonic() < deadline:
             time.sleep(0.05)
         assert [pid for pid in workers if _alive(pid)] == []
+
+
+class TestTheScenarioIsReadOnlyToItsLimit:
+    """A scenario is read to 100,000 characters and one more: /dev/zero is refused at once."""
+
+    @pytest.mark.skipif(not Path("/dev/zero").exists(), reason="needs /dev/zero")
+    def test_dev_zero_is_refused_in_a_second(self, capsys: pytest.CaptureFixture[str]) -> None:
+        began = time.perf_counter()
+        line = refused(capsys, "/dev/zero")
+        assert time.perf_counter() - began < 1.0
+        assert line == "/dev/zero: more than 100,000 characters; expected at most 100,000"
+
+    @pytest.mark.skipif(not Path("/dev/zero").exists(), reason="needs /dev/zero")
+    def test_a_link_to_dev_zero_is_refused_too(
+        self, capsys: pytest.CaptureFixture[str], tmp_path: Path
+    ) -> None:
+        link = tmp_path / "zero.yaml"
+        link.symlink_to("/dev/zero")
+        assert "more than 100,000 characters" in refused(capsys, link)
+
+    def test_a_300_mb_file_is_not_read_whole(
+        self, capsys: pytest.CaptureFixture[str], tmp_path: Path
+    ) -> None:
+        big = tmp_path / "big.yaml"
+        with big.open("wb") as handle:
+            handle.truncate(300_000_000)  # sparse: no disk space, but read_text would read it all
+        began = time.perf_counter()
+        assert "more than 100,000 characters" in refused(capsys, big)
+        assert time.perf_counter() - began < 1.0
+
+    def test_a_document_at_the_limit_is_still_read(self, tmp_path: Path) -> None:
+        from pacexec import load_scenario
+
+        path = tmp_path / "long.yaml"
+        text = TINY.read_text()
+        path.write_text(text + "#" * (100_000 - len(text) - 1) + "\n")
+        assert load_scenario(path).world.x_star == 1.0
+
+
+@pytest.mark.skipif(not hasattr(os, "mkfifo"), reason="named pipes")
+class TestAPipeWithNoWriter:
+    """A named pipe as the scenario: its missing writer is said, then its text is read."""
+
+    def test_the_wait_is_said_and_the_scenario_runs_once_written(self, tmp_path: Path) -> None:
+        pipe = tmp_path / "scenario.yaml"
+        os.mkfifo(pipe)
+        proc = subprocess.Popen(
+            [sys.executable, "-m", "pacexec", str(pipe), "--json"],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+            env=ENV,
+        )
+        try:
+            assert proc.stderr is not None
+            line = proc.stderr.readline()  # blocks until the notice, which comes first
+            assert line == (
+                f"pacexec: {pipe} is a pipe with no writer yet; waiting for one (Ctrl-C to stop)\n"
+            )
+            pipe.write_text(TINY.read_text())
+            out, _ = proc.communicate(timeout=60.0)
+        finally:
+            if proc.poll() is None:
+                proc.kill()
+                proc.wait()
+        assert proc.returncode == 0
+        assert '"strategy": "hiding"' in out
