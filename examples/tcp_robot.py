@@ -239,7 +239,9 @@ class TcpRobot:
         """Match replies to requests; a reply that is not a JSON object breaks the link.
 
         Such a reply cannot be matched to its request, so every pending and later call fails
-        at once, saying why, rather than waiting out its deadline.
+        at once, saying why, rather than waiting out its deadline. Whatever else ends this
+        task (a bug, its cancellation by :meth:`aclose`), the link is marked broken too: no
+        call may wait for a reply that nobody is listening for.
         """
         try:
             while line := await self._reader.readline():
@@ -247,15 +249,24 @@ class TcpRobot:
                 if isinstance(reply, str):
                     raise ValueError(f"the robot server sent {reply}")
                 ident = reply.get("id")
-                waiting = self._pending.get(ident) if isinstance(ident, int) else None
+                # An id is an int and never a bool: JSON's true is not request 1.
+                waiting = self._pending.get(ident) if type(ident) is int else None
                 if waiting is not None and not waiting.done():
                     waiting.set_result(reply)
             self._lost = ConnectionResetError("the robot server closed the connection")
         except (ConnectionError, ValueError) as exc:
             self._lost = ConnectionResetError(f"the link to the robot broke: {exc}")
-        for waiting in self._pending.values():
-            if not waiting.done():
-                waiting.set_exception(self._lost)
+        except BaseException as exc:
+            self._lost = ConnectionResetError(
+                f"the link to the robot broke: its listener stopped ({type(exc).__name__})"
+            )
+            raise
+        finally:
+            if self._lost is None:  # pragma: no cover - every way out above sets it
+                self._lost = ConnectionResetError("the link to the robot broke")
+            for waiting in self._pending.values():
+                if not waiting.done():
+                    waiting.set_exception(self._lost)
 
 
 # -- the wire format: JSON objects, finite numbers ------------------------------------------
@@ -267,6 +278,8 @@ def _json_object(line: bytes) -> dict[str, Any] | str:
         document = json.loads(line)
     except ValueError as exc:
         return f"not JSON ({exc}): {line[:60]!r}"
+    except RecursionError:  # json's decoder recurses once per level of [[[...
+        return f"not JSON (nested too deeply): {line[:60]!r}"
     if not isinstance(document, dict):
         return f"not a JSON object: {line[:60]!r}"
     return document

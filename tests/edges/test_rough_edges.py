@@ -6,16 +6,20 @@ encoding set.
 
 from __future__ import annotations
 
+import asyncio
+import json
 import os
 import signal
 import subprocess
 import sys
 import time
 from pathlib import Path
+from typing import Any
 
 import pytest
 
 from pacexec._edges.cli import main
+from tests.edges.test_hostile import TCP, _with_fake_server
 
 ROOT = Path(__file__).resolve().parents[2]
 TINY = ROOT / "scenarios" / "tiny.yaml"
@@ -162,3 +166,54 @@ class TestAPipeWithNoWriter:
                 proc.wait()
         assert proc.returncode == 0
         assert '"strategy": "hiding"' in out
+
+
+class TestTheTcpExampleAgainstAHostilePeer:
+    """A reply nested too deeply breaks the link at once; a reply's ``"id": true`` is no id."""
+
+    def test_a_deeply_nested_reply_fails_every_call_at_once(self) -> None:
+        async def calls(robot: Any) -> list[str]:
+            said = []
+            for _ in range(2):
+                try:
+                    await asyncio.wait_for(robot.position(), 5.0)
+                except ConnectionResetError as exc:
+                    said.append(str(exc))
+            return said
+
+        began = time.monotonic()
+        said = asyncio.run(_with_fake_server(lambda _r: b"[" * 50_000 + b"\n", calls))
+        assert time.monotonic() - began < 2.0
+        assert len(said) == 2
+        assert said[0].startswith("the link to the robot broke: the robot server sent not JSON")
+        assert "nested too deeply" in said[0]
+
+    def test_the_server_rejects_a_deeply_nested_request_and_goes_on(self) -> None:
+        async def session() -> list[Any]:
+            async with TCP.RobotServer(TCP.WORLD, true_width=0.9, seed=0, drop_after=None) as s:
+                reader, writer = await asyncio.open_connection("127.0.0.1", s.port)
+                replies = []
+                for line in (b"[" * 50_000 + b"\n", b'{"id": 2, "op": "position"}\n'):
+                    writer.write(line)
+                    replies.append(json.loads(await reader.readline()))
+                writer.close()
+                await writer.wait_closed()
+                return replies
+
+        replies = asyncio.run(session())
+        assert replies[0]["id"] is None
+        assert replies[0]["error"].startswith("not JSON (nested too deeply)")
+        assert replies[1] == {"id": 2, "x": 0.0}
+
+    def test_a_reply_with_id_true_answers_no_request(self) -> None:
+        def true_id(_request: dict[str, Any]) -> bytes:
+            return b'{"id": true, "x": 5.0}\n'
+
+        async def call(robot: Any) -> str:
+            try:
+                await asyncio.wait_for(robot.position(), 0.3)
+            except TimeoutError:
+                return "no answer"
+            return "answered"
+
+        assert asyncio.run(_with_fake_server(true_id, call)) == "no answer"
