@@ -261,9 +261,12 @@ def _width_line(result: Any, scenario: Any) -> str:
     how = "given" if scenario.true_width is not None else "sampled from the prior"
     world = scenario.world
     truth = "passable" if result.true_width > world.robot_width else "impassable"
+    closed = ""
+    if result.true_width <= 0.0:  # the Gaussian prior can draw one (the model page)
+        closed = ": a width <= 0 drawn from the prior is a closed gate"
     return (
         f"true gate width {result.true_width:.3f} m ({how}; {truth} for a "
-        f"{world.robot_width:g} m robot)"
+        f"{world.robot_width:g} m robot{closed})"
     )
 
 
@@ -300,9 +303,13 @@ def _versus_sequential(result: Any, scenario: Any) -> str:
         return ""
     from .mission import run_mission_sync  # noqa: PLC0415
 
-    baseline = run_mission_sync(
-        scenario, strategy="sequential", clock="virtual", true_width=result.true_width
-    )
+    # A sampled width is sampled again from the same seed (the same width and noise) rather
+    # than given: the Gaussian prior can draw a width <= 0, a closed gate, which a given width
+    # may not be.
+    given = scenario.true_width
+    baseline = run_mission_sync(scenario, strategy="sequential", clock="virtual", true_width=given)
+    if baseline.true_width != result.true_width:  # pragma: no cover - Mission's sampling changed
+        raise AssertionError(f"sequential met width {baseline.true_width}, not {result.true_width}")
     saved = baseline.mission_time - result.mission_time
     return (
         f"  versus     sequential takes {baseline.mission_time:.2f} s on the same world: "

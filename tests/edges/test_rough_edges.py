@@ -217,3 +217,25 @@ class TestTheTcpExampleAgainstAHostilePeer:
             return "answered"
 
         assert asyncio.run(_with_fake_server(true_id, call)) == "no answer"
+
+
+class TestASampledWidthBelowZero:
+    """A width <= 0 drawn from the prior is a closed gate: the run and its versus line finish."""
+
+    def test_p010_with_seed_98_prints_its_versus_line_and_exits_0(
+        self, capsys: pytest.CaptureFixture[str]
+    ) -> None:
+        status, out, err = cli(capsys, ROOT / "scenarios" / "p010.yaml", "--seed", "98")
+
+        assert (status, err) == (0, "")
+        assert "true gate width -0.029 m (sampled from the prior; impassable" in out
+        assert "a width <= 0 drawn from the prior is a closed gate" in out
+        assert "  versus     sequential takes 98.40 s on the same world: hiding saved 7.45 s" in out
+
+    def test_the_versus_baseline_is_the_sequential_mission_of_the_same_seed(
+        self, capsys: pytest.CaptureFixture[str]
+    ) -> None:
+        p010 = ROOT / "scenarios" / "p010.yaml"
+        _, alone, _ = cli(capsys, p010, "--seed", "98", "--strategy", "sequential")
+
+        assert "  mission    98.40 s = motion 88.00" in alone
