@@ -239,3 +239,49 @@ class TestASampledWidthBelowZero:
         _, alone, _ = cli(capsys, p010, "--seed", "98", "--strategy", "sequential")
 
         assert "  mission    98.40 s = motion 88.00" in alone
+
+
+def _spec_with_data(path: Path | None) -> Any:
+    from pacexec import Scenario
+    from pacexec._edges.sweep import SweepSpec
+
+    scenario = Scenario.model_validate({"planner": {"data": None if path is None else str(path)}})
+    return SweepSpec(scenario, p_values=(0.5,), samples=1)
+
+
+class TestTheFingerprintSeesWhatDecidesResults:
+    """A store's fingerprint holds the data set's contents and the code, not a path."""
+
+    def test_one_data_path_with_other_contents_is_another_sweep(self, tmp_path: Path) -> None:
+        data = tmp_path / "data.npz"
+        data.write_bytes(b"one data set")
+        before = _spec_with_data(data).fingerprint()
+        data.write_bytes(b"another data set")
+
+        assert _spec_with_data(data).fingerprint() != before
+
+    def test_the_same_contents_at_another_path_is_the_same_sweep(self, tmp_path: Path) -> None:
+        (tmp_path / "a.npz").write_bytes(b"one data set")
+        (tmp_path / "b.npz").write_bytes(b"one data set")
+
+        first = _spec_with_data(tmp_path / "a.npz").fingerprint()
+        assert _spec_with_data(tmp_path / "b.npz").fingerprint() == first
+
+    def test_a_change_to_the_code_is_another_sweep(
+        self, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+    ) -> None:
+        from pacexec._edges.sweep import spec as sweep_spec
+
+        package = tmp_path / "pacexec"
+        (package / "_planning").mkdir(parents=True)
+        (package / "_planning" / "plan.py").write_text("K = 1\n")
+        monkeypatch.setattr(sweep_spec, "_PACKAGE", package)
+        sweep_spec.code_digest.cache_clear()
+        before = _spec_with_data(None).fingerprint()
+        (package / "_planning" / "plan.py").write_text("K = 2\n")
+        sweep_spec.code_digest.cache_clear()
+        try:
+            assert _spec_with_data(None).fingerprint() != before
+        finally:
+            monkeypatch.undo()
+            sweep_spec.code_digest.cache_clear()

@@ -36,12 +36,12 @@ aggregate is computed from results sorted by ``(p, sample)``, so it is the same 
 wherever and in whatever order they ran. With ``--out DIR`` each finished task is appended to
 ``DIR/results.jsonl`` as one whole line (flushed at once); a sweep started again with the same
 folder skips the tasks found there (resume), and refuses a folder that holds a sweep of other
-parameters (``DIR/sweep.json``: a digest of the scenario but its p, of the seed, the strategies
-and pacexec's version; every line carries it too, so a folder without ``sweep.json`` cannot
-adopt another sweep's rows). A last line torn by a crash is dropped and its task run again; a
-line that is not a record refuses the folder in one line (:mod:`.store`). More samples or other
-p values reuse what is there. The digest cannot
-see a change of pacexec's code within a version: after changing the planner, use a new folder.
+parameters (``DIR/sweep.json``: a digest of the scenario but its p, of the contents of its
+``planner.data``, of the seed, the strategies, pacexec's version and its code; every line
+carries it too, so a folder without ``sweep.json`` cannot adopt another sweep's rows). A last
+line torn by a crash is dropped and its task run again; a line that is not a record refuses the
+folder in one line (:mod:`.store`). More samples or other p values reuse what is there; a
+changed planner (any file of the package) or data set is another sweep.
 
 Modules, in the order a sweep uses them:
 

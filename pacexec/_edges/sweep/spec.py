@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 import math
 from dataclasses import dataclass
 from importlib.metadata import version
+from pathlib import Path
 
 from ..._errors import ScenarioError, excerpt
 from ..._executive import STRATEGY_NAMES
@@ -123,12 +125,18 @@ class SweepSpec:
     def fingerprint(self) -> str:
         """A digest of everything but p and N that decides a task's result (refuses a resume).
 
-        pacexec's version comes from the installed distribution's metadata, not from the
-        package root: nothing inside the package imports ``pacexec`` itself.
+        That is the scenario (its ``planner.data`` by the file's contents, not its path), the
+        seed, the strategies, pacexec's version and a digest of its code and shipped data
+        (:func:`code_digest`), so that a store cannot mix the results of two data sets or of
+        two builds of one version. pacexec's version comes from the installed distribution's
+        metadata, not from the package root: nothing inside the package imports ``pacexec``.
         """
+        data = self.scenario.planner.data
         document = {
             "format": RESULTS_FORMAT,
             "pacexec": version("pacexec"),
+            "code": code_digest(),
+            "data": None if data is None else _file_digest(Path(data)),
             "scenario": _neutral(self.scenario).model_dump(mode="json"),
             "seed": self.seed,
             "strategies": sorted(self.strategies),
@@ -138,7 +146,10 @@ class SweepSpec:
 
 
 def _neutral(scenario: Scenario) -> Scenario:
-    """The scenario without what a sweep does not use (p, seed, width, clock, strategy...)."""
+    """The scenario without what a sweep does not use (p, seed, width, clock, strategy...).
+
+    ``planner.data`` goes too: the fingerprint holds its contents' digest instead.
+    """
     return scenario.with_p_passable(0.5).model_copy(
         update={
             "seed": 0,
@@ -146,5 +157,37 @@ def _neutral(scenario: Scenario) -> Scenario:
             "clock": "virtual",
             "strategy": "parallel",
             "description": "",
+            "planner": scenario.planner.model_copy(update={"data": None}),
         }
     )
+
+
+#: The package's root folder: its code and its shipped data set.
+_PACKAGE = Path(__file__).resolve().parents[2]
+
+
+@functools.cache
+def code_digest() -> str:
+    """A digest of pacexec's code and shipped data (every file of the package but caches).
+
+    Read once a process (about 60 files, 0.4 MB): a change to the planner within one version
+    is another sweep.
+    """
+    digest = hashlib.sha256()
+    files = sorted(
+        path
+        for path in _PACKAGE.rglob("*")
+        if path.is_file() and "__pycache__" not in path.parts and path.suffix != ".pyc"
+    )
+    for path in files:
+        digest.update(path.relative_to(_PACKAGE).as_posix().encode() + b"\0")
+        digest.update(hashlib.sha256(path.read_bytes()).digest())
+    return digest.hexdigest()[:16]
+
+
+def _file_digest(path: Path) -> str:
+    """The digest of a file's contents (a data set, validated and bounded when loaded)."""
+    try:
+        return hashlib.sha256(path.read_bytes()).hexdigest()[:16]
+    except OSError as exc:
+        raise ScenarioError("planner.data", f"cannot read {path}: {exc.strerror}") from None
