@@ -394,6 +394,11 @@ def _learn(argv: Sequence[str], out: TextIO) -> int:
     args = parser.parse_args(argv)
     if args.workers is not None and args.workers < 1:
         raise UsageError(f"--workers: must be at least 1, got {args.workers}")
+    from .._planning.predictor import shipped_dataset_path  # noqa: PLC0415
+    from .outputs import check_output  # noqa: PLC0415
+
+    # Before the work (a full run takes long): a folder, a missing folder, a read-only place.
+    check_output("--out", args.out, inputs={"the shipped data set": shipped_dataset_path()})
     from .._planning.learn import learn_main  # noqa: PLC0415
 
     return learn_main(Path(args.out), quick=args.quick, workers=args.workers)

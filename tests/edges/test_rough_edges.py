@@ -285,3 +285,115 @@ class TestTheFingerprintSeesWhatDecidesResults:
         finally:
             monkeypatch.undo()
             sweep_spec.code_digest.cache_clear()
+
+
+def _small_sweep(*options: str | Path) -> list[str | Path]:
+    """A small sweep's command line; ``options`` last, so that they win."""
+    return ["sweep", TINY, "--p", "0.5", "--samples", "2", "--workers", "1", *options,
+            "--strategies", "parallel"]  # fmt: skip
+
+
+class TestTheStoreIsNeverAnOutput:
+    """--csv or --plot onto the store's sweep.json is refused; a store file that is a folder too."""
+
+    def test_the_csv_onto_sweep_json_is_refused_and_the_store_stays_usable(
+        self, capsys: pytest.CaptureFixture[str], tmp_path: Path
+    ) -> None:
+        store = tmp_path / "D"
+        assert cli(capsys, *_small_sweep("--out", store))[0] == 0
+        fingerprint = (store / "sweep.json").read_text()
+
+        line = refused(capsys, *_small_sweep("--out", store, "--csv", store / "sweep.json"))
+        header = store / "sweep.json"
+        assert line == f"--csv: {header} is the store's fingerprint; choose another file"
+        assert (store / "sweep.json").read_text() == fingerprint
+        assert cli(capsys, *_small_sweep("--out", store))[0] == 0
+
+    @pytest.mark.parametrize("name", ["results.jsonl", "sweep.json"])
+    def test_a_store_file_that_is_a_folder_is_one_line(
+        self, capsys: pytest.CaptureFixture[str], tmp_path: Path, name: str
+    ) -> None:
+        (tmp_path / "D" / name).mkdir(parents=True)
+
+        line = refused(capsys, *_small_sweep("--out", tmp_path / "D"))
+        assert line == (
+            f"--out: {tmp_path / 'D' / name} is a folder; expected the store's file (or none)"
+        )
+
+
+class TestAFullDiskDuringASweep:
+    """A store that cannot take a finished task: one line, exit 1, the store resumable."""
+
+    def test_it_is_one_line_and_a_resume_completes_the_sweep(
+        self, capsys: pytest.CaptureFixture[str], tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+    ) -> None:
+        from pacexec._edges.sweep import command, run_inline
+
+        store = tmp_path / "D"
+        results = store / "results.jsonl"
+        full = {"after": 1}  # the disk fills up after the first task
+
+        def filling(spec: Any, tasks: Any) -> Any:
+            for result in run_inline(spec, tasks):
+                yield result
+                full["after"] -= 1
+                if full["after"] == 0:
+                    kept = results.read_bytes()
+                    results.unlink()
+                    results.symlink_to("/dev/full")  # every write: No space left on device
+                    full["kept"] = kept  # type: ignore[assignment]
+
+        monkeypatch.setattr(command, "process_pool_runner", lambda _workers: filling)
+        status, out, err = cli(capsys, *_small_sweep("--out", store, "--samples", "3"))
+
+        assert (status, out) == (1, "")
+        assert err == (
+            f"pacexec sweep: cannot write {results}: No space left on device; the store keeps 1 "
+            "finished task: make room and run the same command to resume\n"
+        )
+        results.unlink()
+        results.write_bytes(full["kept"])  # type: ignore[arg-type]
+        monkeypatch.undo()
+        status, out, _ = cli(capsys, *_small_sweep("--out", store, "--samples", "3"))
+        assert status == 0
+        assert "(2 run, 1 resumed)" in out
+
+
+class TestLearnChecksItsOutputFirst:
+    """learn --out that cannot be written is refused before any work."""
+
+    @pytest.mark.parametrize(
+        ("target", "problem"),
+        [
+            ("folder", "is a folder, expected a file"),
+            ("missing/data.npz", "no such folder"),
+        ],
+    )
+    def test_a_bad_out_is_refused_at_once(
+        self,
+        capsys: pytest.CaptureFixture[str],
+        tmp_path: Path,
+        monkeypatch: pytest.MonkeyPatch,
+        target: str,
+        problem: str,
+    ) -> None:
+        from pacexec._planning import learn
+
+        (tmp_path / "folder").mkdir()
+        monkeypatch.setattr(learn, "learn", lambda *a, **k: pytest.fail("learned first"))
+        line = refused(capsys, "learn", "--quick", "--out", tmp_path / target)
+        assert line.startswith("--out: ")
+        assert problem in line
+
+    def test_the_shipped_data_set_is_refused(
+        self, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+    ) -> None:
+        from pacexec._planning import learn
+        from pacexec._planning.predictor import DataSet, shipped_dataset_path
+
+        # Never learn here: without the check, the shipped data set would be overwritten.
+        monkeypatch.setattr(learn, "learn", lambda *a, **k: pytest.fail("learned first"))
+        monkeypatch.setattr(DataSet, "save", lambda *a, **k: pytest.fail("saved"))
+        line = refused(capsys, "learn", "--quick", "--out", shipped_dataset_path())
+        shipped = shipped_dataset_path()
+        assert line == f"--out: {shipped} is the shipped data set; choose another file"

@@ -15,7 +15,7 @@ from .figure import plot_saving
 from .run import run_sweep
 from .runners import dask_runner, process_pool_runner
 from .spec import DEFAULT_P, STRATEGY_NAMES, SweepSpec, parse_p_range
-from .store import ResultStore
+from .store import ResultStore, StoreWriteError
 from .tables import format_table, write_csv
 
 __all__ = ["SWEEP_DESCRIPTION", "add_sweep_arguments", "sweep_command"]
@@ -100,6 +100,13 @@ def sweep_command(args: argparse.Namespace, out: TextIO) -> int:
         hint = " (finished tasks are kept: run the same command to resume)" if folder else ""
         print(f"pacexec sweep: interrupted{hint}", file=sys.stderr)
         raise
+    except StoreWriteError as exc:  # a full disk: the store holds whole records; say so, exit 1
+        print(
+            f"pacexec sweep: {exc}; the store keeps {exc.kept} finished "
+            f"task{'' if exc.kept == 1 else 's'}: make room and run the same command to resume",
+            file=sys.stderr,
+        )
+        return 1
     strategies = list(spec.strategies)
     # The files first: a reader that closes the pipe early (`| head`) must not cost them.
     failed = False  # an output that could not be written (a full disk): exit status 1
@@ -130,6 +137,7 @@ def _check_outputs(
         "the scenario": args.scenario,
         "planner.data": scenario.planner.data,
         "the store's results": None if folder is None else folder / "results.jsonl",
+        "the store's fingerprint": None if folder is None else folder / "sweep.json",
     }
     csv_path = None if args.csv is None else check_output("--csv", args.csv, inputs=inputs)
     inputs["the --csv file"] = csv_path

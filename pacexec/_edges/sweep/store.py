@@ -24,7 +24,20 @@ from ..._errors import ScenarioError, excerpt
 from .results import TaskResult
 from .spec import SweepSpec
 
-__all__ = ["ResultStore"]
+__all__ = ["ResultStore", "StoreWriteError"]
+
+
+class StoreWriteError(OSError):
+    """A finished task could not be added to the store (a full disk): the run ends there.
+
+    ``path`` is the store's file and ``kept`` the tasks it holds, all whole.
+    """
+
+    def __init__(self, path: Path, reason: str, kept: int) -> None:
+        super().__init__(f"cannot write {path}: {reason}")
+        self.path = path
+        self.reason = reason
+        self.kept = kept
 
 
 class ResultStore:
@@ -33,15 +46,24 @@ class ResultStore:
     def __init__(self, folder: Path, spec: SweepSpec) -> None:
         self.folder = folder
         self.path = folder / "results.jsonl"
-        header = folder / "sweep.json"
+        self.header = header = folder / "sweep.json"
         self.fingerprint = fingerprint = spec.fingerprint()
+        self._appended = 0
         if folder.exists() and not folder.is_dir():
             raise ScenarioError("--out", f"{folder} is not a folder")
+        for path in (self.path, header):
+            if path.exists() and not path.is_file():  # a folder, a FIFO: not the store's file
+                what = "a folder" if path.is_dir() else "not a regular file"
+                raise ScenarioError(
+                    "--out", f"{path} is {what}; expected the store's file (or none)"
+                )
         if header.exists():
             try:
                 stored = json.loads(header.read_text()).get("fingerprint")
             except (json.JSONDecodeError, AttributeError, UnicodeDecodeError):
                 stored = None
+            except OSError as exc:
+                raise ScenarioError("--out", f"cannot read {header}: {exc.strerror}") from None
             if stored != fingerprint:
                 raise ScenarioError(
                     "--out",
@@ -62,6 +84,8 @@ class ResultStore:
             data = self.path.read_bytes()
         except FileNotFoundError:
             return []
+        except OSError as exc:
+            raise ScenarioError("--out", f"cannot read {self.path}: {exc.strerror}") from None
         whole = data.rfind(b"\n") + 1  # the bytes up to the last newline
         if whole < len(data):
             try:
@@ -78,6 +102,7 @@ class ResultStore:
         for number, line in enumerate(data[:whole].splitlines(), start=1):
             result = self._record(number, line)
             results.setdefault(result.key, result)
+        self._appended = len(results)
         return list(results.values())
 
     def _record(self, number: int, line: bytes) -> TaskResult:
@@ -103,6 +128,11 @@ class ResultStore:
     def append(self, result: TaskResult) -> None:
         """Add one finished task: one whole line with this sweep's fingerprint, flushed at once."""
         document = {"spec": self.fingerprint, **json.loads(result.to_json())}
-        with self.path.open("a", encoding="utf-8") as handle:
-            handle.write(json.dumps(document, sort_keys=True) + "\n")
-            handle.flush()
+        try:
+            with self.path.open("a", encoding="utf-8") as handle:
+                handle.write(json.dumps(document, sort_keys=True) + "\n")
+                handle.flush()
+        except OSError as exc:
+            # What was written of this line is a torn last record: the next load drops it.
+            raise StoreWriteError(self.path, exc.strerror or str(exc), self._appended) from None
+        self._appended += 1
