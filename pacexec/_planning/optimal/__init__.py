@@ -108,10 +108,22 @@ Modules
 
 from __future__ import annotations
 
+from .policy import MAX_SOLVE_WORK as MAX_SOLVE_WORK
 from .policy import OptimalPolicy as OptimalPolicy
+from .policy import check_solvable as check_solvable
 from .policy import solve_optimal as solve_optimal
+from .policy import solve_work as solve_work
 from .reference import OptimalResult as OptimalResult
 from .reference import optimal_plan as optimal_plan
 from .resolution import Resolution as Resolution
 
-__all__ = ["OptimalPolicy", "OptimalResult", "Resolution", "optimal_plan", "solve_optimal"]
+__all__ = [
+    "MAX_SOLVE_WORK",
+    "OptimalPolicy",
+    "OptimalResult",
+    "Resolution",
+    "check_solvable",
+    "optimal_plan",
+    "solve_optimal",
+    "solve_work",
+]

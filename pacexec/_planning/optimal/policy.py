@@ -27,7 +27,13 @@ from ..settings import PlannerSettings
 from .precision import CAP_TOLERANCE, precision_nodes
 from .resolution import Resolution
 
-__all__ = ["OptimalPolicy", "solve_optimal"]
+__all__ = [
+    "MAX_SOLVE_WORK",
+    "OptimalPolicy",
+    "check_solvable",
+    "solve_optimal",
+    "solve_work",
+]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.intp]
@@ -38,6 +44,64 @@ _Q_CEIL = 1.0 - 2.0**-53
 #: Steps of the policy iteration of a table row whose look in place reads the row itself
 #: (:func:`_fixed_point`); it settles in a handful.
 _MAX_POLICY_STEPS = 100
+
+#: The narrowest root belief solved as given, relative to max(1 m, |W|): below it the means
+#: W + u sigma of the tables' nodes are not apart in floating point (a NaN from 1e-15 m). A
+#: narrower belief is solved at this width with its own u = (mu - W) / sigma (clipped to
+#: +-SIGMA_FLOOR_U, where Phi is 0 or 1 to the last bit), so its p is kept; a look's precision
+#: is then at most (1e-9 / s)^2 of the prior's, too little to tell such widths apart, and the
+#: cost moves by under 1e-8 relative (1e-8 m: 74.39999988 s, 1e-9 m: 74.40000048 s, limit 74.4).
+SIGMA_FLOOR = 1e-9
+SIGMA_FLOOR_U = 40.0
+#: The widest root belief solved [m]: its precision 1/sigma^2 must stay a normal float.
+SIGMA_CEILING = 1e100
+#: The most work (n_grid^2 x n_precision x n_u x n_quad) one solve may take: about 10 s here.
+MAX_SOLVE_WORK = 2e8
+#: Work done per second, about (the default world's 21 points: 0.3 s), for messages.
+WORK_PER_SECOND = 2e7
+
+
+def solve_work(n_grid: int, resolution: Resolution) -> float:
+    """The work of one solve: n_grid^2 x n_precision x n_u x n_quad (its time is linear in it)."""
+    r = resolution
+    return float(n_grid) ** 2 * r.n_precision * r.n_u * r.n_quad
+
+
+def check_solvable(n_grid: int, resolution: Resolution, belief: Belief | None = None) -> None:
+    """Raise ValueError if a solve would take too long (:data:`MAX_SOLVE_WORK`) or if
+    ``belief`` is wider than :data:`SIGMA_CEILING`.
+
+    The commands call it before they start; the API solves whatever it is asked to (a
+    convergence study solves at four times every resolution) but refuses a too wide belief.
+    """
+    work = solve_work(n_grid, resolution)
+    if work > MAX_SOLVE_WORK:
+        limit = math.isqrt(int(MAX_SOLVE_WORK / solve_work(1, resolution)))
+        raise ValueError(
+            f"the optimal reference on {n_grid} grid points takes n_grid^2 x n_precision x n_u "
+            f"x n_quad = {work:.3g} steps (about {work / WORK_PER_SECOND:.3g} s); expected at "
+            f"most {MAX_SOLVE_WORK:.3g} (n_grid <= {limit} at this resolution)"
+        )
+    if belief is not None:
+        _check_width(belief)
+
+
+def _check_width(belief: Belief) -> None:
+    if not belief.sigma <= SIGMA_CEILING:
+        raise ValueError(
+            f"the optimal reference needs a belief sigma of at most {SIGMA_CEILING:g} m; "
+            f"got {belief.sigma:g}"
+        )
+
+
+def _solvable_root(world: World, belief: Belief) -> Belief:
+    """``belief``, or the belief of the same u at :data:`SIGMA_FLOOR` if it is narrower."""
+    floor = SIGMA_FLOOR * max(1.0, abs(world.robot_width))
+    if belief.sigma >= floor:
+        return belief
+    u = (belief.mu - world.robot_width) / belief.sigma
+    u = min(max(u, -SIGMA_FLOOR_U), SIGMA_FLOOR_U)
+    return Belief(world.robot_width + u * floor, floor)
 
 
 def _fixed_point(ahead: FloatArray, constant: FloatArray, matrix: FloatArray) -> FloatArray:
@@ -85,6 +149,7 @@ class OptimalPolicy:
         "_grid",
         "_log_precision",
         "_noise",
+        "_root",
         "_tables",
         "belief",
         "reobserve",
@@ -105,8 +170,10 @@ class OptimalPolicy:
         check_belief(belief)
         self.settings = PlannerSettings() if settings is None else settings
         self.settings.check(world)  # the noise of every grid point must be a usable number
+        _check_width(belief)  # its precision 1/sigma^2 must be a number
         self.world = world
         self.belief = belief
+        self._root = _solvable_root(world, belief)
         self.resolution = resolution
         self.reobserve = reobserve
         self._grid: FloatArray = self.settings.grid(world)
@@ -116,7 +183,7 @@ class OptimalPolicy:
         self._gl_nodes: FloatArray = (nodes + 1.0) / 2.0
         self._gl_weights: FloatArray = weights / 2.0
         self._log_precision, self._caps = precision_nodes(
-            self._noise, 1.0 / belief.sigma**2, resolution, reobserve=reobserve
+            self._noise, 1.0 / self._root.sigma**2, resolution, reobserve=reobserve
         )
         self._tables: list[FloatArray] = [np.empty((0, 0))] * self._grid.size
         self._solve()
@@ -197,7 +264,11 @@ class OptimalPolicy:
         else:
             logp = np.clip(np.log(precision), nodes[0], nodes[-1])
             p0 = np.clip(np.searchsorted(nodes, logp) - 1, 0, nodes.size - 2)
-            fp = (logp - nodes[p0]) / (nodes[p0 + 1] - nodes[p0])
+            # Nodes one apart in log P can be equal in floating point when the prior is far
+            # more precise than any look (sigma0 of 1e-9 m): such a cell has no width to
+            # interpolate across (0 / 0), and its lower node is the value.
+            span = nodes[p0 + 1] - nodes[p0]
+            fp = np.divide(logp - nodes[p0], span, out=np.zeros(precision.shape), where=span > 0.0)
         k = self.world.k
         position = (np.clip(u, -k, k) + k) * ((n_u - 1) / (2.0 * k))
         i0 = np.clip(np.floor(position).astype(np.intp), 0, n_u - 2)
@@ -301,8 +372,8 @@ class OptimalPolicy:
         """
         origin = self.world.x0 if position is None else float(position)
         first = self.first_candidate(origin)
-        mu = np.array([self.belief.mu])
-        sigma = np.array([self.belief.sigma])
+        mu = np.array([self._root.mu])
+        sigma = np.array([self._root.sigma])
         return first, self._action_costs(origin, first, mu, sigma)[0]
 
     def first_index(self, position: float | None = None) -> int:
