@@ -397,3 +397,70 @@ class TestLearnChecksItsOutputFirst:
         line = refused(capsys, "learn", "--quick", "--out", shipped_dataset_path())
         shipped = shipped_dataset_path()
         assert line == f"--out: {shipped} is the shipped data set; choose another file"
+
+
+class TestTheOptimalReferenceAtTheEdges:
+    """A tiny sigma0 has a finite optimum; a huge one and a fine grid are refused in one line."""
+
+    @pytest.mark.parametrize("sigma0", [1e-9, 1e-12, 1e-15, 1e-300])
+    def test_a_tiny_sigma0_gives_a_finite_cost_between_its_bounds(self, sigma0: float) -> None:
+        from pacexec import World, optimal_plan
+
+        result = optimal_plan(World(sigma0=sigma0))
+
+        assert result.perfect_information_cost <= result.optimal_cost <= result.feasible_cost
+        assert result.error_estimate is not None
+        assert result.error_estimate < 1e-3
+
+    def test_sigma0_1e_minus_9_is_the_limit_of_narrow_priors(self) -> None:
+        from pacexec import World, optimal_plan
+
+        assert optimal_plan(World(sigma0=1e-9)).optimal_cost == pytest.approx(74.4, rel=1e-7)
+
+    def test_a_normal_prior_is_solved_as_before(self) -> None:
+        from pacexec import World, optimal_plan
+
+        assert optimal_plan(World(), estimate_error=False).optimal_cost == pytest.approx(
+            70.59430605582246, rel=1e-12
+        )
+
+    def test_sigma0_1e300_is_one_line(
+        self, capsys: pytest.CaptureFixture[str], tmp_path: Path
+    ) -> None:
+        path = tmp_path / "wide.yaml"
+        path.write_text("world:\n  sigma0: 1.0e300\n")
+
+        assert refused(capsys, "optimal", path).startswith(f"{path}: world")
+
+    def test_a_grid_too_fine_is_refused_before_any_work(
+        self, capsys: pytest.CaptureFixture[str], tmp_path: Path
+    ) -> None:
+        path = tmp_path / "fine.yaml"
+        path.write_text("planner:\n  n_grid: 401\n  n_bins: 1\n")
+        began = time.perf_counter()
+
+        line = refused(capsys, "optimal", path)
+        assert time.perf_counter() - began < 2.0
+        assert line.startswith(f"{path}: planner.n_grid: the optimal reference on 401 grid points")
+        assert "(n_grid <= 103 at this resolution)" in line
+
+    def test_a_resumed_sweep_does_not_compute_its_references_again(
+        self, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+    ) -> None:
+        from pacexec import Scenario
+        from pacexec._edges.sweep import SweepSpec, optimal_costs, run, run_inline, run_sweep
+
+        spec = SweepSpec(Scenario.from_yaml(TINY.read_text()), (0.3, 0.7), 1, strategies=("naive",))
+        calls: list[list[float]] = []
+        compute = optimal_costs
+
+        def counting(scenario: Any, p_values: Any) -> dict[float, float]:
+            calls.append(list(p_values))
+            return compute(scenario, p_values)
+
+        monkeypatch.setattr(run, "optimal_costs", counting)
+        first = run_sweep(spec, out=tmp_path, runner=run_inline)
+        again = run_sweep(spec, out=tmp_path, runner=run_inline)
+
+        assert calls == [[0.3, 0.7]]
+        assert [pt.optimal_cost for pt in again.points] == [pt.optimal_cost for pt in first.points]

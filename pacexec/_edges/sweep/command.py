@@ -8,6 +8,7 @@ from pathlib import Path
 from typing import TextIO
 
 from ..._errors import ScenarioError
+from ..optimal_summary import check_optimal
 from ..outputs import PLOT_FORMATS, check_output
 from ..plot import require_matplotlib
 from ..scenario import Scenario, load_scenario
@@ -78,6 +79,9 @@ def sweep_command(args: argparse.Namespace, out: TextIO) -> int:
         seed=args.seed,
         strategies=tuple(args.strategies),
     )
+    check_optimal(
+        scenario.world, scenario.planner, source=args.scenario
+    )  # the reference at every p, after the tasks
     if args.workers is not None and args.scheduler is not None:
         raise ScenarioError("--workers", "applies to the local pool; not with --scheduler")
     runner = (
@@ -138,6 +142,7 @@ def _check_outputs(
         "planner.data": scenario.planner.data,
         "the store's results": None if folder is None else folder / "results.jsonl",
         "the store's fingerprint": None if folder is None else folder / "sweep.json",
+        "the store's optimal references": None if folder is None else folder / "optimal.json",
     }
     csv_path = None if args.csv is None else check_output("--csv", args.csv, inputs=inputs)
     inputs["the --csv file"] = csv_path

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TextIO
 
-from .aggregation import SweepPoint, aggregate
+from .aggregation import SweepPoint, aggregate, optimal_costs
 from .progress import Progress
 from .results import TaskResult
 from .runners import TaskRunner, process_pool_runner
@@ -62,5 +62,22 @@ def run_sweep(
         close = getattr(running, "close", None)
         if close is not None:
             close()
+    if optimal is None:
+        optimal = _optimal_references(spec, store)
     points = aggregate(spec, results, optimal)
     return SweepRun(points, sorted(results, key=lambda r: r.key), len(finished), len(pending))
+
+
+def _optimal_references(spec: SweepSpec, store: ResultStore | None) -> dict[float, float]:
+    """The optimal reference at each p: those the store keeps, the others computed (and kept).
+
+    A reference costs 0.1-0.3 s a p on the default grid and more on finer ones: a resumed
+    sweep of 19 p values would otherwise spend that again on every resume.
+    """
+    kept = store.load_optimal() if store is not None else {}
+    missing = [p for p in spec.p_values if p not in kept]
+    if missing:
+        kept.update(optimal_costs(spec.scenario, missing))
+        if store is not None:
+            store.save_optimal(kept)
+    return {p: kept[p] for p in spec.p_values}

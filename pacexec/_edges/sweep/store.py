@@ -15,12 +15,14 @@ reader. Reading the store (:meth:`ResultStore.load`):
 
 from __future__ import annotations
 
+import contextlib
 import json
 import sys
 from pathlib import Path
 from typing import TextIO
 
 from ..._errors import ScenarioError, excerpt
+from ..outputs import AtomicOutput
 from .results import TaskResult
 from .spec import SweepSpec
 
@@ -47,6 +49,7 @@ class ResultStore:
         self.folder = folder
         self.path = folder / "results.jsonl"
         self.header = header = folder / "sweep.json"
+        self.optimal_path = folder / "optimal.json"
         self.fingerprint = fingerprint = spec.fingerprint()
         self._appended = 0
         if folder.exists() and not folder.is_dir():
@@ -124,6 +127,27 @@ class ResultStore:
                 f"{self.fingerprint}); choose another folder or delete it",
             )
         return result
+
+    def load_optimal(self) -> dict[float, float]:
+        """The optimal references this sweep's store keeps (``optimal.json``; p -> cost).
+
+        Kept under the fingerprint, which holds the code's digest: another build, another
+        scenario or data set recomputes them. An unreadable file is ignored (recomputed).
+        """
+        try:
+            document = json.loads(self.optimal_path.read_text())
+            if document.get("fingerprint") != self.fingerprint:
+                return {}
+            return {float(p): float(cost) for p, cost in document["costs"].items()}
+        except (OSError, ValueError, KeyError, TypeError, AttributeError):
+            return {}
+
+    def save_optimal(self, costs: dict[float, float]) -> None:
+        """Keep the optimal references (best effort: a failed write only costs a recomputation)."""
+        by_p = {repr(p): cost for p, cost in costs.items()}
+        document = {"fingerprint": self.fingerprint, "costs": by_p}
+        with contextlib.suppress(OSError), AtomicOutput(self.optimal_path) as handle:
+            handle.write(json.dumps(document, sort_keys=True) + "\n")
 
     def append(self, result: TaskResult) -> None:
         """Add one finished task: one whole line with this sweep's fingerprint, flushed at once."""
