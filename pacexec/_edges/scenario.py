@@ -183,6 +183,7 @@ def _limit_problems(scenario: Scenario) -> list[tuple[str, str]]:
         )
     if not world.t_obs <= MAX_SECONDS:
         problems.append(("world.t_obs", f"{limit}, got {world.t_obs!r}"))
+    problems.extend(_magnitude_problems(scenario))
     try:
         scenario.planner.check(world)
     except ValueError as exc:
@@ -210,6 +211,42 @@ def _limit_problems(scenario: Scenario) -> list[tuple[str, str]]:
                     "a call that hangs needs a deadline; give executive.call_timeout (it is null)",
                 )
             )
+    return problems
+
+
+#: The largest length or width [m] a scenario may give: the robot's answers (positions and
+#: measured widths, this and noise) must stay below the executive's 1e12 (``MAX_MAGNITUDE``).
+MAX_LENGTH = 1e11
+#: The highest v_max [m/s]: at 1e200 the predictor's features of a drive's time are NaN (the
+#: planner faults); 1e150 runs.
+MAX_SPEED = 1e150
+
+
+def _magnitude_problems(scenario: Scenario) -> list[tuple[str, str]]:
+    """Values a run is certain to refuse later (a fault): refused up front instead."""
+    world = scenario.world
+    lengths = {
+        "world.x0": world.x0,
+        "world.x_star": world.x_star,
+        "world.x_gate": world.x_gate,
+        "world.l_after": world.l_after,
+        "world.l_detour": world.l_detour,
+        "world.robot_width": world.robot_width,
+        "world.sigma0": world.sigma0,
+        "world.mu0": world.mu0,
+        "true_width": scenario.true_width,
+    }
+    problems = [
+        (
+            field,
+            f"expected at most {MAX_LENGTH:g} m in size (the robot's answers must stay below "
+            f"1e+12), got {value!r}",
+        )
+        for field, value in lengths.items()
+        if value is not None and not abs(value) <= MAX_LENGTH
+    ]
+    if not world.v_max <= MAX_SPEED:
+        problems.append(("world.v_max", f"expected at most {MAX_SPEED:g} m/s, got {world.v_max!r}"))
     return problems
 
 

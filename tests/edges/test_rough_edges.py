@@ -464,3 +464,34 @@ class TestTheOptimalReferenceAtTheEdges:
 
         assert calls == [[0.3, 0.7]]
         assert [pt.optimal_cost for pt in again.points] == [pt.optimal_cost for pt in first.points]
+
+
+class TestValuesCertainToFaultAreRefusedUpFront:
+    """A length, width or speed that the run would refuse mid-mission is refused at once."""
+
+    @pytest.mark.parametrize(
+        ("document", "field"),
+        [
+            ("true_width: 1.0e13", "true_width"),
+            ("world: {sigma0: 1.0e300}", "world.sigma0"),
+            ("world: {robot_width: 1.0e300}", "world.robot_width"),
+            ("world: {x0: -1.0e15, vision_a: 1.0e-27, v_max: 1.0e10}", "world.x0"),
+            ("world: {v_max: 1.0e200}", "world.v_max"),
+        ],
+    )
+    def test_it_is_one_line_naming_the_field(
+        self, capsys: pytest.CaptureFixture[str], tmp_path: Path, document: str, field: str
+    ) -> None:
+        path = tmp_path / "edge.yaml"
+        path.write_text(document + "\n")
+
+        assert refused(capsys, path).startswith(f"{path}: {field}: expected at most")
+
+    def test_the_true_width_option_is_checked_too(self, capsys: pytest.CaptureFixture[str]) -> None:
+        line = refused(capsys, TINY, "--true-width", "1e13")
+        assert line.startswith("true_width: expected at most 1e+11 m")
+
+    def test_large_but_sane_values_still_run(self) -> None:
+        from pacexec import parse_scenario
+
+        parse_scenario("world: {v_max: 1.0e10, sigma0: 1.0e6}\n")
