@@ -70,6 +70,11 @@ N_P_BINS = 10
 #: File name of the shipped data set inside the package's ``data`` folder.
 DEFAULT_DATASET = "improvement.npz"
 _ARRAYS = ("dc_ub", "sigma2", "p", "improvement")
+#: The most nodes a data set file may hold (the shipped one: about 21,000); checked against the
+#: sizes its archive declares before anything is decompressed.
+MAX_NODES = 2_000_000
+#: The most bytes the archive's members may expand to: every array as float64, and a header.
+_MAX_EXPANDED = len(_ARRAYS) * MAX_NODES * 8 + 1_000_000
 #: Cells per axis of the grid over which :meth:`KnnPredictor.prediction_bound` is tabulated.
 BOUND_CELLS = 48
 #: Relative margin of the bound's radii and values (covers rounding, far above it).
@@ -181,6 +186,7 @@ class DataSet:
         where = str(path)
         hint = "make one with `python -m pacexec learn --out FILE`"
         try:
+            _check_expanded_size(path, where)
             with np.load(path, allow_pickle=False) as npz:
                 contents = {name: npz[name] for name in npz.files}
         except FileNotFoundError:
@@ -211,6 +217,8 @@ class DataSet:
                 f"{where} is corrupt: the header says {header.get('n_nodes')!r} nodes, the "
                 f"arrays have shapes {[a.shape for a in arrays]}"
             )
+        if header.get("n_nodes") == 0:
+            raise DataSetError(f"{where} holds no nodes; {hint}")
         if expected is not None:
             want = json.loads(json.dumps(dict(expected)))  # tuples -> lists, as stored
             diff = sorted(k for k in set(want) | set(params) if want.get(k) != params.get(k))
@@ -222,6 +230,25 @@ class DataSet:
                     f"{where} was made with other parameters ({shown}); regenerate it: {hint}"
                 )
         return cls(arrays[0], arrays[1], arrays[2], arrays[3], params)
+
+
+def _check_expanded_size(path: Path | str, where: str) -> None:
+    """DataSetError if the archive's members would expand beyond :data:`MAX_NODES` nodes.
+
+    A few MB of zeros compress to 300 million elements (2.4 GB once read as float64). The zip
+    directory declares each member's size, and zipfile reads no more than that, so the check
+    costs nothing and bounds the memory of the load that follows.
+    """
+    try:
+        with zipfile.ZipFile(path) as archive:
+            expanded = sum(info.file_size for info in archive.infolist())
+    except zipfile.BadZipFile:
+        return  # np.load says what is wrong with it
+    if expanded > _MAX_EXPANDED:
+        raise DataSetError(
+            f"{where} expands to {expanded:,} bytes; expected at most {_MAX_EXPANDED:,} "
+            f"({MAX_NODES:,} nodes)"
+        )
 
 
 class KnnPredictor:
