@@ -495,3 +495,47 @@ class TestValuesCertainToFaultAreRefusedUpFront:
         from pacexec import parse_scenario
 
         parse_scenario("world: {v_max: 1.0e10, sigma0: 1.0e6}\n")
+
+
+class TestADataSetIsBoundedBeforeItIsRead:
+    """A data set that would expand beyond its bound is refused before decompressing; an empty
+    one names its file."""
+
+    def test_a_small_file_expanding_to_70_mb_is_refused_at_once(self, tmp_path: Path) -> None:
+        import zipfile
+
+        from pacexec import DataSetError
+        from pacexec._planning.predictor import DataSet
+
+        bomb = tmp_path / "bomb.npz"
+        zeros = bytes(1 << 20)
+        with (
+            zipfile.ZipFile(bomb, "w", zipfile.ZIP_DEFLATED) as archive,
+            archive.open("dc_ub.npy", "w", force_zip64=True) as member,
+        ):
+            for _ in range(70):
+                member.write(zeros)
+        assert bomb.stat().st_size < 1_000_000
+        began = time.perf_counter()
+
+        with pytest.raises(DataSetError, match=r"bomb\.npz expands to 73,400,320 bytes"):
+            DataSet.load(bomb)
+        assert time.perf_counter() - began < 0.5
+
+    def test_a_data_set_of_no_nodes_names_its_file(
+        self, capsys: pytest.CaptureFixture[str], tmp_path: Path
+    ) -> None:
+        import numpy as np
+
+        from pacexec._planning.learn_grid import DEFAULT_GRID
+        from pacexec._planning.predictor import DataSet
+
+        empty = tmp_path / "empty.npz"
+        DataSet(np.empty(0), np.empty(0), np.empty(0), np.empty(0), DEFAULT_GRID.to_dict()).save(
+            empty
+        )
+        scenario = tmp_path / "s.yaml"
+        scenario.write_text(f"planner:\n  data: {empty}\n")
+
+        line = refused(capsys, scenario)
+        assert line.startswith(f"{scenario}: planner.data: {empty} holds no nodes")
