@@ -18,7 +18,8 @@ expected. Everything is checked before a mission starts:
   :data:`MAX_DEPTH` levels of nesting; error lines quote at most the start of a long value;
 - unknown keys, at every level;
 - types, strictly: ``v_max: yes`` (a YAML boolean) or ``seed: "3"`` (a string) are wrong types,
-  not numbers; an integer is a fine float; ``1e-4`` is a number, as in YAML 1.2;
+  not numbers; an integer is a fine float; numbers are YAML 1.2's (``1e-4``, ``0o17``, ``+.5``),
+  and forms YAML 1.1 reads as other numbers (``017``, ``1:30``, ``0b1``) are refused;
 - ranges: speeds, lengths, widths and times positive (or non-negative) and finite,
   probabilities in their intervals, counts at least 1;
 - consistency: ``x0 < x_star <= x_gate``; ``mu0`` or ``p_passable``, not both; a fault that
@@ -40,7 +41,7 @@ import stat
 import sys
 from collections.abc import Hashable
 from pathlib import Path
-from typing import Any, Literal, Self, TextIO
+from typing import Any, Literal, NoReturn, Self, TextIO
 
 import numpy as np
 import yaml
@@ -298,9 +299,16 @@ class _Loader(yaml.SafeLoader):
             self._depth -= 1
 
 
+_MERGE_TAG = "tag:yaml.org,2002:merge"
+
+
 def _mapping_without_duplicates(loader: _Loader, node: yaml.MappingNode) -> dict[Any, Any]:
+    """A mapping whose own keys are distinct; merge keys (``<<: *base``) are merged first, so
+    that its own keys override the merged ones, as YAML says."""
     seen: set[Any] = set()
     for key_node, _value in node.value:
+        if key_node.tag == _MERGE_TAG:
+            continue
         key = loader.construct_object(key_node, deep=True)
         if not isinstance(key, Hashable):
             raise yaml.constructor.ConstructorError(
@@ -316,12 +324,69 @@ def _mapping_without_duplicates(loader: _Loader, node: yaml.MappingNode) -> dict
 
 
 _Loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _mapping_without_duplicates)
-# YAML 1.1 reads 1e-4 (an exponent without a dot) as a string; YAML 1.2 and people read a number.
+
+# Numbers are read as YAML 1.2 reads them (PyYAML reads YAML 1.1). The forms whose meaning
+# differs between the two are refused rather than read one way: a leading zero (017: octal 15
+# in 1.1, 17 in 1.2), base 60 (1:30: 90 in 1.1, a string in 1.2) and 0b1 (1 in 1.1, a string
+# in 1.2). 1.2's own forms read as 1.2 says: 0o17 (15), 0x1f, +.5, 1e-4 (an exponent without
+# a dot, a string in 1.1). Digit groups (1_000) stay numbers, as in 1.1. Booleans are 1.1's
+# (yes, no, on, off too): no field takes a boolean, so every one is refused as a wrong type.
+_INT_TAG = "tag:yaml.org,2002:int"
+_FLOAT_TAG = "tag:yaml.org,2002:float"
+_AMBIGUOUS_TAG = "tag:pacexec,2026:ambiguous-number"
+_Loader.yaml_implicit_resolvers = {
+    first: [(tag, regexp) for tag, regexp in resolvers if tag not in (_INT_TAG, _FLOAT_TAG)]
+    for first, resolvers in yaml.SafeLoader.yaml_implicit_resolvers.items()
+}
+_NUMBER_START = list("-+0123456789.")
 _Loader.add_implicit_resolver(
-    "tag:yaml.org,2002:float",
-    re.compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"),
-    list("-+0123456789"),
+    _AMBIGUOUS_TAG,
+    re.compile(
+        r"^(?:[-+]?0[0-9_]+|[-+]?0b[0-1_]+|[-+]?[0-9][0-9_]*(?::[0-5]?[0-9])+(?:\.[0-9_]*)?)$"
+    ),
+    _NUMBER_START,
 )
+_Loader.add_implicit_resolver(
+    _INT_TAG,
+    re.compile(r"^(?:[-+]?(?:0|[1-9][0-9_]*)|[-+]?0o[0-7_]+|[-+]?0x[0-9a-fA-F_]+)$"),
+    _NUMBER_START,
+)
+_Loader.add_implicit_resolver(
+    _FLOAT_TAG,
+    re.compile(
+        r"""^(?:[-+]?(?:[0-9][0-9_]*\.[0-9_]*|\.[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)?
+        |[-+]?[0-9][0-9_]*[eE][-+]?[0-9]+
+        |[-+]?\.(?:inf|Inf|INF)
+        |\.(?:nan|NaN|NAN))$""",
+        re.VERBOSE,
+    ),
+    _NUMBER_START,
+)
+
+
+def _ambiguous_number(loader: _Loader, node: yaml.ScalarNode) -> NoReturn:
+    value = loader.construct_scalar(node)
+    raise yaml.constructor.ConstructorError(
+        None, None,
+        f"{value!r} means one number in YAML 1.1 and another (or a string) in YAML 1.2, which "
+        "scenarios follow; write it plainly (17 rather than 017, 0o17 for octal, 90 rather "
+        "than 1:30, 1 rather than 0b1), or quote a string",
+        node.start_mark,
+    )  # fmt: skip
+
+
+def _octal_int(loader: _Loader, node: yaml.ScalarNode) -> int:
+    """An int, with 1.2's 0o17 (PyYAML's 1.1 constructor reads 0o17 only by luck of int())."""
+    value = str(loader.construct_scalar(node)).replace("_", "")
+    sign = -1 if value.startswith("-") else 1
+    digits = value.lstrip("-+")
+    if digits.startswith("0o"):
+        return sign * int(digits[2:], 8)
+    return int(loader.construct_yaml_int(node))
+
+
+_Loader.add_constructor(_AMBIGUOUS_TAG, _ambiguous_number)
+_Loader.add_constructor(_INT_TAG, _octal_int)
 
 
 def _load_yaml(text: str) -> Any:

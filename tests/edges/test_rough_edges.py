@@ -539,3 +539,37 @@ class TestADataSetIsBoundedBeforeItIsRead:
 
         line = refused(capsys, scenario)
         assert line.startswith(f"{scenario}: planner.data: {empty} holds no nodes")
+
+
+class TestNumbersAreReadAsYaml12:
+    """YAML 1.2 numbers are read as 1.2 says; forms 1.1 reads otherwise are refused, not guessed."""
+
+    @pytest.mark.parametrize("text", ["017", "1:30", "0b1"])
+    def test_a_form_read_otherwise_by_yaml_11_is_refused(
+        self, capsys: pytest.CaptureFixture[str], tmp_path: Path, text: str
+    ) -> None:
+        path = tmp_path / "s.yaml"
+        path.write_text(f"seed: {text}\n")
+
+        line = refused(capsys, path)
+        assert line.startswith(f"{path}: line 1, column 7: '{text}' means one number in YAML 1.1")
+
+    @pytest.mark.parametrize(
+        ("text", "value"), [("0o17", 15), ("17", 17), ("0x11", 17), ("1_000", 1000)]
+    )
+    def test_yaml_12_integers_are_read(self, text: str, value: int) -> None:
+        from pacexec import parse_scenario
+
+        assert parse_scenario(f"seed: {text}\n").seed == value
+
+    @pytest.mark.parametrize(("text", "value"), [("+.5", 0.5), ("1e-4", 1e-4), (".5", 0.5)])
+    def test_yaml_12_floats_are_read(self, text: str, value: float) -> None:
+        from pacexec import parse_scenario
+
+        assert parse_scenario(f"world: {{t_obs: {text}}}\n").world.t_obs == value
+
+    def test_a_merge_key_merges_and_own_keys_win(self) -> None:
+        from pacexec import parse_scenario
+
+        scenario = parse_scenario("world:\n  <<: {t_obs: 1.0, v_max: 2.0}\n  v_max: 3.0\n")
+        assert (scenario.world.t_obs, scenario.world.v_max) == (1.0, 3.0)
