@@ -432,6 +432,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line with ``argv`` (default: ``sys.argv[1:]``); return the exit status."""
     args = list(sys.argv[1:] if argv is None else argv)
     out = sys.stdout
+    # A strict encoding (PYTHONIOENCODING=ascii, a C locale) must not turn a non-ASCII file
+    # name into a traceback after the mission ran: what cannot be encoded is escaped.
+    for stream in (sys.stdout, sys.stderr):
+        reconfigure = getattr(stream, "reconfigure", None)
+        if reconfigure is not None:
+            reconfigure(errors="backslashreplace")
     handler = SUBCOMMANDS.get(args[0]) if args else None
     sigint = signal.getsignal(signal.SIGINT)
     try:

@@ -573,3 +573,22 @@ class TestNumbersAreReadAsYaml12:
 
         scenario = parse_scenario("world:\n  <<: {t_obs: 1.0, v_max: 2.0}\n  v_max: 3.0\n")
         assert (scenario.world.t_obs, scenario.world.v_max) == (1.0, 3.0)
+
+
+class TestAStrictOutputEncoding:
+    """With an ASCII stdout, a non-ASCII file name is escaped, not a traceback."""
+
+    def test_the_summary_is_printed_with_the_name_escaped(self, tmp_path: Path) -> None:
+        scenario = tmp_path / "sc\u00e9nario.yaml"
+        scenario.write_text(TINY.read_text())
+        done = subprocess.run(
+            [sys.executable, "-m", "pacexec", str(scenario), "--strategy", "naive"],
+            capture_output=True,
+            env={**ENV, "PYTHONIOENCODING": "ascii"},
+            timeout=120,
+            check=False,
+        )
+
+        assert done.returncode == 0, done.stderr
+        assert b"Traceback" not in done.stderr
+        assert b"sc\\xe9nario.yaml: strategy naive" in done.stdout
