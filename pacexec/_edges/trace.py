@@ -27,7 +27,7 @@ import math
 from collections.abc import Callable, Mapping
 from pathlib import Path
 from types import TracebackType
-from typing import Any, Protocol, Self
+from typing import Any, Generic, Protocol, Self, TypeVar
 
 import structlog
 from structlog.typing import EventDict, Processor, WrappedLogger
@@ -202,8 +202,15 @@ _RENDER_JSON = structlog.processors.JSONRenderer(
 )
 
 
-class Trace:
+SinkT = TypeVar("SinkT", bound=TraceSink)
+
+
+class Trace(Generic[SinkT]):
     """A structured trace of one or more missions: an event sink of the executive.
+
+    It is generic in its sink, so ``Trace.in_memory().sink`` is typed a :class:`MemorySink`
+    and its ``events`` (the events as dicts) and ``lines`` read back without a cast; a trace
+    file reads back with :func:`read_trace`.
 
     It has the one method of :class:`~pacexec.EventSink` (:meth:`event`), so the executive
     needs to know nothing else of it; :meth:`with_clock` is how it learns the mission time.
@@ -215,7 +222,7 @@ class Trace:
 
     def __init__(
         self,
-        sink: TraceSink,
+        sink: SinkT,
         *,
         clock: Callable[[], float] | None = None,
         **context: Any,
@@ -232,16 +239,17 @@ class Trace:
             cache_logger_on_first_use=False,
         ).bind(**self._context)
 
-    @classmethod
-    def in_memory(cls, **context: Any) -> Trace:
-        """A trace kept in a :class:`MemorySink` (``trace.sink.lines``, ``.events``)."""
-        return cls(MemorySink(), **context)
+    @staticmethod
+    def in_memory(**context: Any) -> Trace[MemorySink]:
+        """A trace kept in a :class:`MemorySink`: read it back as ``trace.sink.events``
+        (dicts) or ``trace.sink.lines`` (the JSON lines)."""
+        return Trace(MemorySink(), **context)
 
-    def bind(self, **context: Any) -> Trace:
+    def bind(self, **context: Any) -> Trace[SinkT]:
         """A trace to the same sink with more context on every event."""
         return Trace(self.sink, clock=self._clock, **{**self._context, **context})
 
-    def with_clock(self, clock: Callable[[], float]) -> Trace:
+    def with_clock(self, clock: Callable[[], float]) -> Trace[SinkT]:
         """A trace to the same sink stamping ``t`` from ``clock``."""
         return Trace(self.sink, clock=clock, **self._context)
 

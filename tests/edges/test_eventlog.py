@@ -64,7 +64,7 @@ class TestLoggingSink:
             mission(Tee(trace, LoggingSink()))
 
         logged = [r.pacexec_event for r in caplog.records]  # type: ignore[attr-defined]
-        assert logged == trace.sink.events  # type: ignore[attr-defined]
+        assert logged == trace.sink.events  # typed: Trace.in_memory() is a Trace[MemorySink]
 
 
 class TestDescribe:

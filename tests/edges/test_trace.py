@@ -6,6 +6,7 @@ import asyncio
 import json
 import math
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -39,7 +40,7 @@ WHOLE_TRACE = (
 )  # fmt: skip
 
 
-def short_mission(trace: Trace) -> None:
+def short_mission(trace: Trace[Any]) -> None:
     async def main() -> None:
         robot = SimulatedRobot(WORLD, true_width=0.5, rng=np.random.default_rng(0), position=9.0)
         planner = ScriptedPlanner([[report(0, (), 10.0, cycle_time=0.25, c_fp=40.0)]])
