@@ -592,3 +592,26 @@ class TestAStrictOutputEncoding:
         assert done.returncode == 0, done.stderr
         assert b"Traceback" not in done.stderr
         assert b"sc\\xe9nario.yaml: strategy naive" in done.stdout
+
+
+class TestTheCsvColumnsSayWhatTheyHold:
+    """The stratified mean, which the table prints, is {s}_stratified_mean; the plain one too."""
+
+    def test_the_stratified_column_is_the_printed_mean(
+        self, capsys: pytest.CaptureFixture[str], tmp_path: Path
+    ) -> None:
+        import csv
+
+        table = tmp_path / "t.csv"
+        argv = ["sweep", TINY, "--p", "0.5", "--samples", "12", "--workers", "1", "--csv", table,
+                "--strategies", "naive"]  # fmt: skip
+        status, out, _ = cli(capsys, *argv)
+        assert status == 0
+        with table.open() as handle:
+            [row] = list(csv.DictReader(handle))
+
+        assert "naive_mean" not in row
+        assert "naive_cv_mean" not in row
+        printed = out.splitlines()[3].split()[2]  # p, optimal, then naive's mean
+        assert f"{float(row['naive_stratified_mean']):.2f}" == printed
+        assert float(row["naive_plain_mean"]) > 0.0

@@ -14,16 +14,17 @@ __all__ = ["format_table", "write_csv"]
 
 
 def write_csv(points: Sequence[SweepPoint], strategies: Sequence[str], path: Path) -> None:
-    """One row per p: per strategy the plain mean and its 95% CI half-width, the stratified
-    mean (:attr:`SweepPoint.controlled`) and its half-width, and the ratio to the optimal
+    """One row per p (the README lists the columns): per strategy the stratified mean mission
+    time (:attr:`SweepPoint.controlled`, what the tables print and the ratio divides) and its
+    95% CI half-width, the plain mean and its half-width, and the ratio to the optimal
     reference with its half-width (``nan`` when a stratum has no world); then the paired saving
     (sequential - parallel), the faults and the worlds in each stratum; then per strategy the
     mean idle time and its half-width, and per strategy but sequential the paired saving over
     sequential and its half-width (when sequential ran)."""
     header = ["p", "samples", "optimal_cost"]
     for s in strategies:
-        header += [f"{s}_mean", f"{s}_ci95", f"{s}_cv_mean", f"{s}_cv_ci95"]
-        header += [f"{s}_ratio", f"{s}_ratio_ci95"]
+        header += [f"{s}_stratified_mean", f"{s}_stratified_ci95"]
+        header += [f"{s}_plain_mean", f"{s}_plain_ci95", f"{s}_ratio", f"{s}_ratio_ci95"]
     header += ["saved_mean", "saved_ci95", "faults", *(f"n_{name}" for name in STRATA)]
     for s in strategies:
         header += [f"{s}_idle", f"{s}_idle_ci95"]
@@ -37,8 +38,8 @@ def write_csv(points: Sequence[SweepPoint], strategies: Sequence[str], path: Pat
             row: list[object] = [f"{pt.p:g}", pt.n, f"{pt.optimal_cost:.6f}"]
             for s in strategies:
                 m, c, r = pt.mission_time[s], pt.controlled[s], pt.ratio_to_optimal(s)
-                row += [f"{m.mean:.6f}", f"{m.half_width:.6f}", f"{c.mean:.6f}"]
-                row += [f"{c.half_width:.6f}", f"{r.mean:.6f}", f"{r.half_width:.6f}"]
+                row += [f"{c.mean:.6f}", f"{c.half_width:.6f}", f"{m.mean:.6f}"]
+                row += [f"{m.half_width:.6f}", f"{r.mean:.6f}", f"{r.half_width:.6f}"]
             saved = pt.saved
             row += [f"{saved.mean:.6f}", f"{saved.half_width:.6f}"] if saved else ["", ""]
             row.append(pt.faults)
