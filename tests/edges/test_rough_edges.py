@@ -603,7 +603,8 @@ class TestTheCsvColumnsSayWhatTheyHold:
         import csv
 
         table = tmp_path / "t.csv"
-        argv = ["sweep", TINY, "--p", "0.5", "--samples", "12", "--workers", "1", "--csv", table,
+        argv: list[str | Path] = ["sweep", TINY, "--p", "0.5", "--samples", "12", "--workers", "1",
+                "--csv", table,
                 "--strategies", "naive"]  # fmt: skip
         status, out, _ = cli(capsys, *argv)
         assert status == 0
