@@ -64,11 +64,17 @@ def fault_cost(mission: Mission, result: MissionResult) -> FaultCost | None:
     return FaultCost(injections, result, run(baseline.run(), clock="virtual"))
 
 
+#: The call numbers the fault line lists per call before it says how many there were.
+SHOWN_CALLS = 5
+
+
 def _what(injections: Sequence[Injection]) -> str:
     parts: list[str] = []
     for call in dict.fromkeys(i.call for i in injections):
         of_call = [i for i in injections if i.call == call]
-        numbers = ", ".join(f"#{i.n}" for i in of_call)
+        numbers = ", ".join(f"#{i.n}" for i in of_call[:SHOWN_CALLS])
+        if len(of_call) > SHOWN_CALLS:  # a rule of every call: hundreds of numbers
+            numbers += f", ... ({len(of_call)} calls)"
         effects = "/".join(dict.fromkeys(i.effect for i in of_call))
         parts.append(f"{call} {numbers} {effects}")
     return "; ".join(parts)

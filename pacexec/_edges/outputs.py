@@ -67,7 +67,10 @@ def check_output(
         os.close(handle)
         os.unlink(probe)
     except OSError as exc:
-        raise ScenarioError(option, f"cannot write in {folder}: {exc.strerror}") from None
+        # /proc answers "No such file" to a new file: say it is the folder that refuses.
+        raise ScenarioError(
+            option, f"cannot write {path}: {folder} takes no new file ({exc.strerror})"
+        ) from None
     return path
 
 

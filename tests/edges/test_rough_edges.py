@@ -616,3 +616,43 @@ class TestTheCsvColumnsSayWhatTheyHold:
         printed = out.splitlines()[3].split()[2]  # p, optimal, then naive's mean
         assert f"{float(row['naive_stratified_mean']):.2f}" == printed
         assert float(row["naive_plain_mean"]) > 0.0
+
+
+class TestSmallOnes:
+    """--p with inf, two p that print alike, --csv /dev/full, --trace in /proc, the fault line."""
+
+    def test_a_range_to_inf_is_one_line(self, capsys: pytest.CaptureFixture[str]) -> None:
+        line = refused(capsys, *_small_sweep("--p", "0.1:inf:0.1"))
+        assert line.startswith("--p: expected start:stop:step")
+
+    def test_two_p_values_that_print_alike_are_refused(
+        self, capsys: pytest.CaptureFixture[str]
+    ) -> None:
+        line = refused(capsys, *_small_sweep("--p", "0.1,0.1000000000000001"))
+        assert line == (
+            "--p: 0.1 and 0.1000000000000001 both print as 0.1; expected p values that differ "
+            "in their first 6 digits"
+        )
+
+    @pytest.mark.skipif(not Path("/dev/full").exists(), reason="needs /dev/full")
+    def test_a_csv_on_dev_full_names_the_file(self, capsys: pytest.CaptureFixture[str]) -> None:
+        status, _, err = cli(capsys, *_small_sweep("--csv", "/dev/full"))
+
+        assert status == 1
+        assert err == (
+            "pacexec sweep: cannot write /dev/full: No space left on device; the table is printed\n"
+        )
+
+    @pytest.mark.skipif(not Path("/proc/version").exists(), reason="needs /proc")
+    def test_a_trace_onto_proc_version_says_the_folder_refuses(
+        self, capsys: pytest.CaptureFixture[str]
+    ) -> None:
+        line = refused(capsys, TINY, "--trace", "/proc/version")
+        assert line.startswith("--trace: cannot write /proc/version: /proc takes no new file (")
+
+    def test_the_fault_line_lists_a_few_call_numbers_and_the_count(self) -> None:
+        from pacexec._edges.fault_cost import _what
+        from pacexec._robot.faults import Injection
+
+        injections = [Injection("observe", n, "raise", float(n)) for n in range(1, 203)]
+        assert _what(injections) == "observe #1, #2, #3, #4, #5, ... (202 calls) raise"

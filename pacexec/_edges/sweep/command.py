@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from collections.abc import Callable
 from pathlib import Path
 from typing import TextIO
 
@@ -114,16 +115,27 @@ def sweep_command(args: argparse.Namespace, out: TextIO) -> int:
     strategies = list(spec.strategies)
     # The files first: a reader that closes the pipe early (`| head`) must not cost them.
     failed = False  # an output that could not be written (a full disk): exit status 1
-    try:
-        if csv_path is not None:
-            write_csv(done.points, strategies, csv_path)
-        if plot_path is not None:
-            title = f"{Path(args.scenario).name}: N = {spec.samples} worlds per p, seed {spec.seed}"
-            plot_saving(done.points, plot_path, title=title)
-    except OSError as exc:
-        failed = True
-        print(f"pacexec sweep: cannot write {exc.filename or 'an output'}: {exc.strerror or exc}"
-              "; the table is printed", file=sys.stderr)  # fmt: skip
+    title = f"{Path(args.scenario).name}: N = {spec.samples} worlds per p, seed {spec.seed}"
+
+    def write_table(path: Path) -> None:
+        write_csv(done.points, strategies, path)
+
+    def draw(path: Path) -> None:
+        plot_saving(done.points, path, title=title)
+
+    writes: list[tuple[Path | None, Callable[[Path], None]]] = [
+        (csv_path, write_table),
+        (plot_path, draw),
+    ]
+    for path, write in writes:
+        if path is None:
+            continue
+        try:
+            write(path)
+        except OSError as exc:  # a write error has no filename of its own: say the path
+            failed = True
+            print(f"pacexec sweep: cannot write {path}: {exc.strerror or exc}; the table is "
+                  "printed", file=sys.stderr)  # fmt: skip
     print(
         f"{args.scenario}: {len(spec.p_values)} p values x {spec.samples} worlds, seed "
         f"{spec.seed}, {len(spec.tasks())} tasks ({done.ran} run, {done.resumed} resumed)",

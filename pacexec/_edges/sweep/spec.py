@@ -46,6 +46,8 @@ def parse_p_range(text: str) -> tuple[float, ...]:
     try:
         if ":" in text:
             start, stop, step = (float(part) for part in text.split(":"))
+            if not (math.isfinite(start) and math.isfinite(stop) and math.isfinite(step)):
+                raise ValueError  # inf or nan: no count of p values
             if not step > 0.0 or stop < start:
                 raise ValueError
             count = math.floor((stop - start) / step + 1e-9) + 1
@@ -73,6 +75,16 @@ def parse_p_range(text: str) -> tuple[float, ...]:
         )
     if len(set(values)) != len(values):
         raise ScenarioError("--p", f"p values must be distinct, got {excerpt(text)}")
+    # The tables and the CSV label rows with :g (6 digits): two rows must not share a label.
+    labels: dict[str, float] = {}
+    for value in values:
+        if f"{value:g}" in labels:
+            raise ScenarioError(
+                "--p",
+                f"{labels[f'{value:g}']!r} and {value!r} both print as {value:g}; expected p "
+                "values that differ in their first 6 digits",
+            )
+        labels[f"{value:g}"] = value
     return values
 
 
