@@ -656,3 +656,18 @@ class TestSmallOnes:
 
         injections = [Injection("observe", n, "raise", float(n)) for n in range(1, 203)]
         assert _what(injections) == "observe #1, #2, #3, #4, #5, ... (202 calls) raise"
+
+
+class TestTheReadmesHelpIsWhatHelpPrints:
+    """The README's help block is `pacexec --version && pacexec help` at 100 columns."""
+
+    def test_the_block_is_the_output(
+        self, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+    ) -> None:
+        import re
+
+        monkeypatch.setenv("COLUMNS", "100")
+        readme = (ROOT / "README.md").read_text()
+        match = re.search(r"<!-- help-output -->\s*```text\n(.*?)```", readme, re.DOTALL)
+        assert match is not None
+        assert cli(capsys, "--version")[1] + cli(capsys, "help")[1] == match.group(1)

@@ -438,12 +438,18 @@ class TestCommand:
         status = main([*argv, *files])
 
         out, err = capsys.readouterr()
-        assert (status, err) == (0, "")
+        assert status == 0
+        assert err == (  # what it wrote, on stderr (stdout is the table)
+            f"pacexec sweep: wrote the table (CSV) to {csv_path}\n"
+            f"pacexec sweep: wrote the chart to {png}\n"
+            f"pacexec sweep: {tmp_path / 'store' / 'results.jsonl'} holds the 4 finished tasks "
+            "(the same command resumes)\n"
+        )
         lines = out.splitlines()
         assert lines[0].endswith(": 2 p values x 2 worlds, seed 0, 4 tasks (4 run, 0 resumed)")
         assert lines[1] == "mean mission time [s] ± 95% CI"
         assert lines[2].split() == [
-            "p", "optimal", "parallel", "sequential", "oracle", "naive",
+            "p", "optimal", "parallel", "sequential", "naive",
             "hiding", "sliced", "prepared", "sliced-nearest", "goodwin", "saved", "seq-par",
         ]  # fmt: skip
         assert [line.split()[0] for line in lines[3:5]] == ["0.3", "0.7"]

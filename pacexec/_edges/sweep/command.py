@@ -20,7 +20,12 @@ from .spec import DEFAULT_P, STRATEGY_NAMES, SweepSpec, parse_p_range
 from .store import ResultStore, StoreWriteError
 from .tables import format_table, write_csv
 
-__all__ = ["SWEEP_DESCRIPTION", "add_sweep_arguments", "sweep_command"]
+__all__ = ["SWEEP_DEFAULT", "SWEEP_DESCRIPTION", "add_sweep_arguments", "sweep_command"]
+
+#: The strategies ``pacexec sweep`` runs by default: every built-in one but ``oracle``, whose
+#: missions plan to exhaustion before they move and so take most of a sweep's time; it runs
+#: when named.
+SWEEP_DEFAULT: tuple[str, ...] = tuple(s for s in STRATEGY_NAMES if s != "oracle")
 
 
 SWEEP_DESCRIPTION = """\
@@ -63,9 +68,10 @@ def add_sweep_arguments(parser: argparse.ArgumentParser) -> None:
         "--strategies",
         nargs="+",
         choices=STRATEGY_NAMES,
-        default=list(STRATEGY_NAMES),
+        default=list(SWEEP_DEFAULT),
         metavar="NAME",
-        help=f"strategies to run (default: {' '.join(STRATEGY_NAMES)})",
+        help=f"strategies to run, of {' '.join(STRATEGY_NAMES)} (default: all but oracle, "
+        "whose missions plan to exhaustion and take most of a sweep's time)",
     )
 
 
@@ -136,6 +142,15 @@ def sweep_command(args: argparse.Namespace, out: TextIO) -> int:
             failed = True
             print(f"pacexec sweep: cannot write {path}: {exc.strerror or exc}; the table is "
                   "printed", file=sys.stderr)  # fmt: skip
+        else:
+            what = "the table (CSV)" if path == csv_path else "the chart"
+            print(f"pacexec sweep: wrote {what} to {path}", file=sys.stderr)
+    if folder is not None:
+        print(
+            f"pacexec sweep: {folder / 'results.jsonl'} holds the {len(done.results)} finished "
+            "tasks (the same command resumes)",
+            file=sys.stderr,
+        )
     print(
         f"{args.scenario}: {len(spec.p_values)} p values x {spec.samples} worlds, seed "
         f"{spec.seed}, {len(spec.tasks())} tasks ({done.ran} run, {done.resumed} resumed)",
