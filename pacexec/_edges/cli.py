@@ -15,6 +15,7 @@ from __future__ import annotations
 import argparse
 import json
 import logging
+import math
 import signal
 import sys
 import threading
@@ -149,7 +150,7 @@ def _run(argv: Sequence[str], out: TextIO) -> int:
                 results.append(mission.partial())
                 interrupted = True
                 break
-            if not args.json and len(names) == 1:
+            if len(names) == 1:
                 faults.update(_fault_line(mission, results[-1]))
     finally:
         if sink is not None:
@@ -245,14 +246,21 @@ def _report(
 ) -> None:
     if args.json:
         summaries = [{"scenario": args.scenario, **r.summary()} for r in results]
+        if len(results) == 1 and args.strategy != "all":
+            # What the text summary says beyond the result, under keys of their own.
+            if results[0].strategy in (faults or {}):
+                summaries[0]["faults"] = (faults or {})[results[0].strategy]
+            versus = _versus_numbers(results[0], scenario)
+            if versus is not None:
+                summaries[0]["versus_sequential"] = versus
         document: Any = summaries if args.strategy == "all" else summaries[0]
-        print(json.dumps(document, indent=2), file=out)
+        print(json.dumps(_tidy(document), indent=2), file=out)
         return
     if len(results) == 1 and args.strategy != "all":
         print(_human(results[0], args.scenario, scenario, faults or {}), file=out)
-        versus = _versus_sequential(results[0], scenario)
-        if versus:
-            print(versus, file=out)
+        line = _versus_sequential(results[0], scenario)
+        if line:
+            print(line, file=out)
     else:
         print(_table(results, args.scenario, scenario), file=out)
 
@@ -297,10 +305,27 @@ def _human(result: Any, name: str, scenario: Any, faults: dict[str, str]) -> str
     return "\n".join(lines)
 
 
-def _versus_sequential(result: Any, scenario: Any) -> str:
-    """One line: what the sequential method takes on the same world, and the time saved."""
+def _tidy(value: Any) -> Any:
+    """A JSON document with its floats at 12 significant digits (0.95, not 0.9499999999999993)
+    and a time that rounding left a hair below zero (waiting -1e-8 s) at zero."""
+    if isinstance(value, dict):
+        return {
+            key: 0.0
+            if key.endswith("_time") and isinstance(item, float) and -1e-6 < item < 0.0
+            else _tidy(item)
+            for key, item in value.items()
+        }
+    if isinstance(value, list):
+        return [_tidy(item) for item in value]
+    if isinstance(value, float) and math.isfinite(value):
+        return float(f"{value:.12g}")
+    return value
+
+
+def _versus_numbers(result: Any, scenario: Any) -> dict[str, float] | None:
+    """The sequential mission's time on the same world and the time saved (JSON), or None."""
     if result.strategy == "sequential" or result.outcome != "normal":
-        return ""
+        return None
     from .mission import run_mission_sync  # noqa: PLC0415
 
     # A sampled width is sampled again from the same seed (the same width and noise) rather
@@ -311,9 +336,17 @@ def _versus_sequential(result: Any, scenario: Any) -> str:
     if baseline.true_width != result.true_width:  # pragma: no cover - Mission's sampling changed
         raise AssertionError(f"sequential met width {baseline.true_width}, not {result.true_width}")
     saved = baseline.mission_time - result.mission_time
+    return {"mission_time": baseline.mission_time, "saved": saved}
+
+
+def _versus_sequential(result: Any, scenario: Any) -> str:
+    """One line: what the sequential method takes on the same world, and the time saved."""
+    versus = _versus_numbers(result, scenario)
+    if versus is None:
+        return ""
     return (
-        f"  versus     sequential takes {baseline.mission_time:.2f} s on the same world: "
-        f"{result.strategy} saved {saved:.2f} s"
+        f"  versus     sequential takes {versus['mission_time']:.2f} s on the same world: "
+        f"{result.strategy} saved {versus['saved']:.2f} s"
     )
 
 

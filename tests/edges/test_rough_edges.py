@@ -671,3 +671,24 @@ class TestTheReadmesHelpIsWhatHelpPrints:
         match = re.search(r"<!-- help-output -->\s*```text\n(.*?)```", readme, re.DOTALL)
         assert match is not None
         assert cli(capsys, "--version")[1] + cli(capsys, "help")[1] == match.group(1)
+
+
+class TestTheJsonSummarySaysWhatTheTextSays:
+    """--json carries the versus-sequential numbers and the fault line; its floats are tidy."""
+
+    def test_versus_and_faults_are_in_the_json(self, capsys: pytest.CaptureFixture[str]) -> None:
+        status, out, _ = cli(capsys, ROOT / "scenarios" / "faults.yaml", "--json")
+        summary = json.loads(out)
+
+        assert status == 0
+        assert summary["faults"].startswith("3 injected (move_to #2 delay; observe #1, #2 raise)")
+        assert set(summary["versus_sequential"]) == {"mission_time", "saved"}
+
+    def test_floats_are_at_12_digits_and_no_time_is_below_zero(self) -> None:
+        from pacexec._edges.cli import _tidy
+
+        assert _tidy({"p": 0.9499999999999993, "waiting_time": -1e-8, "x": [1 / 3]}) == {
+            "p": 0.95,
+            "waiting_time": 0.0,
+            "x": [0.333333333333],
+        }
