@@ -692,3 +692,19 @@ class TestTheJsonSummarySaysWhatTheTextSays:
             "waiting_time": 0.0,
             "x": [0.333333333333],
         }
+
+
+class TestTheReadmesDataSetFigureIsTheFiles:
+    """The README's node count and size of the shipped data set are the file's."""
+
+    def test_the_figure_matches_the_file(self) -> None:
+        import re
+
+        from pacexec._planning.predictor import DataSet, shipped_dataset_path
+
+        readme = (ROOT / "README.md").read_text()
+        match = re.search(r"\(`pacexec/data/`, ([0-9,]+) nodes, ([0-9]+) KB\)", readme)
+        assert match is not None
+        path = shipped_dataset_path()
+        assert int(match.group(1).replace(",", "")) == len(DataSet.load(path))
+        assert int(match.group(2)) == round(path.stat().st_size / 1024)
