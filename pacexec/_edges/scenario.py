@@ -438,8 +438,12 @@ def _measure(node: yaml.Node, depth: int, sizes: dict[int, tuple[int, int]], pat
     return values
 
 
-def parse_scenario(text: str, *, source: str | None = None) -> Scenario:
-    """Parse and validate a YAML scenario document; ScenarioError names what is wrong."""
+def parse_scenario(text: str, *, source: str | None = None, folder: Path | None = None) -> Scenario:
+    """Parse and validate a YAML scenario document; ScenarioError names what is wrong.
+
+    ``folder`` is the scenario file's: a relative ``planner.data`` that the working directory
+    does not hold is looked up there (:func:`load_scenario` passes it).
+    """
     if len(text) > MAX_DOCUMENT:
         raise ScenarioError(
             "", f"{len(text):,} characters; expected at most {MAX_DOCUMENT:,}", source=source
@@ -465,9 +469,26 @@ def parse_scenario(text: str, *, source: str | None = None) -> Scenario:
         raise ScenarioError(
             "", f"expected a mapping at the top level, got {type(document).__name__}", source=source
         )
+    if folder is not None:
+        _data_beside(document, folder)
     scenario = _validate(document, source=source, strict=True)
     _check_data(scenario, source)
     return scenario
+
+
+def _data_beside(document: dict[str, Any], folder: Path) -> None:
+    """A relative ``planner.data`` missing from the working directory, found beside the file.
+
+    The working directory comes first, so that a scenario that ran before reads the same file.
+    """
+    planner = document.get("planner")
+    data = planner.get("data") if isinstance(planner, dict) else None
+    if not isinstance(data, str) or not data or Path(data).is_absolute() or Path(data).exists():
+        return
+    beside = folder / data
+    if beside.exists():
+        assert isinstance(planner, dict)
+        planner["data"] = str(beside)
 
 
 def load_scenario(path: str | Path, *, notices: TextIO | None = None) -> Scenario:
@@ -493,7 +514,7 @@ def load_scenario(path: str | Path, *, notices: TextIO | None = None) -> Scenari
             "", f"more than {MAX_DOCUMENT:,} characters; expected at most {MAX_DOCUMENT:,}",
             source=source,
         )  # fmt: skip
-    return parse_scenario(text, source=source)
+    return parse_scenario(text, source=source, folder=Path(path).parent)
 
 
 #: The bytes that surely hold more than :data:`MAX_DOCUMENT` characters (UTF-8: 1-4 a character).

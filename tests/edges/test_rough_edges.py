@@ -708,3 +708,26 @@ class TestTheReadmesDataSetFigureIsTheFiles:
         path = shipped_dataset_path()
         assert int(match.group(1).replace(",", "")) == len(DataSet.load(path))
         assert int(match.group(2)) == round(path.stat().st_size / 1024)
+
+
+class TestPlannerDataBesideTheScenario:
+    """A relative planner.data is found beside the scenario file when the working directory
+    has no such file (and the working directory's comes first, as before)."""
+
+    def test_it_is_found_beside_the_file(
+        self, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+    ) -> None:
+        import shutil
+
+        from pacexec import load_scenario
+        from pacexec._planning.predictor import shipped_dataset_path
+
+        folder = tmp_path / "sub"
+        folder.mkdir()
+        shutil.copy(shipped_dataset_path(), folder / "data.npz")
+        (folder / "s.yaml").write_text("planner:\n  data: data.npz\n")
+        monkeypatch.chdir(tmp_path)
+
+        assert load_scenario(folder / "s.yaml").planner.data == str(folder / "data.npz")
+        shutil.copy(shipped_dataset_path(), tmp_path / "data.npz")
+        assert load_scenario(folder / "s.yaml").planner.data == "data.npz"
