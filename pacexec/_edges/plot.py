@@ -9,6 +9,7 @@ application's own figures and backend are left alone.
 from __future__ import annotations
 
 import importlib
+import math
 from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -65,7 +66,7 @@ def plot_missions(
 ) -> Path:
     """Fig. 11: for each mission, the robot's position against time with each cycle's FSS.
 
-    One panel per mission, side by side. The line is the robot's path (time upwards, position
+    One panel per mission, at most three a row. The line is the robot's path (time upwards, position
     along the corridor to the right; the detour's hallway lies left of ``x0``). Each planner
     report is a grey strip from the first to the last FSS point at the time it was read, with
     a dot per point; stars mark observations, labelled with their outcome (each label goes to
@@ -83,11 +84,18 @@ def mission_figure(
     matplotlib = require_matplotlib()
     if not results:
         raise ValueError("nothing to plot: no missions")
-    fig = matplotlib.figure.Figure(figsize=(4.2 * len(results) + 0.6, 5.0), layout="constrained")
-    axes = fig.subplots(1, len(results), squeeze=False, sharey=True)[0]
+    # At most PANELS_PER_ROW panels a row: nine side by side (--strategy all) were 4224 px wide.
+    columns = min(len(results), PANELS_PER_ROW)
+    rows = -(-len(results) // columns)
+    fig = matplotlib.figure.Figure(figsize=(4.2 * columns + 0.6, 5.0 * rows), layout="constrained")
+    grid = fig.subplots(rows, columns, squeeze=False, sharey=True)
+    axes = [ax for row in grid for ax in row][: len(results)]
+    for ax in [ax for row in grid for ax in row][len(results) :]:
+        ax.set_visible(False)  # the last row's spare panels
     for ax, result in zip(axes, results, strict=True):
         _draw_mission(ax, result, world)
-    axes[0].set_ylabel("time [s]")
+    for row in grid:
+        row[0].set_ylabel("time [s]")
     fig.legend(handles=_legend_handles(matplotlib), loc="outside lower center",
                ncols=3 if len(results) > 1 else 1, fontsize=8, frameon=False)  # fmt: skip
     if title:
@@ -95,6 +103,12 @@ def mission_figure(
     _label_observations(fig, axes, results)
     return fig
 
+
+#: The most mission panels in one row of a chart; more go on further rows.
+PANELS_PER_ROW = 3
+#: The least time between two reports whose FSS points are dotted, as a share of the mission:
+#: ``hiding`` reads a report every fraction of a second, and their dots merged into a block.
+DOT_SPACING = 0.012
 
 #: The look of each element of a chart, shared by the drawing and its legend.
 _ROBOT = {"color": "tab:blue", "lw": 1.6}
@@ -163,11 +177,14 @@ def _draw_mission(ax: Any, result: MissionResult, world: World) -> None:
             va="top",
         )  # fmt: skip
     strip = max(result.mission_time, 1.0) * 0.006
+    dotted = -math.inf  # the time of the last report whose points were dotted
     for record in result.cycle_log:
         if record.fss:
             lo, hi = min(record.fss), max(record.fss)
             ax.fill_between([lo, hi], record.time - strip, record.time + strip, **_FSS_STRIP)
-            ax.plot(record.fss, [record.time] * len(record.fss), ".", **_FSS_POINT)
+            if record.time - dotted >= DOT_SPACING * max(result.mission_time, 1.0):
+                ax.plot(record.fss, [record.time] * len(record.fss), ".", **_FSS_POINT)
+                dotted = record.time
     times = [t for t, _x in result.path]
     positions = [x for _t, x in result.path]
     ax.plot(positions, times, **_ROBOT, label="robot")

@@ -731,3 +731,23 @@ class TestPlannerDataBesideTheScenario:
         assert load_scenario(folder / "s.yaml").planner.data == str(folder / "data.npz")
         shutil.copy(shipped_dataset_path(), tmp_path / "data.npz")
         assert load_scenario(folder / "s.yaml").planner.data == "data.npz"
+
+
+class TestAChartOfManyMissions:
+    """Nine missions (--strategy all) make three rows of three panels, not one row of nine."""
+
+    def test_nine_panels_go_three_a_row(self) -> None:
+        pytest.importorskip("matplotlib")
+        from pacexec import World
+        from pacexec._edges.plot import mission_figure
+        from tests.edges.test_plot import mission
+
+        one = mission(1.2)
+        fig = mission_figure([one] * 9, World())
+
+        visible = [ax for ax in fig.axes if ax.get_visible()]
+        assert len(visible) == 9
+        assert len({round(ax.get_position().y0, 3) for ax in visible}) == 3
+        width, height = fig.get_size_inches()
+        assert width * 110 < 1500  # pixels at the dpi charts are saved with
+        assert width / height < 1.2
