@@ -15,7 +15,10 @@ from __future__ import annotations
 import argparse
 import json
 import logging
+import math
+import signal
 import sys
+import threading
 import traceback
 from collections.abc import Callable, Sequence
 from importlib.metadata import PackageNotFoundError, version
@@ -147,7 +150,7 @@ def _run(argv: Sequence[str], out: TextIO) -> int:
                 results.append(mission.partial())
                 interrupted = True
                 break
-            if not args.json and len(names) == 1:
+            if len(names) == 1:
                 faults.update(_fault_line(mission, results[-1]))
     finally:
         if sink is not None:
@@ -243,14 +246,21 @@ def _report(
 ) -> None:
     if args.json:
         summaries = [{"scenario": args.scenario, **r.summary()} for r in results]
+        if len(results) == 1 and args.strategy != "all":
+            # What the text summary says beyond the result, under keys of their own.
+            if results[0].strategy in (faults or {}):
+                summaries[0]["faults"] = (faults or {})[results[0].strategy]
+            versus = _versus_numbers(results[0], scenario)
+            if versus is not None:
+                summaries[0]["versus_sequential"] = versus
         document: Any = summaries if args.strategy == "all" else summaries[0]
-        print(json.dumps(document, indent=2), file=out)
+        print(json.dumps(_tidy(document), indent=2), file=out)
         return
     if len(results) == 1 and args.strategy != "all":
         print(_human(results[0], args.scenario, scenario, faults or {}), file=out)
-        versus = _versus_sequential(results[0], scenario)
-        if versus:
-            print(versus, file=out)
+        line = _versus_sequential(results[0], scenario)
+        if line:
+            print(line, file=out)
     else:
         print(_table(results, args.scenario, scenario), file=out)
 
@@ -259,9 +269,12 @@ def _width_line(result: Any, scenario: Any) -> str:
     how = "given" if scenario.true_width is not None else "sampled from the prior"
     world = scenario.world
     truth = "passable" if result.true_width > world.robot_width else "impassable"
+    closed = ""
+    if result.true_width <= 0.0:  # the Gaussian prior can draw one (the model page)
+        closed = ": a width <= 0 drawn from the prior is a closed gate"
     return (
         f"true gate width {result.true_width:.3f} m ({how}; {truth} for a "
-        f"{world.robot_width:g} m robot)"
+        f"{world.robot_width:g} m robot{closed})"
     )
 
 
@@ -292,19 +305,48 @@ def _human(result: Any, name: str, scenario: Any, faults: dict[str, str]) -> str
     return "\n".join(lines)
 
 
-def _versus_sequential(result: Any, scenario: Any) -> str:
-    """One line: what the sequential method takes on the same world, and the time saved."""
+def _tidy(value: Any) -> Any:
+    """A JSON document with its floats at 12 significant digits (0.95, not 0.9499999999999993)
+    and a time that rounding left a hair below zero (waiting -1e-8 s) at zero."""
+    if isinstance(value, dict):
+        return {
+            key: 0.0
+            if key.endswith("_time") and isinstance(item, float) and -1e-6 < item < 0.0
+            else _tidy(item)
+            for key, item in value.items()
+        }
+    if isinstance(value, list):
+        return [_tidy(item) for item in value]
+    if isinstance(value, float) and math.isfinite(value):
+        return float(f"{value:.12g}")
+    return value
+
+
+def _versus_numbers(result: Any, scenario: Any) -> dict[str, float] | None:
+    """The sequential mission's time on the same world and the time saved (JSON), or None."""
     if result.strategy == "sequential" or result.outcome != "normal":
-        return ""
+        return None
     from .mission import run_mission_sync  # noqa: PLC0415
 
-    baseline = run_mission_sync(
-        scenario, strategy="sequential", clock="virtual", true_width=result.true_width
-    )
+    # A sampled width is sampled again from the same seed (the same width and noise) rather
+    # than given: the Gaussian prior can draw a width <= 0, a closed gate, which a given width
+    # may not be.
+    given = scenario.true_width
+    baseline = run_mission_sync(scenario, strategy="sequential", clock="virtual", true_width=given)
+    if baseline.true_width != result.true_width:  # pragma: no cover - Mission's sampling changed
+        raise AssertionError(f"sequential met width {baseline.true_width}, not {result.true_width}")
     saved = baseline.mission_time - result.mission_time
+    return {"mission_time": baseline.mission_time, "saved": saved}
+
+
+def _versus_sequential(result: Any, scenario: Any) -> str:
+    """One line: what the sequential method takes on the same world, and the time saved."""
+    versus = _versus_numbers(result, scenario)
+    if versus is None:
+        return ""
     return (
-        f"  versus     sequential takes {baseline.mission_time:.2f} s on the same world: "
-        f"{result.strategy} saved {saved:.2f} s"
+        f"  versus     sequential takes {versus['mission_time']:.2f} s on the same world: "
+        f"{result.strategy} saved {versus['saved']:.2f} s"
     )
 
 
@@ -365,8 +407,9 @@ def _optimal(argv: Sequence[str], out: TextIO) -> int:
     from .scenario import load_scenario  # noqa: PLC0415
 
     scenario = load_scenario(args.scenario)
-    from .optimal_summary import optimal_summary  # noqa: PLC0415
+    from .optimal_summary import check_optimal, optimal_summary  # noqa: PLC0415
 
+    check_optimal(scenario.world, scenario.planner, source=args.scenario)
     print(json.dumps(optimal_summary(scenario.world, scenario.planner), indent=2), file=out)
     return EXIT_OK
 
@@ -385,6 +428,11 @@ def _learn(argv: Sequence[str], out: TextIO) -> int:
     args = parser.parse_args(argv)
     if args.workers is not None and args.workers < 1:
         raise UsageError(f"--workers: must be at least 1, got {args.workers}")
+    from .._planning.predictor import shipped_dataset_path  # noqa: PLC0415
+    from .outputs import check_output  # noqa: PLC0415
+
+    # Before the work (a full run takes long): a folder, a missing folder, a read-only place.
+    check_output("--out", args.out, inputs={"the shipped data set": shipped_dataset_path()})
     from .._planning.learning.learn import learn_main  # noqa: PLC0415
 
     return learn_main(Path(args.out), quick=args.quick, workers=args.workers)
@@ -417,7 +465,24 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line with ``argv`` (default: ``sys.argv[1:]``); return the exit status."""
     args = list(sys.argv[1:] if argv is None else argv)
     out = sys.stdout
+    # A strict encoding (PYTHONIOENCODING=ascii, a C locale) must not turn a non-ASCII file
+    # name into a traceback after the mission ran: what cannot be encoded is escaped.
+    for stream in (sys.stdout, sys.stderr):
+        reconfigure = getattr(stream, "reconfigure", None)
+        if reconfigure is not None:
+            reconfigure(errors="backslashreplace")
     handler = SUBCOMMANDS.get(args[0]) if args else None
+    sigint = signal.getsignal(signal.SIGINT)
+    try:
+        return _dispatch(handler, args, out)
+    finally:
+        if threading.current_thread() is threading.main_thread():
+            signal.signal(signal.SIGINT, sigint)  # an interrupt ignored it (see _dispatch)
+
+
+def _dispatch(
+    handler: Callable[[Sequence[str], TextIO], int] | None, args: list[str], out: TextIO
+) -> int:
     try:
         if handler is not None:
             return handler(args[1:], out)
@@ -428,6 +493,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"{PROG}: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
     except KeyboardInterrupt:
+        # Stopping is under way: a second Ctrl-C (a terminal sends one per key press) must not
+        # cut short what is said and turn exit status 130 into a traceback or a death by signal.
+        if threading.current_thread() is threading.main_thread():
+            signal.signal(signal.SIGINT, signal.SIG_IGN)
         print(f"{PROG}: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
     except BrokenPipeError:  # `pacexec ... | head`

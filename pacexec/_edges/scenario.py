@@ -18,7 +18,8 @@ expected. Everything is checked before a mission starts:
   :data:`MAX_DEPTH` levels of nesting; error lines quote at most the start of a long value;
 - unknown keys, at every level;
 - types, strictly: ``v_max: yes`` (a YAML boolean) or ``seed: "3"`` (a string) are wrong types,
-  not numbers; an integer is a fine float; ``1e-4`` is a number, as in YAML 1.2;
+  not numbers; an integer is a fine float; numbers are YAML 1.2's (``1e-4``, ``0o17``, ``+.5``),
+  and forms YAML 1.1 reads as other numbers (``017``, ``1:30``, ``0b1``) are refused;
 - ranges: speeds, lengths, widths and times positive (or non-negative) and finite,
   probabilities in their intervals, counts at least 1;
 - consistency: ``x0 < x_star <= x_gate``; ``mu0`` or ``p_passable``, not both; a fault that
@@ -32,10 +33,15 @@ expected. Everything is checked before a mission starts:
 
 from __future__ import annotations
 
+import io
+import os
 import re
+import select
+import stat
+import sys
 from collections.abc import Hashable
 from pathlib import Path
-from typing import Any, Literal, Self
+from typing import Any, Literal, NoReturn, Self, TextIO
 
 import numpy as np
 import yaml
@@ -180,6 +186,7 @@ def _limit_problems(scenario: Scenario) -> list[tuple[str, str]]:
         )
     if not world.t_obs <= MAX_SECONDS:
         problems.append(("world.t_obs", f"{limit}, got {world.t_obs!r}"))
+    problems.extend(_magnitude_problems(scenario))
     try:
         scenario.planner.check(world)
     except ValueError as exc:
@@ -207,6 +214,42 @@ def _limit_problems(scenario: Scenario) -> list[tuple[str, str]]:
                     "a call that hangs needs a deadline; give executive.call_timeout (it is null)",
                 )
             )
+    return problems
+
+
+#: The largest length or width [m] a scenario may give: the robot's answers (positions and
+#: measured widths, this and noise) must stay below the executive's 1e12 (``MAX_MAGNITUDE``).
+MAX_LENGTH = 1e11
+#: The highest v_max [m/s]: at 1e200 the predictor's features of a drive's time are NaN (the
+#: planner faults); 1e150 runs.
+MAX_SPEED = 1e150
+
+
+def _magnitude_problems(scenario: Scenario) -> list[tuple[str, str]]:
+    """Values a run is certain to refuse later (a fault): refused up front instead."""
+    world = scenario.world
+    lengths = {
+        "world.x0": world.x0,
+        "world.x_star": world.x_star,
+        "world.x_gate": world.x_gate,
+        "world.l_after": world.l_after,
+        "world.l_detour": world.l_detour,
+        "world.robot_width": world.robot_width,
+        "world.sigma0": world.sigma0,
+        "world.mu0": world.mu0,
+        "true_width": scenario.true_width,
+    }
+    problems = [
+        (
+            field,
+            f"expected at most {MAX_LENGTH:g} m in size (the robot's answers must stay below "
+            f"1e+12), got {value!r}",
+        )
+        for field, value in lengths.items()
+        if value is not None and not abs(value) <= MAX_LENGTH
+    ]
+    if not world.v_max <= MAX_SPEED:
+        problems.append(("world.v_max", f"expected at most {MAX_SPEED:g} m/s, got {world.v_max!r}"))
     return problems
 
 
@@ -258,9 +301,16 @@ class _Loader(yaml.SafeLoader):
             self._depth -= 1
 
 
+_MERGE_TAG = "tag:yaml.org,2002:merge"
+
+
 def _mapping_without_duplicates(loader: _Loader, node: yaml.MappingNode) -> dict[Any, Any]:
+    """A mapping whose own keys are distinct; merge keys (``<<: *base``) are merged first, so
+    that its own keys override the merged ones, as YAML says."""
     seen: set[Any] = set()
     for key_node, _value in node.value:
+        if key_node.tag == _MERGE_TAG:
+            continue
         key = loader.construct_object(key_node, deep=True)
         if not isinstance(key, Hashable):
             raise yaml.constructor.ConstructorError(
@@ -276,12 +326,69 @@ def _mapping_without_duplicates(loader: _Loader, node: yaml.MappingNode) -> dict
 
 
 _Loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _mapping_without_duplicates)
-# YAML 1.1 reads 1e-4 (an exponent without a dot) as a string; YAML 1.2 and people read a number.
+
+# Numbers are read as YAML 1.2 reads them (PyYAML reads YAML 1.1). The forms whose meaning
+# differs between the two are refused rather than read one way: a leading zero (017: octal 15
+# in 1.1, 17 in 1.2), base 60 (1:30: 90 in 1.1, a string in 1.2) and 0b1 (1 in 1.1, a string
+# in 1.2). 1.2's own forms read as 1.2 says: 0o17 (15), 0x1f, +.5, 1e-4 (an exponent without
+# a dot, a string in 1.1). Digit groups (1_000) stay numbers, as in 1.1. Booleans are 1.1's
+# (yes, no, on, off too): no field takes a boolean, so every one is refused as a wrong type.
+_INT_TAG = "tag:yaml.org,2002:int"
+_FLOAT_TAG = "tag:yaml.org,2002:float"
+_AMBIGUOUS_TAG = "tag:pacexec,2026:ambiguous-number"
+_Loader.yaml_implicit_resolvers = {
+    first: [(tag, regexp) for tag, regexp in resolvers if tag not in (_INT_TAG, _FLOAT_TAG)]
+    for first, resolvers in yaml.SafeLoader.yaml_implicit_resolvers.items()
+}
+_NUMBER_START = list("-+0123456789.")
 _Loader.add_implicit_resolver(
-    "tag:yaml.org,2002:float",
-    re.compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"),
-    list("-+0123456789"),
+    _AMBIGUOUS_TAG,
+    re.compile(
+        r"^(?:[-+]?0[0-9_]+|[-+]?0b[0-1_]+|[-+]?[0-9][0-9_]*(?::[0-5]?[0-9])+(?:\.[0-9_]*)?)$"
+    ),
+    _NUMBER_START,
 )
+_Loader.add_implicit_resolver(
+    _INT_TAG,
+    re.compile(r"^(?:[-+]?(?:0|[1-9][0-9_]*)|[-+]?0o[0-7_]+|[-+]?0x[0-9a-fA-F_]+)$"),
+    _NUMBER_START,
+)
+_Loader.add_implicit_resolver(
+    _FLOAT_TAG,
+    re.compile(
+        r"""^(?:[-+]?(?:[0-9][0-9_]*\.[0-9_]*|\.[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)?
+        |[-+]?[0-9][0-9_]*[eE][-+]?[0-9]+
+        |[-+]?\.(?:inf|Inf|INF)
+        |\.(?:nan|NaN|NAN))$""",
+        re.VERBOSE,
+    ),
+    _NUMBER_START,
+)
+
+
+def _ambiguous_number(loader: _Loader, node: yaml.ScalarNode) -> NoReturn:
+    value = loader.construct_scalar(node)
+    raise yaml.constructor.ConstructorError(
+        None, None,
+        f"{value!r} means one number in YAML 1.1 and another (or a string) in YAML 1.2, which "
+        "scenarios follow; write it plainly (17 rather than 017, 0o17 for octal, 90 rather "
+        "than 1:30, 1 rather than 0b1), or quote a string",
+        node.start_mark,
+    )  # fmt: skip
+
+
+def _octal_int(loader: _Loader, node: yaml.ScalarNode) -> int:
+    """An int, with 1.2's 0o17 (PyYAML's 1.1 constructor reads 0o17 only by luck of int())."""
+    value = str(loader.construct_scalar(node)).replace("_", "")
+    sign = -1 if value.startswith("-") else 1
+    digits = value.lstrip("-+")
+    if digits.startswith("0o"):
+        return sign * int(digits[2:], 8)
+    return int(loader.construct_yaml_int(node))
+
+
+_Loader.add_constructor(_AMBIGUOUS_TAG, _ambiguous_number)
+_Loader.add_constructor(_INT_TAG, _octal_int)
 
 
 def _load_yaml(text: str) -> Any:
@@ -333,8 +440,12 @@ def _measure(node: yaml.Node, depth: int, sizes: dict[int, tuple[int, int]], pat
     return values
 
 
-def parse_scenario(text: str, *, source: str | None = None) -> Scenario:
-    """Parse and validate a YAML scenario document; ScenarioError names what is wrong."""
+def parse_scenario(text: str, *, source: str | None = None, folder: Path | None = None) -> Scenario:
+    """Parse and validate a YAML scenario document; ScenarioError names what is wrong.
+
+    ``folder`` is the scenario file's: a relative ``planner.data`` that the working directory
+    does not hold is looked up there (:func:`load_scenario` passes it).
+    """
     if len(text) > MAX_DOCUMENT:
         raise ScenarioError(
             "", f"{len(text):,} characters; expected at most {MAX_DOCUMENT:,}", source=source
@@ -360,16 +471,38 @@ def parse_scenario(text: str, *, source: str | None = None) -> Scenario:
         raise ScenarioError(
             "", f"expected a mapping at the top level, got {type(document).__name__}", source=source
         )
+    if folder is not None:
+        _data_beside(document, folder)
     scenario = _validate(document, source=source, strict=True)
     _check_data(scenario, source)
     return scenario
 
 
-def load_scenario(path: str | Path) -> Scenario:
-    """Read and validate a scenario file."""
+def _data_beside(document: dict[str, Any], folder: Path) -> None:
+    """A relative ``planner.data`` missing from the working directory, found beside the file.
+
+    The working directory comes first, so that a scenario that ran before reads the same file.
+    """
+    planner = document.get("planner")
+    data = planner.get("data") if isinstance(planner, dict) else None
+    if not isinstance(data, str) or not data or Path(data).is_absolute() or Path(data).exists():
+        return
+    beside = folder / data
+    if beside.exists():
+        assert isinstance(planner, dict)
+        planner["data"] = str(beside)
+
+
+def load_scenario(path: str | Path, *, notices: TextIO | None = None) -> Scenario:
+    """Read and validate a scenario file.
+
+    At most :data:`MAX_DOCUMENT` characters (and one more, to know) are read, whatever the
+    file: ``/dev/zero`` or a huge file is refused after 100 kB, not read to the end. A named
+    pipe with no writer yet is said on ``notices`` (default stderr) before the wait for one.
+    """
     source = str(path)
     try:
-        text = Path(path).read_text(encoding="utf-8")
+        text = _read_bounded(Path(path), notices)
     except FileNotFoundError:
         raise ScenarioError("", "no such file", source=source) from None
     except IsADirectoryError:
@@ -378,7 +511,62 @@ def load_scenario(path: str | Path) -> Scenario:
         raise ScenarioError("", f"not UTF-8 text ({exc.reason})", source=source) from None
     except OSError as exc:
         raise ScenarioError("", f"cannot read: {exc.strerror}", source=source) from None
-    return parse_scenario(text, source=source)
+    if len(text) > MAX_DOCUMENT:
+        raise ScenarioError(
+            "", f"more than {MAX_DOCUMENT:,} characters; expected at most {MAX_DOCUMENT:,}",
+            source=source,
+        )  # fmt: skip
+    return parse_scenario(text, source=source, folder=Path(path).parent)
+
+
+#: The bytes that surely hold more than :data:`MAX_DOCUMENT` characters (UTF-8: 1-4 a character).
+_MAX_BYTES = 4 * (MAX_DOCUMENT + 1)
+
+
+def _read_bounded(path: Path, notices: TextIO | None) -> str:
+    """The text of ``path``, or more than :data:`MAX_DOCUMENT` characters of it."""
+    if stat.S_ISFIFO(path.stat().st_mode):
+        data = _read_pipe(path, notices)
+    else:
+        with path.open("rb") as handle:
+            data = handle.read(_MAX_BYTES)
+    if len(data) >= _MAX_BYTES:
+        return "x" * (MAX_DOCUMENT + 1)  # too long: what it holds is never looked at
+    # What Path.read_text does (universal newlines), from the bytes read.
+    return io.TextIOWrapper(io.BytesIO(data), encoding="utf-8").read()
+
+
+def _read_pipe(path: Path, notices: TextIO | None) -> bytes:
+    """Up to ``_MAX_BYTES`` of a named pipe; one with no writer yet is said, then awaited.
+
+    Opened without blocking, a pipe reads end-of-file when it has no writer, and raises
+    BlockingIOError when it has one that has not written yet. The descriptor stays open while
+    waiting, so a writer that comes, writes and goes cannot lose its data.
+    """
+    descriptor = os.open(path, os.O_RDONLY | os.O_NONBLOCK)
+    try:
+        try:
+            first = os.read(descriptor, _MAX_BYTES)
+        except BlockingIOError:
+            first = None  # a writer, no data yet
+        if first == b"":
+            print(
+                f"pacexec: {path} is a pipe with no writer yet; waiting for one (Ctrl-C to stop)",
+                file=notices or sys.stderr,
+                flush=True,
+            )
+            # Readable once a writer has written or come and gone; Ctrl-C interrupts the wait.
+            select.select([descriptor], [], [])
+            first = os.read(descriptor, _MAX_BYTES)
+        os.set_blocking(descriptor, True)
+        chunks = [first or b""]
+        size = len(chunks[0])
+        while size < _MAX_BYTES and (chunk := os.read(descriptor, _MAX_BYTES - size)):
+            chunks.append(chunk)
+            size += len(chunk)
+        return b"".join(chunks)
+    finally:
+        os.close(descriptor)
 
 
 def _validate(document: dict[str, Any], *, source: str | None, strict: bool = False) -> Scenario:

@@ -4,10 +4,12 @@ from __future__ import annotations
 
 import argparse
 import sys
+from collections.abc import Callable
 from pathlib import Path
 from typing import TextIO
 
 from ..._errors import ScenarioError
+from ..optimal_summary import check_optimal
 from ..outputs import PLOT_FORMATS, check_output
 from ..plot import require_matplotlib
 from ..scenario import Scenario, load_scenario
@@ -15,10 +17,15 @@ from .figure import plot_saving
 from .run import run_sweep
 from .runners import dask_runner, process_pool_runner
 from .spec import DEFAULT_P, STRATEGY_NAMES, SweepSpec, parse_p_range
-from .store import ResultStore
+from .store import ResultStore, StoreWriteError
 from .tables import format_table, write_csv
 
-__all__ = ["SWEEP_DESCRIPTION", "add_sweep_arguments", "sweep_command"]
+__all__ = ["SWEEP_DEFAULT", "SWEEP_DESCRIPTION", "add_sweep_arguments", "sweep_command"]
+
+#: The strategies ``pacexec sweep`` runs by default: every built-in one but ``oracle``, whose
+#: missions plan to exhaustion before they move and so take most of a sweep's time; it runs
+#: when named.
+SWEEP_DEFAULT: tuple[str, ...] = tuple(s for s in STRATEGY_NAMES if s != "oracle")
 
 
 SWEEP_DESCRIPTION = """\
@@ -61,9 +68,10 @@ def add_sweep_arguments(parser: argparse.ArgumentParser) -> None:
         "--strategies",
         nargs="+",
         choices=STRATEGY_NAMES,
-        default=list(STRATEGY_NAMES),
+        default=list(SWEEP_DEFAULT),
         metavar="NAME",
-        help=f"strategies to run (default: {' '.join(STRATEGY_NAMES)})",
+        help=f"strategies to run, of {' '.join(STRATEGY_NAMES)} (default: all but oracle, "
+        "whose missions plan to exhaustion and take most of a sweep's time)",
     )
 
 
@@ -78,6 +86,9 @@ def sweep_command(args: argparse.Namespace, out: TextIO) -> int:
         seed=args.seed,
         strategies=tuple(args.strategies),
     )
+    check_optimal(
+        scenario.world, scenario.planner, source=args.scenario
+    )  # the reference at every p, after the tasks
     if args.workers is not None and args.scheduler is not None:
         raise ScenarioError("--workers", "applies to the local pool; not with --scheduler")
     runner = (
@@ -100,19 +111,46 @@ def sweep_command(args: argparse.Namespace, out: TextIO) -> int:
         hint = " (finished tasks are kept: run the same command to resume)" if folder else ""
         print(f"pacexec sweep: interrupted{hint}", file=sys.stderr)
         raise
+    except StoreWriteError as exc:  # a full disk: the store holds whole records; say so, exit 1
+        print(
+            f"pacexec sweep: {exc}; the store keeps {exc.kept} finished "
+            f"task{'' if exc.kept == 1 else 's'}: make room and run the same command to resume",
+            file=sys.stderr,
+        )
+        return 1
     strategies = list(spec.strategies)
     # The files first: a reader that closes the pipe early (`| head`) must not cost them.
     failed = False  # an output that could not be written (a full disk): exit status 1
-    try:
-        if csv_path is not None:
-            write_csv(done.points, strategies, csv_path)
-        if plot_path is not None:
-            title = f"{Path(args.scenario).name}: N = {spec.samples} worlds per p, seed {spec.seed}"
-            plot_saving(done.points, plot_path, title=title)
-    except OSError as exc:
-        failed = True
-        print(f"pacexec sweep: cannot write {exc.filename or 'an output'}: {exc.strerror or exc}"
-              "; the table is printed", file=sys.stderr)  # fmt: skip
+    title = f"{Path(args.scenario).name}: N = {spec.samples} worlds per p, seed {spec.seed}"
+
+    def write_table(path: Path) -> None:
+        write_csv(done.points, strategies, path)
+
+    def draw(path: Path) -> None:
+        plot_saving(done.points, path, title=title)
+
+    writes: list[tuple[Path | None, Callable[[Path], None]]] = [
+        (csv_path, write_table),
+        (plot_path, draw),
+    ]
+    for path, write in writes:
+        if path is None:
+            continue
+        try:
+            write(path)
+        except OSError as exc:  # a write error has no filename of its own: say the path
+            failed = True
+            print(f"pacexec sweep: cannot write {path}: {exc.strerror or exc}; the table is "
+                  "printed", file=sys.stderr)  # fmt: skip
+        else:
+            what = "the table (CSV)" if path == csv_path else "the chart"
+            print(f"pacexec sweep: wrote {what} to {path}", file=sys.stderr)
+    if folder is not None:
+        print(
+            f"pacexec sweep: {folder / 'results.jsonl'} holds the {len(done.results)} finished "
+            "tasks (the same command resumes)",
+            file=sys.stderr,
+        )
     print(
         f"{args.scenario}: {len(spec.p_values)} p values x {spec.samples} worlds, seed "
         f"{spec.seed}, {len(spec.tasks())} tasks ({done.ran} run, {done.resumed} resumed)",
@@ -130,6 +168,8 @@ def _check_outputs(
         "the scenario": args.scenario,
         "planner.data": scenario.planner.data,
         "the store's results": None if folder is None else folder / "results.jsonl",
+        "the store's fingerprint": None if folder is None else folder / "sweep.json",
+        "the store's optimal references": None if folder is None else folder / "optimal.json",
     }
     csv_path = None if args.csv is None else check_output("--csv", args.csv, inputs=inputs)
     inputs["the --csv file"] = csv_path

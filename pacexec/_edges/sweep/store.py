@@ -15,16 +15,31 @@ reader. Reading the store (:meth:`ResultStore.load`):
 
 from __future__ import annotations
 
+import contextlib
 import json
 import sys
 from pathlib import Path
 from typing import TextIO
 
 from ..._errors import ScenarioError, excerpt
+from ..outputs import AtomicOutput
 from .results import TaskResult
 from .spec import SweepSpec
 
-__all__ = ["ResultStore"]
+__all__ = ["ResultStore", "StoreWriteError"]
+
+
+class StoreWriteError(OSError):
+    """A finished task could not be added to the store (a full disk): the run ends there.
+
+    ``path`` is the store's file and ``kept`` the tasks it holds, all whole.
+    """
+
+    def __init__(self, path: Path, reason: str, kept: int) -> None:
+        super().__init__(f"cannot write {path}: {reason}")
+        self.path = path
+        self.reason = reason
+        self.kept = kept
 
 
 class ResultStore:
@@ -33,15 +48,25 @@ class ResultStore:
     def __init__(self, folder: Path, spec: SweepSpec) -> None:
         self.folder = folder
         self.path = folder / "results.jsonl"
-        header = folder / "sweep.json"
+        self.header = header = folder / "sweep.json"
+        self.optimal_path = folder / "optimal.json"
         self.fingerprint = fingerprint = spec.fingerprint()
+        self._appended = 0
         if folder.exists() and not folder.is_dir():
             raise ScenarioError("--out", f"{folder} is not a folder")
+        for path in (self.path, header):
+            if path.exists() and not path.is_file():  # a folder, a FIFO: not the store's file
+                what = "a folder" if path.is_dir() else "not a regular file"
+                raise ScenarioError(
+                    "--out", f"{path} is {what}; expected the store's file (or none)"
+                )
         if header.exists():
             try:
                 stored = json.loads(header.read_text()).get("fingerprint")
             except (json.JSONDecodeError, AttributeError, UnicodeDecodeError):
                 stored = None
+            except OSError as exc:
+                raise ScenarioError("--out", f"cannot read {header}: {exc.strerror}") from None
             if stored != fingerprint:
                 raise ScenarioError(
                     "--out",
@@ -62,6 +87,8 @@ class ResultStore:
             data = self.path.read_bytes()
         except FileNotFoundError:
             return []
+        except OSError as exc:
+            raise ScenarioError("--out", f"cannot read {self.path}: {exc.strerror}") from None
         whole = data.rfind(b"\n") + 1  # the bytes up to the last newline
         if whole < len(data):
             try:
@@ -78,6 +105,7 @@ class ResultStore:
         for number, line in enumerate(data[:whole].splitlines(), start=1):
             result = self._record(number, line)
             results.setdefault(result.key, result)
+        self._appended = len(results)
         return list(results.values())
 
     def _record(self, number: int, line: bytes) -> TaskResult:
@@ -100,9 +128,35 @@ class ResultStore:
             )
         return result
 
+    def load_optimal(self) -> dict[float, float]:
+        """The optimal references this sweep's store keeps (``optimal.json``; p -> cost).
+
+        Kept under the fingerprint, which holds the code's digest: another build, another
+        scenario or data set recomputes them. An unreadable file is ignored (recomputed).
+        """
+        try:
+            document = json.loads(self.optimal_path.read_text())
+            if document.get("fingerprint") != self.fingerprint:
+                return {}
+            return {float(p): float(cost) for p, cost in document["costs"].items()}
+        except (OSError, ValueError, KeyError, TypeError, AttributeError):
+            return {}
+
+    def save_optimal(self, costs: dict[float, float]) -> None:
+        """Keep the optimal references (best effort: a failed write only costs a recomputation)."""
+        by_p = {repr(p): cost for p, cost in costs.items()}
+        document = {"fingerprint": self.fingerprint, "costs": by_p}
+        with contextlib.suppress(OSError), AtomicOutput(self.optimal_path) as handle:
+            handle.write(json.dumps(document, sort_keys=True) + "\n")
+
     def append(self, result: TaskResult) -> None:
         """Add one finished task: one whole line with this sweep's fingerprint, flushed at once."""
         document = {"spec": self.fingerprint, **json.loads(result.to_json())}
-        with self.path.open("a", encoding="utf-8") as handle:
-            handle.write(json.dumps(document, sort_keys=True) + "\n")
-            handle.flush()
+        try:
+            with self.path.open("a", encoding="utf-8") as handle:
+                handle.write(json.dumps(document, sort_keys=True) + "\n")
+                handle.flush()
+        except OSError as exc:
+            # What was written of this line is a torn last record: the next load drops it.
+            raise StoreWriteError(self.path, exc.strerror or str(exc), self._appended) from None
+        self._appended += 1
