@@ -1,12 +1,15 @@
-"""What the README and docs/robot.md show beyond the quick start is what pacexec does.
+"""What the README and docs/ show beyond the quick start is what pacexec does.
 
 The README's embedding example prints what its output block says and type-checks under
 ``mypy --strict`` without the pydantic plugin; the installed ``pacexec`` command runs as the
-README shows; docs/robot.md's code runs and its sample output is the fit example's.
+README shows; docs/robot.md's code runs and its sample output is the fit example's; every
+default and figure docs/ states is the code's, and every relative link leads to a file.
 """
 
 from __future__ import annotations
 
+import ast
+import math
 import re
 import shutil
 import subprocess
@@ -119,3 +122,185 @@ class TestTheRobotGuide:
             "async def observe(self, duration: float) -> float",
         ):
             assert signature in GUIDE
+
+
+DOCS = sorted((ROOT / "docs").glob("*.md"))
+MODEL = (ROOT / "docs" / "model.md").read_text()
+#: A number as the docs write a default: 2, 0.05, 1e-06, -3.5.
+NUMBER = r"-?\d+(?:\.\d+)?(?:e[-+]?\d+)?"
+
+
+def prose(text: str) -> str:
+    """``text`` without its fenced code blocks (links and headings there are not the page's)."""
+    return re.sub(r"^```.*?^```", "", text, flags=re.DOTALL | re.MULTILINE)
+
+
+def links(text: str) -> list[str]:
+    """The targets of the Markdown links of ``text``, outside code blocks."""
+    return re.findall(r"\]\(([^)\s]+)\)", prose(text))
+
+
+def anchors(text: str) -> set[str]:
+    """The anchors GitHub makes of the headings of ``text`` (lower case, punctuation dropped,
+    spaces as hyphens, a repeated one numbered)."""
+    seen: dict[str, int] = {}
+    out: set[str] = set()
+    for heading in re.findall(r"^#{1,6} (.+)$", prose(text), re.MULTILINE):
+        slug = re.sub(r"[^\w\- ]", "", heading.strip().lower()).replace(" ", "-")
+        n = seen.get(slug, 0)
+        seen[slug] = n + 1
+        out.add(slug if n == 0 else f"{slug}-{n}")
+    return out
+
+
+def tables(text: str) -> list[list[list[str]]]:
+    """Every table of ``text`` as rows of cells, its header first (the rule line dropped)."""
+    found: list[list[list[str]]] = []
+    current: list[list[str]] = []
+    for line in [*prose(text).splitlines(), ""]:
+        if line.startswith("|"):
+            cells = [c.strip() for c in line.strip().strip("|").split("|")]
+            if not all(re.fullmatch(r":?-+:?", c) for c in cells):
+                current.append(cells)
+        elif current:
+            found.append(current)
+            current = []
+    return found
+
+
+def unquoted(cell: str) -> str:
+    return cell.strip().removeprefix("`").removesuffix("`")
+
+
+def checked_rows(text: str) -> list[tuple[str, str, str]]:
+    """(symbol, code, stated value) of every row of a table with an "in code" column and a
+    "default" or "value" column: the figures the page says the code holds."""
+    rows: list[tuple[str, str, str]] = []
+    for header, *body in tables(text):
+        names = [h.lower() for h in header]
+        if "in code" not in names or not {"default", "value"} & set(names):
+            continue
+        code = names.index("in code")
+        value = names.index("default") if "default" in names else names.index("value")
+        rows += [(row[0], unquoted(row[code]), unquoted(row[value])) for row in body]
+    return rows
+
+
+def evaluated(code: str) -> object:
+    """What the code says: ``code`` evaluated with pacexec's public names in scope."""
+    import pacexec
+
+    scope: dict[str, object] = {name: getattr(pacexec, name) for name in pacexec.__all__}
+    scope["pacexec"] = pacexec
+    return eval(code, scope)  # the docs' own expressions, nothing from outside
+
+
+def same(stated: object, actual: object) -> bool:
+    numbers = (int, float)
+    if isinstance(stated, numbers) and isinstance(actual, numbers):
+        if isinstance(stated, bool) or isinstance(actual, bool):
+            return stated is actual
+        return math.isclose(stated, actual, rel_tol=1e-12, abs_tol=0.0)
+    return stated == actual
+
+
+class TestTheDocsStayTrue:
+    """docs/model.md (and any page of docs/) cannot go stale silently: its links lead to files
+    and headings that exist, and every default or figure it states is the code's."""
+
+    def test_the_readme_links_the_model_page(self) -> None:
+        assert "(docs/model.md)" in README
+
+    @pytest.mark.parametrize("page", [ROOT / "README.md", *DOCS], ids=lambda p: p.name)
+    def test_every_relative_link_points_to_a_file_that_exists(self, page: Path) -> None:
+        text = page.read_text()
+        for target in links(text):
+            if re.match(r"[a-z]+:", target):  # https:, mailto: ...
+                continue
+            path, _, anchor = target.partition("#")
+            file = (page.parent / path).resolve() if path else page
+            assert file.exists(), f"{page.name} links {target}: no such file"
+            if anchor and file.suffix == ".md":
+                assert anchor in anchors(file.read_text()), (
+                    f"{page.name} links {target}: no such heading in {file.name}"
+                )
+
+    def test_the_model_page_states_the_defaults_of_world_and_planner_settings(self) -> None:
+        stated = {code for _, code, _ in checked_rows(MODEL)}
+        import pacexec
+
+        for model, name in ((pacexec.World, "World"), (pacexec.PlannerSettings, "PlannerSettings")):
+            for field in model.model_fields:
+                assert f"{name}().{field}" in stated, f"docs/model.md does not state {field}"
+
+    @pytest.mark.parametrize("page", DOCS, ids=lambda p: p.name)
+    def test_every_default_and_figure_it_states_is_the_codes(self, page: Path) -> None:
+        rows = checked_rows(page.read_text())
+        assert rows or page.name != "model.md"
+        for symbol, code, value in rows:
+            actual = evaluated(code)
+            assert same(ast.literal_eval(value), actual), (
+                f"{page.name}: {symbol} is {value} on the page, {actual!r} in the code ({code})"
+            )
+
+    @pytest.mark.parametrize("page", DOCS, ids=lambda p: p.name)
+    def test_a_symbol_set_to_a_number_in_the_text_has_its_default(self, page: Path) -> None:
+        """A "K = 8" anywhere on a page must be the default that its table states for K."""
+        defaults = {
+            unquoted(symbol): ast.literal_eval(value)
+            for symbol, _, value in checked_rows(MODEL)
+            if re.fullmatch(r"`[^`]+`", symbol)
+        }
+        text = page.read_text()
+        for symbol, default in defaults.items():
+            pattern = rf"(?<![\w*^/.]){re.escape(symbol)} = ({NUMBER})(?![\w.])"
+            for number in re.findall(pattern, text):
+                assert same(float(number), default), (
+                    f"{page.name} says {symbol} = {number}; its default is {default}"
+                )
+
+    def test_it_names_every_strategy_and_the_world_interface(self) -> None:
+        import pacexec
+        from pacexec._model.space import WorldModel
+
+        strategies = MODEL.split("### Strategies", 1)[1]
+        for name in pacexec.STRATEGIES:
+            assert f"| `{name}` |" in strategies
+        worlds = MODEL.split("## 8. Other worlds", 1)[1]
+        for member in (n for n in vars(WorldModel) if not n.startswith("_")):
+            assert f"`{member}" in worlds, f"section 8 does not name WorldModel.{member}"
+
+    @pytest.mark.parametrize("page", DOCS, ids=lambda p: p.name)
+    def test_it_speaks_for_itself(self, page: Path) -> None:
+        """No reference to a tracker's issue numbers or to pages users do not have."""
+        text = page.read_text()
+        assert not re.search(r"\bissues? \d", text, re.IGNORECASE)
+        assert "model page" not in text
+
+    @pytest.mark.parametrize("page", DOCS, ids=lambda p: p.name)
+    def test_an_example_marked_with_its_output_prints_it(self, page: Path) -> None:
+        block = r"((?:(?!```).)*)```"  # one block's text, up to its end
+        pattern = rf"```python\n{block}\s*<!-- output -->\s*```text\n{block}"
+        for source, shown in re.findall(pattern, page.read_text(), re.DOTALL):
+            done = run_python(source)
+            assert (done.returncode, done.stdout) == (0, shown), done.stderr
+
+    def test_the_robot_guide_names_every_field_a_criterion_sees_and_every_fault(self) -> None:
+        import dataclasses
+        import typing
+
+        import pacexec
+        from pacexec._robot.faults import Effect
+
+        sections = {
+            "`pacexec.CycleView`,": pacexec.CycleView,
+            "`pacexec.CycleReport`,": pacexec.CycleReport,
+            "`pacexec.Verdict`,": pacexec.Verdict,
+        }
+        for title, cls in sections.items():
+            table = GUIDE.split(title, 1)[1].split("\n\n", 2)[1]
+            for field in dataclasses.fields(cls):
+                assert f"| `{field.name}` |" in table, f"{title} lacks {field.name}"
+        faults = GUIDE.split("## Injected faults", 1)[1]
+        for effect in typing.get_args(Effect):
+            assert f"| `{effect}`" in faults

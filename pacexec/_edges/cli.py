@@ -374,7 +374,7 @@ def _optimal(argv: Sequence[str], out: TextIO) -> int:
 def _learn(argv: Sequence[str], out: TextIO) -> int:
     parser = _Parser(
         prog=f"{PROG} learn",
-        description="Learn the improvement predictor's data set (model page §4) by solving "
+        description="Learn the improvement predictor's data set (docs/model.md §4) by solving "
         "planning problems over a grid of scenario parameters, and save it to FILE.",
     )
     parser.add_argument("--out", metavar="FILE", required=True, help="where to write the data set")

@@ -49,7 +49,7 @@ def sliced_planner_factory(
     confirm: Literal["bracket", "likely"] = "bracket",
     refine: Literal["sliced", "whole"] = "sliced",
 ) -> PlannerFactory:
-    """A planner factory making :class:`~pacexec.SlicedPlanner` (model page, section 7)."""
+    """A planner factory making :class:`~pacexec.SlicedPlanner` (docs/model.md, section 7)."""
 
     def factory(world: World, timing: Timing, scenario: Scenario) -> Planner[float]:
         from .._planning.predictor import DataSet, KnnPredictor  # noqa: PLC0415
@@ -105,7 +105,7 @@ class Mission:
             robot = FaultyRobot(self.robot, faults, seed=self.scenario.seed)
         timing = self.strategy.planner_timing or self.scenario.planner.timing
         factory = planner or anytime_planner
-        if planner is None and self.strategy.slicing:  # model page, section 7
+        if planner is None and self.strategy.slicing:  # docs/model.md, section 7
             factory = sliced_planner_factory(self.strategy.guess, refine=self.strategy.refine)
         self.planner = factory(world, timing, self.scenario)
         settings = self.scenario.executive

@@ -1,6 +1,6 @@
 """Scenario files: YAML documents validated by pydantic models, errors that name the field.
 
-A scenario is a world (the model page's parameters, :class:`~pacexec.World`, with its defaults
+A scenario is a world (docs/model.md's parameters, :class:`~pacexec.World`, with its defaults
 and units), the true gate width of the simulated mission (or ``null``: sample it from the prior
 with the seed), the seed, and settings of the planner, the executive and the default strategy
 and clock. Every key is optional; unknown keys are errors. ``python -m pacexec schema`` prints
@@ -93,7 +93,7 @@ class Scenario(BaseModel):
     description: str = Field(default="", description="what the scenario shows")
     world: World = Field(
         default_factory=lambda: World.model_validate({}),
-        description="the gate world (model page §1)",
+        description="the gate world (docs/model.md §1)",
     )
     true_width: float | None = Field(
         default=None,

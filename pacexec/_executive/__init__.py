@@ -1,4 +1,4 @@
-"""Layer 4, the executive: schedules planning and action (model page §5).
+"""Layer 4, the executive: schedules planning and action (docs/model.md §5).
 
 It talks to the planner and the robot only through their protocols and emits events to an
 :class:`EventSink`; it knows neither scenario files nor trace files.

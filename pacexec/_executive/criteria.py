@@ -1,4 +1,4 @@
-"""The situation at the end of a cycle and the two criteria that decide on it (model page §5).
+"""The situation at the end of a cycle and the two criteria that decide on it (docs/model.md §5).
 
 :func:`assess` turns a :class:`~pacexec.CycleReport` and the robot's position into a
 :class:`CycleView`; a **commitment** criterion answers "stop refining now?" with a
@@ -37,7 +37,7 @@ class CycleView(Generic[Point]):
     """What a criterion sees at the end of a cycle, with the robot at ``position``.
 
     Distances are in metres (path lengths in ``world``), times in seconds; see sections 5 and
-    8 of the model page.
+    8 of docs/model.md.
     """
 
     report: CycleReport[Point]
@@ -179,7 +179,7 @@ def towards_p_star(view: CycleView[Point]) -> Point | None:
     return p_star
 
 
-# -- hiding planning behind acting (model page, section 7) ---------------------------------
+# -- hiding planning behind acting (docs/model.md, section 7) ---------------------------------
 
 
 def hiding_commitment(view: CycleView[Any]) -> Verdict:

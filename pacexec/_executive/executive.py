@@ -1,4 +1,4 @@
-"""The executive: schedules planning and action (section 5 of the model page).
+"""The executive: schedules planning and action (section 5 of docs/model.md).
 
 The planner runs as its own asyncio task and puts each :class:`~pacexec.CycleReport` on a
 channel (:mod:`.channel`). The executive reads every report in order; for each it reads the
@@ -12,7 +12,7 @@ Committing cancels the planner task, drives to FP*'s first observation point at 
 observes; "passable" goes through the gate, "impassable" takes the detour, "unknown" starts a
 new planning episode from there with the posterior. A robot that wrongly believed "passable"
 is stopped by the gate (:class:`~pacexec.SimulatedRobot` ends the move there) and detours.
-With a strategy that ``preparing`` (model page, section 7) the planner prepares the episode
+With a strategy that ``preparing`` (docs/model.md, section 7) the planner prepares the episode
 after an "unknown" outcome while the robot drives and observes (:mod:`.preparing`).
 
 The class below reads as the mission's flow; robot calls and their deadlines are in
@@ -145,7 +145,7 @@ class Executive(Generic[Point]):
             world.v_max,
         )
         self._result: MissionResult[Point] | None = None
-        # planning while acting (model page, section 7): .preparing
+        # planning while acting (docs/model.md, section 7): .preparing
         self._preparing = Preparing(
             planner, self.strategy.preparing, self._books, lambda: self._sink, self._now
         )

@@ -10,7 +10,7 @@ exactly one of four terms::
 - ``observation_time``: the robot stood observing, failed tries included;
 - ``idle_time``: the robot stood, neither moving nor observing, while planning ran
   (``planning_time``: from the start of each episode to its commit, plus the time a
-  preparation ran while FP* was executed (model page, section 7), minus the part of it spent
+  preparation ran while FP* was executed (docs/model.md, section 7), minus the part of it spent
   moving or observing: the planning hidden behind acting);
 - ``waiting_time``: the robot stood doing none of these: waiting for a robot call that answered
   late, for a stop, for a retry. Zero in a mission without faults on the virtual clock; the

@@ -1,4 +1,4 @@
-"""Planning while acting: the executive's preparation hook (model page, section 7).
+"""Planning while acting: the executive's preparation hook (docs/model.md, section 7).
 
 After a commit, while the robot drives to FP*'s first observation point and observes, a planner
 that offers ``preparation(episode)`` (:class:`~pacexec.SlicedPlanner`) may work on the episode

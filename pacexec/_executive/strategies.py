@@ -9,7 +9,7 @@ strategy       consistency (where to head)      commitment (when to stop refinin
                                                 planner runs with ``timing="none"``
 ``naive``      p*'s first observation point     the paper's cases 1 / 2-a / 2-b
 ``hiding``     target_min, after every slice    :func:`hiding_commitment`; sliced cycles
-               of a sliced cycle                and planning while acting (model page, 7)
+               of a sliced cycle                and planning while acting (docs/model.md, 7)
 ``sliced``     the same                         the same; no preparation (lever 1 alone)
 ``prepared``   the same                         the same; nearest-first slices, prepared
                                                 hints (lever 2 on plain slicing)
@@ -85,7 +85,7 @@ class Strategy:
     planner_timing: Timing | None = None
     """Overrides the scenario's planner timing (the oracle plans with ``"none"``)."""
     slicing: bool = False
-    """Plan with a sliced cycle 0 (:class:`~pacexec.SlicedPlanner`; model page, section 7): a
+    """Plan with a sliced cycle 0 (:class:`~pacexec.SlicedPlanner`; docs/model.md, section 7): a
     report after each candidate. Needs the default planner factory."""
     preparing: bool = False
     """Prepare the episode after an "unknown" outcome while FP* is executed (planning while
@@ -136,7 +136,7 @@ STRATEGIES: dict[str, Strategy] = {
     "sequential": Strategy("sequential", stand_still, sequential_commitment),
     "oracle": Strategy("oracle", towards_target_min, free_commitment, planner_timing="none"),
     "naive": Strategy("naive", towards_p_star, paper_commitment),
-    # model page, section 7: both levers, each alone, and a Goodwin-style baseline
+    # docs/model.md, section 7: both levers, each alone, and a Goodwin-style baseline
     "hiding": Strategy(
         "hiding", towards_target_min, hiding_commitment, slicing=True, preparing=True
     ),

@@ -2,7 +2,7 @@
 
 A world is where the robot's points live (the corridor's are floats on its line; a map's are
 pairs), how far apart they are along the robot's paths, where a look measures exactly, where
-the two routes end, how noisy a look is, and the geometry of consistency (model page, sections
+the two routes end, how noisy a look is, and the geometry of consistency (docs/model.md, sections
 5 and 8). The executive, the criteria, the motion books and the robot protocol are written
 against :class:`WorldModel` only; :class:`~pacexec.World` (the corridor) is its first
 implementation, and a test world on a graph its second (``tests/integration``).
@@ -110,7 +110,7 @@ class WorldModel(Protocol[Point]):
     ) -> Point:
         """The farthest point from ``position`` on a shortest path to every one of ``points``
         (not passed), heading ``towards`` a preferred point of them; ``position`` itself when
-        no motion agrees with all (the strict criterion, model page sections 5 and 8)."""
+        no motion agrees with all (the strict criterion, docs/model.md sections 5 and 8)."""
         ...
 
 

@@ -1,4 +1,4 @@
-"""The 1-D gate world of Miura and Shirai (1998), section 1 of the model page.
+"""The 1-D gate world of Miura and Shirai (1998), section 1 of docs/model.md.
 
 Pure numpy/scipy, no asyncio. Everything here is a function of a validated :class:`World` and of
 Gaussian beliefs about the gate width ``w``; the functions broadcast over numpy arrays so the
@@ -10,7 +10,7 @@ planner can evaluate many bins and observation points at once.
 
 Units are metres and seconds; every cost is an expected time in seconds.
 
-Choices this module makes where the model page leaves room:
+Choices this module makes where docs/model.md leaves room:
 
 - The prior is given either as ``mu0`` or as ``p_passable`` (mu0 = W + sigma0 * Phi^-1(p)); with
   neither, ``p_passable = 0.4``, the paper's middle case.
@@ -84,7 +84,7 @@ MAX_VISION_SIGMA = 1e6
 
 
 class World(BaseModel):
-    """Parameters of the gate world, with the model page's defaults (metres, seconds).
+    """Parameters of the gate world, with docs/model.md's defaults (metres, seconds).
 
     Immutable and validated: every number is finite; geometry must satisfy
     ``x0 < x_star <= x_gate``; at most one of ``mu0`` and ``p_passable`` may be given.
@@ -222,7 +222,7 @@ class Belief:
 def check_vision_on_grid(world: World, n_grid: int | None) -> None:
     """Raise ValueError unless the vision noise is a usable number on an ``n_grid`` grid.
 
-    Only x* measures exactly (the model page); a planner divides by the noise of every other
+    Only x* measures exactly (docs/model.md); a planner divides by the noise of every other
     grid point, so it must be a number a float can square, at x0 and one grid step before x*
     (``n_grid`` None: at x0 only). The check works in logarithms, so a huge exponent cannot
     overflow while it is checked.

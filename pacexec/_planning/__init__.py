@@ -1,4 +1,4 @@
-"""Layer 3, planning: the anytime planner (and its sliced variant, model page section 7), its
+"""Layer 3, planning: the anytime planner (and its sliced variant, docs/model.md section 7), its
 plan trees, the learned improvement predictor, the optimal reference, and the report protocol
 the executive reads.
 

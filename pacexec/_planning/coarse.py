@@ -1,6 +1,6 @@
 """The coarse pass and charging on a schedule, shared by sliced and prepared episodes.
 
-Both belong to planning while acting (model page, section 7): :func:`coarse_incumbent` guesses
+Both belong to planning while acting (docs/model.md, section 7): :func:`coarse_incumbent` guesses
 the likely incumbent of a cycle 0 cheaply (:mod:`.slicing` evaluates it first, :mod:`.prepare`
 prepares it for the episode after an "unknown" outcome), and :class:`Schedule` charges a
 sequence of modelled computations against absolute deadlines.

@@ -1,4 +1,4 @@
-"""Plan trees of the model page, section 2: feasible plans, K-bin expansion, C_temp, vectorised.
+"""Plan trees of docs/model.md, section 2: feasible plans, K-bin expansion, C_temp, vectorised.
 
 Pure numpy/scipy, no asyncio. A :class:`PlanForest` holds the plan trees of every candidate
 first observation point of one planning episode as flat arrays, and expands a whole frontier of
@@ -22,7 +22,7 @@ conditional mean of z (a truncated normal's mean, in closed form).
   in [x, x*]. Observing at x' < x* from b_j costs (x' - x)/v + t_obs + p_pass pass(x') +
   p_imp detour(x') + p_unknown F(child), the child being the new open node; x' = x is a
   **look again in place** (no travel, a new independent measurement with the same noise
-  s(x), model page section 2); observing at x* costs F(x, b_j). One such (bin x action) pair
+  s(x), docs/model.md section 2); observing at x* costs F(x, b_j). One such (bin x action) pair
   is one *evaluation*; expanding a node at grid index i costs K * (n_grid - i) evaluations.
 - C_temp of a candidate is its expected cost with F at every open node and every bin state
   following its current choice; it is recomputed by backing costs up the tree after each
@@ -30,7 +30,7 @@ conditional mean of z (a truncated normal's mean, in closed form).
 
 Revisable choices below the root (issue 10)
 -------------------------------------------
-A bin state is an OR node, and the rule is the root's (model page, section 3) applied to
+A bin state is an OR node, and the rule is the root's (docs/model.md, section 3) applied to
 every OR node, AO*-style:
 
 - At its expansion a state keeps the best point (its **choice**) and every other point a
@@ -73,7 +73,7 @@ alternative is always live, and a node's cost is min(previous, backed-up) so rou
 raise it either. Everything is vectorised per tree level (levels = refinement depth);
 bookkeeping visits only nodes under live alternatives of the refined candidates.
 
-Choices made where the model page leaves room
+Choices made where docs/model.md leaves room
 ---------------------------------------------
 - Ties: a bin state keeps x* (the feasible plan) unless another point is strictly cheaper;
   among other points the nearest (smallest x') wins a tie.

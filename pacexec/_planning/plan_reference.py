@@ -2,7 +2,7 @@
 
 Written independently of the vectorised code: Python floats, loops and :func:`math.erfc`, in
 measurement units (z) rather than the vectorised code's standardised margins, one (bin, action)
-at a time. It follows the model page (section 2) and the choices listed in
+at a time. It follows docs/model.md (section 2) and the choices listed in
 :mod:`pacexec._planning.plan` (ties keep x*, then the nearest point; bins that carry no
 probability sit at their midpoint; reach below ``min_reach`` closes a node).
 

@@ -1,4 +1,4 @@
-"""The anytime refinement planner of the model page, section 3, as an async iterator.
+"""The anytime refinement planner of docs/model.md, section 3, as an async iterator.
 
 :class:`AnytimePlanner` makes :class:`AnytimeEpisode` objects (the :class:`~pacexec._report.
 Planner` and :class:`~pacexec._report.PlanningEpisode` protocols). Each ``__anext__`` runs one
@@ -16,7 +16,7 @@ candidate-reducing cycle, charges its compute time to the running loop's clock t
 The report with ``exhausted=True`` (no open node left in any FSS candidate, in particular an
 empty FSS) is the last one: the next ``__anext__`` raises :class:`StopAsyncIteration`.
 
-Choices made where the model page leaves room:
+Choices made where docs/model.md leaves room:
 
 - Costs count from the episode's origin, the robot position given to
   :meth:`AnytimePlanner.episode`; :meth:`AnytimeEpisode.robot_moved` changes no cost.
@@ -94,10 +94,10 @@ def keep_incumbent(c_temp: FloatArray, alive: BoolArray, incumbent: int) -> int:
 
 
 class AnytimePlanner:
-    """The anytime refinement planner (model page, section 3).
+    """The anytime refinement planner (docs/model.md, section 3).
 
     ``predictor`` defaults to the shipped learned one (:func:`~pacexec._planning.predictor.
-    default_predictor`); ``settings`` (:class:`~pacexec.PlannerSettings`, the model page's
+    default_predictor`); ``settings`` (:class:`~pacexec.PlannerSettings`, docs/model.md's
     defaults if None) give the grid, the bins K, tau and how cycles are charged (see the module
     docstring); open nodes reached with probability below ``settings.min_reach`` are closed.
     """

@@ -1,4 +1,4 @@
-"""Predicting the improvement of expanding an open node (model page, section 4).
+"""Predicting the improvement of expanding an open node (docs/model.md, section 4).
 
 The learned data set holds, for nodes met while solving planning problems, the features
 (dC_ub, sigma^2) and the actual one-step improvement of expanding the node, split into sets by
@@ -6,7 +6,7 @@ p(b) in bins of width 0.1. :class:`KnnPredictor` standardises the features of ea
 mean and standard deviation), finds the k = 5 nearest stored nodes of the set that p(b) selects
 with :class:`scipy.spatial.cKDTree`, and averages their improvements.
 
-Choices made where the model page leaves room:
+Choices made where docs/model.md leaves room:
 
 - Predictions are clipped to [0, dC_ub] of the queried node (the improvement of an expansion is
   never negative, and dC_ub bounds it), so a candidate's dC lies in [0, sum reach x dC_ub].

@@ -1,4 +1,4 @@
-"""Planning while acting: prepare the episode after an "unknown" outcome (model page, section 7).
+"""Planning while acting: prepare the episode after an "unknown" outcome (docs/model.md, section 7).
 
 After the commitment the robot drives to FP*'s first observation point and observes; if the
 observation is "unknown" with reading z, a new episode starts there with z's posterior. While

@@ -52,7 +52,7 @@ class CycleReport(Generic[Point]):
     exhausted: bool
     """True when no open node is left to expand in any FSS candidate."""
     pending: int = 0
-    """Candidates of a sliced cycle not done yet (model page, section 7): in cycle 0 those not
+    """Candidates of a sliced cycle not done yet (docs/model.md, section 7): in cycle 0 those not
     evaluated (they count as in the FSS, with no C_new), in a refinement cycle those not
     refined (they keep the C_temp and C_new of the cycle before). 0 for a complete cycle
     (every report of a planner that does not slice)."""

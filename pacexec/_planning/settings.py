@@ -1,6 +1,6 @@
 """The planner's settings: how it discretises the problem and what its compute costs.
 
-These describe the planner, not the world (model page §1, "Planner settings"), so they live
+These describe the planner, not the world (docs/model.md §1, "Planner settings"), so they live
 here rather than on :class:`~pacexec.World`: the candidate grid, the bins K of an expanded
 unknown state, the modelled cost ``tau`` of one (bin x action) evaluation, and how a cycle's
 compute time is charged to the clock. A scenario file gives them in its ``planner:`` section.
@@ -36,7 +36,7 @@ MAX_EVALUATIONS = 2_000_000
 class PlannerSettings(BaseModel):
     """How the anytime planner discretises the problem and charges its compute time.
 
-    One set of defaults, the model page's: 21 grid points, K = 8 bins, tau = 50 ms (planning
+    One set of defaults, docs/model.md's: 21 grid points, K = 8 bins, tau = 50 ms (planning
     is then about 13 % of a sequential mission in the default world).
     """
 

@@ -1,4 +1,4 @@
-"""Acting while planning: cycle 0 of an episode evaluated in slices (model page, section 7).
+"""Acting while planning: cycle 0 of an episode evaluated in slices (docs/model.md, section 7).
 
 :class:`SlicedPlanner` is an :class:`~pacexec._planning.planner.AnytimePlanner` whose episodes
 (:class:`SlicedEpisode`) run cycle 0 as a sequence of **slices**, each evaluating **one

@@ -2,7 +2,7 @@
 
 A robot's positions are points of its world (:class:`~pacexec._model.space.WorldModel`):
 ``Robot[float]`` on the corridor, ``Robot[tuple[float, float]]`` on a map. On the corridor,
-coordinates are the gate world's line (the model page's Fig. 7)::
+coordinates are the gate world's line (docs/model.md's Fig. 7)::
 
     hallway (x < x0) <---- x0 ------------- x* --[gate at x_gate]---- l_after ----> destination
 

@@ -2,7 +2,7 @@
 
 ``python -m pacexec sweep SCENARIO --p 0.05:0.95:0.05 --samples N`` reproduces the paper's
 Fig. 12 (the time saved by the parallel method over the sequential one against p) and measures
-every strategy against the optimal reference (model page, section 6).
+every strategy against the optimal reference (docs/model.md, section 6).
 
 A sweep is a grid of tasks ``(p, sample)``. One task runs every strategy on the same world, on
 the virtual clock, whatever clock the scenario names. The true gate width and the measurement

@@ -22,7 +22,7 @@ Decision on re-observing
 After an unknown outcome at x_i the next observation may be at any x_j with j >= i: looking
 again where the robot stands is allowed. A real mission can do that: the executive starts a new
 planning episode after "unknown", and the planner's root candidates are "the first observation
-points on the grid at or ahead of the robot" (model page, section 2), so the mission may observe
+points on the grid at or ahead of the robot" (docs/model.md, section 2), so the mission may observe
 again in place (the planner's expansions inside one plan look strictly ahead, but a mission
 replans). A second look at x_i costs t_obs and no travel, measures afresh with the same noise
 s(x_i) and adds precision 1/s(x_i)^2; near the impassable edge of the band (u near -k), where
