@@ -1,6 +1,6 @@
 """The optimal reference: the expected cost of the optimal plan with zero planning time.
 
-Model page section 6 asks for "the expected cost of the optimal plan with zero planning time
+docs/model.md section 6 asks for "the expected cost of the optimal plan with zero planning time
 (dynamic programming over position x belief), which no scheduler can beat". This package
 computes it for the continuous Gaussian belief (no K-bin discretisation), on the planner's
 candidate grid (:class:`~pacexec.PlannerSettings`), so the K-bin planner's exhausted plans can
