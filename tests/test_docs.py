@@ -301,6 +301,9 @@ class TestTheDocsStayTrue:
             table = GUIDE.split(title, 1)[1].split("\n\n", 2)[1]
             for field in dataclasses.fields(cls):
                 assert f"| `{field.name}` |" in table, f"{title} lacks {field.name}"
+        criteria = (ROOT / "pacexec" / "_executive" / "criteria.py").read_text()
+        for case in re.findall(r'Verdict\((?:True|False), "([^"]+)"\)', criteria):
+            assert f"`{case}`" in GUIDE, f"docs/robot.md does not name the case {case}"
         faults = GUIDE.split("## Injected faults", 1)[1]
         for effect in typing.get_args(Effect):
             assert f"| `{effect}`" in faults
