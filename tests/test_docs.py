@@ -258,6 +258,9 @@ class TestTheDocsStayTrue:
                 assert same(float(number), default), (
                     f"{page.name} says {symbol} = {number}; its default is {default}"
                 )
+        for phrase, symbol in ((r"(\d+) grid points", "n_grid"), (r"(\d+) bins", "K")):
+            for number in re.findall(phrase, text):
+                assert int(number) == defaults[symbol], f"{page.name}: {number} {phrase[6:]}"
 
     def test_it_names_every_strategy_and_the_world_interface(self) -> None:
         import pacexec
