@@ -270,7 +270,7 @@ def _width_line(result: Any, scenario: Any) -> str:
     world = scenario.world
     truth = "passable" if result.true_width > world.robot_width else "impassable"
     closed = ""
-    if result.true_width <= 0.0:  # the Gaussian prior can draw one (the model page)
+    if result.true_width <= 0.0:  # the Gaussian prior can draw one (docs/model.md)
         closed = ": a width <= 0 drawn from the prior is a closed gate"
     return (
         f"true gate width {result.true_width:.3f} m ({how}; {truth} for a "
@@ -417,7 +417,7 @@ def _optimal(argv: Sequence[str], out: TextIO) -> int:
 def _learn(argv: Sequence[str], out: TextIO) -> int:
     parser = _Parser(
         prog=f"{PROG} learn",
-        description="Learn the improvement predictor's data set (model page §4) by solving "
+        description="Learn the improvement predictor's data set (docs/model.md §4) by solving "
         "planning problems over a grid of scenario parameters, and save it to FILE.",
     )
     parser.add_argument("--out", metavar="FILE", required=True, help="where to write the data set")

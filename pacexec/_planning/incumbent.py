@@ -1,4 +1,4 @@
-"""The incumbent rule, written once: which candidate is FP* (model page, section 3).
+"""The incumbent rule, written once: which candidate is FP* (docs/model.md, section 3).
 
 Whole cycles, sliced cycles, refinement slices and the coarse pass all choose FP* by it.
 """

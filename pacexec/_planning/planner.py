@@ -1,4 +1,4 @@
-"""The anytime refinement planner of the model page, section 3, as an async iterator.
+"""The anytime refinement planner of docs/model.md, section 3, as an async iterator.
 
 :class:`AnytimePlanner` makes :class:`AnytimeEpisode` objects (the
 :class:`~pacexec._planning.report.Planner` and :class:`~pacexec._planning.report.PlanningEpisode`
@@ -17,7 +17,7 @@ the running loop's clock through :func:`pacexec._clock.compute`, and returns an 
 The report with ``exhausted=True`` (no open node left in any FSS candidate, in particular an
 empty FSS) is the last one: the next ``__anext__`` raises :class:`StopAsyncIteration`.
 
-Choices made where the model page leaves room:
+Choices made where docs/model.md leaves room:
 
 - Costs count from the episode's origin, the robot position given to
   :meth:`AnytimePlanner.episode`; :meth:`AnytimeEpisode.robot_moved` changes no cost.
@@ -88,10 +88,10 @@ class CandidateState:
 
 
 class AnytimePlanner:
-    """The anytime refinement planner (model page, section 3).
+    """The anytime refinement planner (docs/model.md, section 3).
 
     ``predictor`` defaults to the shipped learned one (:func:`~pacexec._planning.predictor.
-    default_predictor`); ``settings`` (:class:`~pacexec.PlannerSettings`, the model page's
+    default_predictor`); ``settings`` (:class:`~pacexec.PlannerSettings`, docs/model.md's
     defaults if None) give the grid, the bins K, tau and how cycles are charged (see the module
     docstring); open nodes reached with probability below ``settings.min_reach`` are closed.
     """

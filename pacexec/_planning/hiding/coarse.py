@@ -1,6 +1,6 @@
 """The coarse pass, shared by sliced and prepared episodes.
 
-It belongs to planning while acting (model page, section 7): :func:`coarse_incumbent` guesses
+It belongs to planning while acting (docs/model.md, section 7): :func:`coarse_incumbent` guesses
 the likely incumbent of a cycle 0 cheaply (:mod:`.slicing` evaluates it first, :mod:`.prepare`
 prepares it for the episode after an "unknown" outcome).
 """
