@@ -377,7 +377,7 @@ class TestLearnChecksItsOutputFirst:
         target: str,
         problem: str,
     ) -> None:
-        from pacexec._planning import learn
+        from pacexec._planning.learning import learn
 
         (tmp_path / "folder").mkdir()
         monkeypatch.setattr(learn, "learn", lambda *a, **k: pytest.fail("learned first"))
@@ -388,7 +388,7 @@ class TestLearnChecksItsOutputFirst:
     def test_the_shipped_data_set_is_refused(
         self, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
     ) -> None:
-        from pacexec._planning import learn
+        from pacexec._planning.learning import learn
         from pacexec._planning.predictor import DataSet, shipped_dataset_path
 
         # Never learn here: without the check, the shipped data set would be overwritten.

@@ -56,7 +56,7 @@ def mission(strategy: str, true_width: float = 0.95) -> tuple[MissionResult[XY],
     planner = kind([list(SCRIPT)], reports_slices=chosen.slicing)
     executive: Executive[XY] = Executive(WORLD, robot, planner, strategy, trace=trace)
     result = run(executive.run())
-    return result, trace.sink.events  # type: ignore[attr-defined]
+    return result, trace.sink.events
 
 
 class TestTheStrictCriterionOnAFloor:

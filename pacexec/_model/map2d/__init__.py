@@ -1,4 +1,4 @@
-"""The 2-D map of the 2-D map: geometry, shortest paths, vision, candidates.
+"""The 2-D map (the paper's Fig. 1): geometry, shortest paths, vision, candidates.
 
 Pure numpy/scipy/shapely, no asyncio, no pydantic. A world over a 2-D map is built on
 :class:`Map2D`; belief updates and classification are the 1-D world's, per gate.
