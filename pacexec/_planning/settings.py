@@ -29,7 +29,8 @@ MAX_FACTOR = 1e6
 
 #: The most (bin x action) evaluations a scenario's first refinement cycle may predict
 #: (:meth:`PlannerSettings.first_refinement`). Measured at 3-10 us an evaluation (more for
-#: larger grids), that is a cycle of a few seconds to half a minute; the defaults need 1,680.
+#: larger grids), that is a cycle of a few seconds to half a minute; the defaults need far fewer
+#: (:meth:`PlannerSettings.first_refinement`).
 MAX_EVALUATIONS = 2_000_000
 
 
