@@ -28,7 +28,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from _common import machine, save_png
 
 from pacexec._model.map2d import Map2D, load_map2d
-from pacexec._model.map2d.model import distance_tables
+from pacexec._model.map2d.build import distance_tables
 
 MAPS = Path(__file__).resolve().parents[1] / "scenarios" / "maps"
 

@@ -11,14 +11,14 @@ Pure numpy/scipy/shapely, no asyncio, no pydantic. A world over a 2-D map is bui
   ``noise``), and holds the candidates, the observations and the distance table.
 """
 
+from .build import build_map2d as build_map2d
+from .build import load_map2d as load_map2d
 from .model import POSITION_TOLERANCE as POSITION_TOLERANCE
 from .model import Gate as Gate
 from .model import GateRef as GateRef
 from .model import Map2D as Map2D
 from .model import Observations as Observations
 from .model import Route as Route
-from .model import build_map2d as build_map2d
-from .model import load_map2d as load_map2d
 from .spec import DEFAULT_SPACING as DEFAULT_SPACING
 from .spec import GateSpec as GateSpec
 from .spec import MapSpec as MapSpec
