@@ -15,7 +15,6 @@ from __future__ import annotations
 import argparse
 import json
 import logging
-import math
 import signal
 import sys
 import threading
@@ -29,6 +28,8 @@ from .._errors import DataSetError, ScenarioError
 from .._executive import STRATEGY_NAMES
 
 __all__ = ["SUBCOMMANDS", "main"]
+
+from .run_summary import human, table, tidy, versus_numbers, versus_sequential
 
 PROG = "pacexec"
 
@@ -250,127 +251,19 @@ def _report(
             # What the text summary says beyond the result, under keys of their own.
             if results[0].strategy in (faults or {}):
                 summaries[0]["faults"] = (faults or {})[results[0].strategy]
-            versus = _versus_numbers(results[0], scenario)
+            versus = versus_numbers(results[0], scenario)
             if versus is not None:
                 summaries[0]["versus_sequential"] = versus
         document: Any = summaries if args.strategy == "all" else summaries[0]
-        print(json.dumps(_tidy(document), indent=2), file=out)
+        print(json.dumps(tidy(document), indent=2), file=out)
         return
     if len(results) == 1 and args.strategy != "all":
-        print(_human(results[0], args.scenario, scenario, faults or {}), file=out)
-        line = _versus_sequential(results[0], scenario)
+        print(human(results[0], args.scenario, scenario, faults or {}), file=out)
+        line = versus_sequential(results[0], scenario)
         if line:
             print(line, file=out)
     else:
-        print(_table(results, args.scenario, scenario), file=out)
-
-
-def _width_line(result: Any, scenario: Any) -> str:
-    how = "given" if scenario.true_width is not None else "sampled from the prior"
-    world = scenario.world
-    truth = "passable" if result.true_width > world.robot_width else "impassable"
-    closed = ""
-    if result.true_width <= 0.0:  # the Gaussian prior can draw one (docs/model.md)
-        closed = ": a width <= 0 drawn from the prior is a closed gate"
-    return (
-        f"true gate width {result.true_width:.3f} m ({how}; {truth} for a "
-        f"{world.robot_width:g} m robot{closed})"
-    )
-
-
-def _observed(result: Any) -> str:
-    return ", ".join(
-        f"x={o.position:.2f}: z={o.measurement:.3f} -> {o.classification}"
-        for o in result.observations
-    )
-
-
-def _human(result: Any, name: str, scenario: Any, faults: dict[str, str]) -> str:
-    lines = [
-        f"{name}: strategy {result.strategy}, {result.clock} clock, seed {result.seed}",
-        f"  {_width_line(result, scenario)}",
-        f"  observed   {_observed(result) or 'nothing'}",
-        f"  route      {result.route or '-'}; robot at {result.position:.2f} m",
-        f"  mission    {result.mission_time:.2f} s = motion {result.motion_time:.2f} + "
-        f"observation {result.observation_time:.2f} + idle {result.idle_time:.2f} + "
-        f"waiting {result.waiting_time:.2f}",
-        f"  planning   {result.planning_time:.2f} s in {_plural(result.cycles, 'cycle')}, "
-        f"{_plural(result.episodes, 'episode')}; "
-        f"distance {result.distance:.2f} m",
-    ]
-    if result.strategy in faults:
-        lines.append(f"  faults     {faults[result.strategy]}")
-    if result.outcome != "normal":
-        lines.append(f"  outcome    {result.outcome}: {result.cause}")
-    return "\n".join(lines)
-
-
-def _tidy(value: Any) -> Any:
-    """A JSON document with its floats at 12 significant digits (0.95, not 0.9499999999999993)
-    and a time that rounding left a hair below zero (waiting -1e-8 s) at zero."""
-    if isinstance(value, dict):
-        return {
-            key: 0.0
-            if key.endswith("_time") and isinstance(item, float) and -1e-6 < item < 0.0
-            else _tidy(item)
-            for key, item in value.items()
-        }
-    if isinstance(value, list):
-        return [_tidy(item) for item in value]
-    if isinstance(value, float) and math.isfinite(value):
-        return float(f"{value:.12g}")
-    return value
-
-
-def _versus_numbers(result: Any, scenario: Any) -> dict[str, float] | None:
-    """The sequential mission's time on the same world and the time saved (JSON), or None."""
-    if result.strategy == "sequential" or result.outcome != "normal":
-        return None
-    from .mission import run_mission_sync  # noqa: PLC0415
-
-    # A sampled width is sampled again from the same seed (the same width and noise) rather
-    # than given: the Gaussian prior can draw a width <= 0, a closed gate, which a given width
-    # may not be.
-    given = scenario.true_width
-    baseline = run_mission_sync(scenario, strategy="sequential", clock="virtual", true_width=given)
-    if baseline.true_width != result.true_width:  # pragma: no cover - Mission's sampling changed
-        raise AssertionError(f"sequential met width {baseline.true_width}, not {result.true_width}")
-    saved = baseline.mission_time - result.mission_time
-    return {"mission_time": baseline.mission_time, "saved": saved}
-
-
-def _versus_sequential(result: Any, scenario: Any) -> str:
-    """One line: what the sequential method takes on the same world, and the time saved."""
-    versus = _versus_numbers(result, scenario)
-    if versus is None:
-        return ""
-    return (
-        f"  versus     sequential takes {versus['mission_time']:.2f} s on the same world: "
-        f"{result.strategy} saved {versus['saved']:.2f} s"
-    )
-
-
-def _plural(count: int, noun: str) -> str:
-    return f"{count} {noun}{'' if count == 1 else 's'}"
-
-
-def _table(results: Sequence[Any], name: str, scenario: Any) -> str:
-    first = results[0]
-    lines = [
-        f"{name}: {first.clock} clock, seed {first.seed}",
-        f"  {_width_line(first, scenario)}",
-        f"  {'strategy':<15}{'mission':>9}{'planning':>10}{'idle':>8}{'distance':>10}"
-        f"{'cycles':>8}  {'route':<7}observed",
-    ]
-    for r in results:
-        where = ", ".join(f"{o.position:.2f} {o.classification}" for o in r.observations)
-        outcome = "" if r.outcome == "normal" else f"  [{r.outcome}: {r.cause}]"
-        lines.append(
-            f"  {r.strategy:<15}{r.mission_time:>8.2f}s{r.planning_time:>9.2f}s"
-            f"{r.idle_time:>7.2f}s{r.distance:>9.2f}m{r.cycles:>8}  {r.route or '-':<7}"
-            f"{where}{outcome}"
-        )
-    return "\n".join(lines)
+        print(table(results, args.scenario, scenario), file=out)
 
 
 # -- subcommands ----------------------------------------------------------------------------

@@ -33,15 +33,8 @@ expected. Everything is checked before a mission starts:
 
 from __future__ import annotations
 
-import io
-import os
-import re
-import select
-import stat
-import sys
-from collections.abc import Hashable
 from pathlib import Path
-from typing import Any, Literal, NoReturn, Self, TextIO
+from typing import Any, Literal, Self, TextIO
 
 import numpy as np
 import yaml
@@ -53,6 +46,7 @@ from .._executive import DEFAULT_STRATEGY, Fallback, StrategyName
 from .._model.world import MAX_SECONDS, World
 from .._planning.settings import MAX_EVALUATIONS, PlannerSettings
 from .._robot.faults import FaultPlan
+from .scenario_text import MAX_DOCUMENT, load_yaml, read_bounded
 
 __all__ = [
     "MAX_SECONDS",
@@ -258,188 +252,6 @@ def scenario_schema() -> dict[str, Any]:
     return Scenario.model_json_schema()
 
 
-# -- YAML ----------------------------------------------------------------------------------
-
-
-#: The longest scenario document read [characters]; the shipped ones are about 1,000.
-MAX_DOCUMENT = 100_000
-#: The most values (scalars, lists, mappings) a document may hold with its aliases expanded.
-MAX_VALUES = 10_000
-#: The deepest nesting of lists and mappings a document may have.
-MAX_DEPTH = 20
-
-
-class _TooBig(yaml.MarkedYAMLError):
-    """A document beyond :data:`MAX_VALUES` or :data:`MAX_DEPTH` (refused before it is built)."""
-
-
-_TOO_DEEP = f"nested deeper than {MAX_DEPTH} levels; expected at most {MAX_DEPTH}"
-_TOO_MANY = (
-    f"the document holds more than {MAX_VALUES:,} values once its aliases are expanded; "
-    f"expected at most {MAX_VALUES:,}"
-)
-
-
-class _Loader(yaml.SafeLoader):
-    """A safe loader that refuses duplicate keys (PyYAML silently keeps the last one).
-
-    It stops at :data:`MAX_DEPTH` levels of nesting while composing: PyYAML's scanner takes
-    time quadratic in the depth of ``[[[...`` (two seconds at 2,000 levels), and its composer
-    recursion would end in a RecursionError.
-    """
-
-    _depth = 0
-
-    def compose_node(self, parent: yaml.Node | None, index: int) -> yaml.Node | None:
-        self._depth += 1
-        try:
-            if self._depth > MAX_DEPTH:
-                mark = self.peek_event().start_mark  # type: ignore[no-untyped-call]
-                raise _TooBig(None, None, _TOO_DEEP, mark)
-            return super().compose_node(parent, index)
-        finally:
-            self._depth -= 1
-
-
-_MERGE_TAG = "tag:yaml.org,2002:merge"
-
-
-def _mapping_without_duplicates(loader: _Loader, node: yaml.MappingNode) -> dict[Any, Any]:
-    """A mapping whose own keys are distinct; merge keys (``<<: *base``) are merged first, so
-    that its own keys override the merged ones, as YAML says."""
-    seen: set[Any] = set()
-    for key_node, _value in node.value:
-        if key_node.tag == _MERGE_TAG:
-            continue
-        key = loader.construct_object(key_node, deep=True)
-        if not isinstance(key, Hashable):
-            raise yaml.constructor.ConstructorError(
-                None, None, f"expected a name as a key, got a {type(key).__name__}",
-                key_node.start_mark,
-            )  # fmt: skip
-        if key in seen:
-            raise yaml.constructor.ConstructorError(
-                None, None, f"duplicate key {excerpt(key)}", key_node.start_mark
-            )
-        seen.add(key)
-    return loader.construct_mapping(node, deep=True)
-
-
-_Loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _mapping_without_duplicates)
-
-# Numbers are read as YAML 1.2 reads them (PyYAML reads YAML 1.1). The forms whose meaning
-# differs between the two are refused rather than read one way: a leading zero (017: octal 15
-# in 1.1, 17 in 1.2), base 60 (1:30: 90 in 1.1, a string in 1.2) and 0b1 (1 in 1.1, a string
-# in 1.2). 1.2's own forms read as 1.2 says: 0o17 (15), 0x1f, +.5, 1e-4 (an exponent without
-# a dot, a string in 1.1). Digit groups (1_000) stay numbers, as in 1.1. Booleans are 1.1's
-# (yes, no, on, off too): no field takes a boolean, so every one is refused as a wrong type.
-_INT_TAG = "tag:yaml.org,2002:int"
-_FLOAT_TAG = "tag:yaml.org,2002:float"
-_AMBIGUOUS_TAG = "tag:pacexec,2026:ambiguous-number"
-_Loader.yaml_implicit_resolvers = {
-    first: [(tag, regexp) for tag, regexp in resolvers if tag not in (_INT_TAG, _FLOAT_TAG)]
-    for first, resolvers in yaml.SafeLoader.yaml_implicit_resolvers.items()
-}
-_NUMBER_START = list("-+0123456789.")
-_Loader.add_implicit_resolver(
-    _AMBIGUOUS_TAG,
-    re.compile(
-        r"^(?:[-+]?0[0-9_]+|[-+]?0b[0-1_]+|[-+]?[0-9][0-9_]*(?::[0-5]?[0-9])+(?:\.[0-9_]*)?)$"
-    ),
-    _NUMBER_START,
-)
-_Loader.add_implicit_resolver(
-    _INT_TAG,
-    re.compile(r"^(?:[-+]?(?:0|[1-9][0-9_]*)|[-+]?0o[0-7_]+|[-+]?0x[0-9a-fA-F_]+)$"),
-    _NUMBER_START,
-)
-_Loader.add_implicit_resolver(
-    _FLOAT_TAG,
-    re.compile(
-        r"""^(?:[-+]?(?:[0-9][0-9_]*\.[0-9_]*|\.[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)?
-        |[-+]?[0-9][0-9_]*[eE][-+]?[0-9]+
-        |[-+]?\.(?:inf|Inf|INF)
-        |\.(?:nan|NaN|NAN))$""",
-        re.VERBOSE,
-    ),
-    _NUMBER_START,
-)
-
-
-def _ambiguous_number(loader: _Loader, node: yaml.ScalarNode) -> NoReturn:
-    value = loader.construct_scalar(node)
-    raise yaml.constructor.ConstructorError(
-        None, None,
-        f"{value!r} means one number in YAML 1.1 and another (or a string) in YAML 1.2, which "
-        "scenarios follow; write it plainly (17 rather than 017, 0o17 for octal, 90 rather "
-        "than 1:30, 1 rather than 0b1), or quote a string",
-        node.start_mark,
-    )  # fmt: skip
-
-
-def _octal_int(loader: _Loader, node: yaml.ScalarNode) -> int:
-    """An int, with 1.2's 0o17 (PyYAML's 1.1 constructor reads 0o17 only by luck of int())."""
-    value = str(loader.construct_scalar(node)).replace("_", "")
-    sign = -1 if value.startswith("-") else 1
-    digits = value.lstrip("-+")
-    if digits.startswith("0o"):
-        return sign * int(digits[2:], 8)
-    return int(loader.construct_yaml_int(node))
-
-
-_Loader.add_constructor(_AMBIGUOUS_TAG, _ambiguous_number)
-_Loader.add_constructor(_INT_TAG, _octal_int)
-
-
-def _load_yaml(text: str) -> Any:
-    """``yaml.load`` with :class:`_Loader`, refusing a document too big once aliases expand.
-
-    The node graph is measured before any Python object is built: an alias bomb (nine levels
-    of nine aliases is 471 bytes and 10^9 values) costs what its nodes cost, not its expansion.
-    """
-    loader = _Loader(text)
-    try:
-        node = loader.get_single_node()
-        if node is None:
-            return None
-        _measure(node, 1, {}, set())
-        return loader.construct_document(node)
-    finally:
-        loader.dispose()
-
-
-def _measure(node: yaml.Node, depth: int, sizes: dict[int, tuple[int, int]], path: set[int]) -> int:
-    """The values under ``node`` (itself included), with aliases expanded; raises _TooBig.
-
-    ``sizes`` memoises (values, height) by node, so shared nodes are measured once; ``path``
-    holds the nodes above, so a recursive alias counts nothing here (the constructor says it).
-    """
-    key = id(node)
-    if key in path:
-        return 0
-    if key not in sizes:
-        if depth > MAX_DEPTH:
-            raise _TooBig(None, None, _TOO_DEEP, node.start_mark)
-        children: list[yaml.Node] = []
-        if isinstance(node, yaml.SequenceNode):
-            children = node.value
-        elif isinstance(node, yaml.MappingNode):
-            children = [part for pair in node.value for part in pair]
-        path.add(key)
-        values, height = 1, 0
-        for child in children:
-            values += _measure(child, depth + 1, sizes, path)
-            height = max(height, sizes.get(id(child), (0, 0))[1])
-            if values > MAX_VALUES:
-                raise _TooBig(None, None, _TOO_MANY, node.start_mark)
-        path.discard(key)
-        sizes[key] = (values, height + 1)
-    values, height = sizes[key]
-    if depth + height - 1 > MAX_DEPTH:  # a shared node met deeper than where it was measured
-        raise _TooBig(None, None, _TOO_DEEP, node.start_mark)
-    return values
-
-
 def parse_scenario(text: str, *, source: str | None = None, folder: Path | None = None) -> Scenario:
     """Parse and validate a YAML scenario document; ScenarioError names what is wrong.
 
@@ -451,7 +263,7 @@ def parse_scenario(text: str, *, source: str | None = None, folder: Path | None 
             "", f"{len(text):,} characters; expected at most {MAX_DOCUMENT:,}", source=source
         )
     try:
-        document = _load_yaml(text)
+        document = load_yaml(text)
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         where = f"line {mark.line + 1}, column {mark.column + 1}: " if mark else ""
@@ -502,7 +314,7 @@ def load_scenario(path: str | Path, *, notices: TextIO | None = None) -> Scenari
     """
     source = str(path)
     try:
-        text = _read_bounded(Path(path), notices)
+        text = read_bounded(Path(path), notices)
     except FileNotFoundError:
         raise ScenarioError("", "no such file", source=source) from None
     except IsADirectoryError:
@@ -517,56 +329,6 @@ def load_scenario(path: str | Path, *, notices: TextIO | None = None) -> Scenari
             source=source,
         )  # fmt: skip
     return parse_scenario(text, source=source, folder=Path(path).parent)
-
-
-#: The bytes that surely hold more than :data:`MAX_DOCUMENT` characters (UTF-8: 1-4 a character).
-_MAX_BYTES = 4 * (MAX_DOCUMENT + 1)
-
-
-def _read_bounded(path: Path, notices: TextIO | None) -> str:
-    """The text of ``path``, or more than :data:`MAX_DOCUMENT` characters of it."""
-    if stat.S_ISFIFO(path.stat().st_mode):
-        data = _read_pipe(path, notices)
-    else:
-        with path.open("rb") as handle:
-            data = handle.read(_MAX_BYTES)
-    if len(data) >= _MAX_BYTES:
-        return "x" * (MAX_DOCUMENT + 1)  # too long: what it holds is never looked at
-    # What Path.read_text does (universal newlines), from the bytes read.
-    return io.TextIOWrapper(io.BytesIO(data), encoding="utf-8").read()
-
-
-def _read_pipe(path: Path, notices: TextIO | None) -> bytes:
-    """Up to ``_MAX_BYTES`` of a named pipe; one with no writer yet is said, then awaited.
-
-    Opened without blocking, a pipe reads end-of-file when it has no writer, and raises
-    BlockingIOError when it has one that has not written yet. The descriptor stays open while
-    waiting, so a writer that comes, writes and goes cannot lose its data.
-    """
-    descriptor = os.open(path, os.O_RDONLY | os.O_NONBLOCK)
-    try:
-        try:
-            first = os.read(descriptor, _MAX_BYTES)
-        except BlockingIOError:
-            first = None  # a writer, no data yet
-        if first == b"":
-            print(
-                f"pacexec: {path} is a pipe with no writer yet; waiting for one (Ctrl-C to stop)",
-                file=notices or sys.stderr,
-                flush=True,
-            )
-            # Readable once a writer has written or come and gone; Ctrl-C interrupts the wait.
-            select.select([descriptor], [], [])
-            first = os.read(descriptor, _MAX_BYTES)
-        os.set_blocking(descriptor, True)
-        chunks = [first or b""]
-        size = len(chunks[0])
-        while size < _MAX_BYTES and (chunk := os.read(descriptor, _MAX_BYTES - size)):
-            chunks.append(chunk)
-            size += len(chunk)
-        return b"".join(chunks)
-    finally:
-        os.close(descriptor)
 
 
 def _validate(document: dict[str, Any], *, source: str | None, strict: bool = False) -> Scenario:

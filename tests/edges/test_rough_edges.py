@@ -685,7 +685,7 @@ class TestTheJsonSummarySaysWhatTheTextSays:
         assert set(summary["versus_sequential"]) == {"mission_time", "saved"}
 
     def test_floats_are_at_12_digits_and_no_time_is_below_zero(self) -> None:
-        from pacexec._edges.cli import _tidy
+        from pacexec._edges.run_summary import tidy as _tidy
 
         assert _tidy({"p": 0.9499999999999993, "waiting_time": -1e-8, "x": [1 / 3]}) == {
             "p": 0.95,
