@@ -702,12 +702,19 @@ class TestTheReadmesDataSetFigureIsTheFiles:
 
         from pacexec._planning.predictor import DataSet, shipped_dataset_path
 
-        readme = (ROOT / "README.md").read_text()
-        match = re.search(r"\(`pacexec/data/`, ([0-9,]+) nodes, ([0-9]+) KB\)", readme)
-        assert match is not None
         path = shipped_dataset_path()
-        assert int(match.group(1).replace(",", "")) == len(DataSet.load(path))
-        assert int(match.group(2)) == round(path.stat().st_size / 1024)
+        nodes = len(DataSet.load(path))
+        # The README points to docs/model.md, whose table states the count (checked against
+        # the code by tests/test_docs.py); any figure stated in prose must be the file's too.
+        model = (ROOT / "docs" / "model.md").read_text()
+        [row] = re.findall(r"\| nodes in the shipped data set \|.*\| `([0-9]+)` \|", model)
+        assert int(row) == nodes
+        for text in (model, (ROOT / "README.md").read_text()):
+            for count, size in re.findall(
+                r"\(`pacexec/data/`, ([0-9,]+) nodes, ([0-9]+) KB\)", text
+            ):
+                assert int(count.replace(",", "")) == nodes
+                assert int(size) == round(path.stat().st_size / 1024)
 
 
 class TestPlannerDataBesideTheScenario:

@@ -209,7 +209,7 @@ class TestTiming:
         root = Path(pacexec.__file__).parent / "_planning"
         files = sorted(root.rglob("*.py"))
         names = {path.name for path in files}
-        assert {"plan.py", "plan_reference.py", "predictor.py", "learn.py", "planner.py"} <= names
+        assert {"forest.py", "reference.py", "predictor.py", "learn.py", "planner.py"} <= names
         for path in files:
             text = path.read_text()
             assert not re.search(r"time\.(time|monotonic|perf_counter)|datetime\.now", text), path
