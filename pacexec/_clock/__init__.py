@@ -12,4 +12,4 @@ from .loop import VirtualEventLoop as VirtualEventLoop
 from .loop import hold as hold
 from .loop import is_virtual as is_virtual
 from .run import run as run
-from .run import wall_event_loop as wall_event_loop
+from .wall import wall_event_loop as wall_event_loop

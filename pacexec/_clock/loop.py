@@ -1,12 +1,12 @@
-"""The virtual-time asyncio event loop (``run`` is in :mod:`.run`, charging in :mod:`.compute`).
+"""The virtual-time asyncio event loop (``run()`` is in :mod:`.run`, error text in :mod:`.reports`).
 
 :class:`VirtualEventLoop` is an ordinary :class:`asyncio.AbstractEventLoop` whose clock is a
 number, not a wall clock: a mission of minutes runs in milliseconds, the same way every time.
-Its rules (``tests/test_clock.py`` states each one as tests):
+Its rules (``tests/clock/test_clock.py`` states each one as tests):
 
 Autojump
     Whenever no callback is ready, time jumps at once to the earliest pending timer. The loop
-    never sleeps and never spins. Time starts at ``start`` (0.0 unless given).
+    never sleeps and never spins. Time starts at ``start`` (0.0 unless given; finite).
 Exact time
     Time is kept as an integer number of nanoseconds (``time_ns()``); the resolution is
     **1 ns**. ``call_later(delay)`` (so ``asyncio.sleep``) rounds the *delay* to the nearest
@@ -27,17 +27,16 @@ Deadlock
     ever wake the waiting tasks: the loop raises :class:`~pacexec.DeadlockError` at once (out
     of ``run_until_complete``/``run``), naming each task and the lines where it awaits.
 Outside work
-    Work done outside the loop (another thread) that will call back with
-    ``call_soon_threadsafe`` is registered with :meth:`VirtualEventLoop.hold` (or :func:`hold`);
-    ``run_in_executor`` and so ``asyncio.to_thread`` do it for you. While such work is
-    outstanding time stands still: when nothing is ready the loop blocks in real time (on a
-    :class:`threading.Event`, no spinning) until it calls back or is released. Outside work
-    therefore costs **no virtual time**; charge it with :func:`charge` or :func:`compute`.
-    Work that holds time and itself waits for the loop (a job that calls
-    ``asyncio.run_coroutine_threadsafe(coro, loop).result()`` for a coroutine that sleeps)
-    would wait for ever: when outside work makes no call back for ``hold_timeout`` seconds of
-    real time (:data:`DEFAULT_HOLD_TIMEOUT`; None: no limit) the loop raises
-    :class:`~pacexec.DeadlockError` naming each hold, where it was made, and the waiting tasks.
+    Work in another thread that will call back with ``call_soon_threadsafe`` is registered
+    with :meth:`VirtualEventLoop.hold` (or :func:`hold`); ``run_in_executor`` and so
+    ``asyncio.to_thread`` do it for you. While it works time stands still (the loop blocks in
+    real time, without spinning, until it calls back), so it costs **no virtual time**; charge
+    it with :func:`charge` or :func:`compute`. An executor job that has handed the loop a
+    callback (``call_soon_threadsafe``, so ``run_coroutine_threadsafe``) and then blocks on a
+    lock, event, queue or future that nobody has signalled waits *for the loop*: time moves
+    meanwhile (:mod:`.outside`); with nothing left to run, DeadlockError names the job. Work
+    that holds time without calling back for ``hold_timeout`` real seconds
+    (:data:`DEFAULT_HOLD_TIMEOUT`; None: no limit) raises DeadlockError naming each hold.
 Livelock
     More than ``max_idle_iterations`` loop iterations in a row without time advancing (tasks
     that only ``sleep(0)`` while waiting for time to pass) raise :class:`~pacexec.LivelockError`.
@@ -47,28 +46,29 @@ Real I/O
 
 Everything else in asyncio works unchanged (tasks, ``sleep``, ``wait_for``, ``timeout``,
 ``TaskGroup``, ``gather``, ``shield``, queues, locks, async generators, executors), because the
-loop is a :class:`asyncio.BaseEventLoop` that replaces only the clock, the timer heap and the
-iteration.
+loop is a :class:`asyncio.BaseEventLoop` that replaces only the clock, the timers and the
+iteration (``_run_once`` is still one iteration; ``run_forever`` runs them inline).
 """
 
 from __future__ import annotations
 
 import asyncio
 import collections
+import concurrent.futures
 import contextvars
+import functools
 import heapq
-import itertools
-import math
 import sys
 import threading
-from asyncio import format_helpers
+from asyncio import format_helpers, futures
 from asyncio.format_helpers import extract_stack
 from collections.abc import Callable
-from types import TracebackType
-from typing import TYPE_CHECKING, Any, NoReturn, TypeVar, TypeVarTuple
+from typing import TYPE_CHECKING, Any, TypeVar, TypeVarTuple
 
-from .._errors import DeadlockError, LivelockError, UnsupportedOnVirtualClock
-from .where import describe, where
+from .._errors import DeadlockError, LivelockError
+from . import reports
+from .handles import NS, NeverTimer, ReadyHandle, Timer, seconds_to_ns
+from .outside import Hold, caller, wait_for_outside_work
 
 __all__ = [
     "DEFAULT_HOLD_TIMEOUT",
@@ -88,119 +88,10 @@ DEFAULT_MAX_IDLE_ITERATIONS = 1_000_000
 DEFAULT_HOLD_TIMEOUT = 60.0
 """Real seconds outside work may hold time without a call back before a DeadlockError."""
 
-_NS = 1_000_000_000
-# What needs a selector, a child watcher or a signal: refused on the virtual clock.
-_REAL_IO = (
-    *("add_reader", "remove_reader", "add_writer", "remove_writer"),
-    *("add_signal_handler", "remove_signal_handler", "getaddrinfo", "getnameinfo"),
-    *("create_connection", "create_server", "create_datagram_endpoint", "start_tls"),
-    *("create_unix_connection", "create_unix_server", "connect_accepted_socket", "sendfile"),
-    *("connect_read_pipe", "connect_write_pipe", "subprocess_exec", "subprocess_shell"),
-    *("sock_accept", "sock_connect", "sock_recv", "sock_recv_into", "sock_recvfrom"),
-    *("sock_recvfrom_into", "sock_sendall", "sock_sendfile", "sock_sendto"),
-)
-
-
-def _seconds_to_ns(seconds: float) -> int:
-    """Seconds to integer nanoseconds, exact for any float (whole and fraction apart)."""
-    whole = int(seconds)
-    return whole * _NS + round((seconds - whole) * _NS)
-
-
-class Hold:
-    """Outside work the virtual clock waits for; :meth:`release` it once it has called back.
-
-    Make it in the loop's thread before the work starts (:meth:`VirtualEventLoop.hold` or
-    :func:`hold`); use it as a context manager around the ``await`` of the work's result, or
-    call :meth:`release` (from any thread, as often as you like). A hold on a loop that is not
-    virtual (``loop=None``) does nothing. ``what`` names the work in a DeadlockError (default:
-    the line that made the hold).
-    """
-
-    __slots__ = ("_loop", "_released", "what")
-
-    def __init__(self, loop: VirtualEventLoop | None, what: str | None = None) -> None:
-        self._loop = loop
-        self._released = loop is None
-        self.what = what or ("" if loop is None else f"a hold made at {_caller()}")
-        if loop is not None:
-            with loop._hold_lock:
-                loop._holds.add(self)
-
-    def release(self, _future: object = None) -> None:
-        """Let time move again once no other hold is left; also usable as a done callback."""
-        loop = self._loop
-        if loop is None:
-            return
-        with loop._hold_lock:
-            if self._released:
-                return
-            self._released = True
-            loop._holds.discard(self)
-        loop._wakeup.set()
-
-    def __enter__(self) -> Hold:
-        return self
-
-    def __exit__(
-        self, _t: type[BaseException] | None, _e: BaseException | None, _tb: TracebackType | None
-    ) -> None:
-        self.release()
-
-
-class _Handle(asyncio.Handle):
-    """``asyncio.Handle`` made without asking ``loop.get_debug()``: the hot path."""
-
-    __slots__ = ()
-    if TYPE_CHECKING:
-        _callback: Any
-        _args: Any
-        _context: contextvars.Context
-        _loop: VirtualEventLoop
-        _source_traceback: Any
-        _repr: str | None
-
-    def __init__(self, callback: Any, args: Any, loop: VirtualEventLoop, context: Any) -> None:
-        self._callback = callback
-        self._args = args
-        self._loop = loop
-        self._context = contextvars.copy_context() if context is None else context
-        self._cancelled = False
-        self._repr = None
-        self._source_traceback = extract_stack(sys._getframe(2)) if loop._debug else None
-
-
-class _Timer(_Handle, asyncio.TimerHandle):
-    """``asyncio.TimerHandle`` likewise, whose ``cancel`` tells the loop in one call."""
-
-    __slots__ = ()
-    if TYPE_CHECKING:
-        _scheduled: bool  # in the heap
-        _when: float
-
-    def __init__(
-        self, when: float, callback: Any, args: Any, loop: VirtualEventLoop, context: Any
-    ) -> None:
-        # _Handle.__init__'s lines, not a call to it, which would cost a tenth of the speed.
-        self._callback = callback
-        self._args = args
-        self._loop = loop
-        self._context = contextvars.copy_context() if context is None else context
-        self._cancelled = False
-        self._repr = None
-        self._source_traceback = extract_stack(sys._getframe(2)) if loop._debug else None
-        self._when = when
-        self._scheduled = False
-
-    def cancel(self) -> None:
-        if not self._cancelled:
-            if self._scheduled:  # still in the heap: skipped when it comes up
-                self._loop._cancelled_timers += 1
-            if self._loop._debug:
-                self._repr = repr(self)
-            self._cancelled = True
-            self._callback = None
-            self._args = None
+# asyncio.sleep's timer callback, run without a context of its own: it only sets a future,
+# whose callbacks keep theirs.
+_SET_RESULT = futures._set_result_unless_cancelled  # type: ignore[attr-defined]
+_COMPACT_ABOVE = 100  # cancelled timers in buckets before the loop considers sweeping them
 
 
 class VirtualEventLoop(asyncio.BaseEventLoop):
@@ -216,7 +107,7 @@ class VirtualEventLoop(asyncio.BaseEventLoop):
         _closed: bool
         _debug: bool
         _stopping: bool
-        _ready: collections.deque[_Handle]
+        _ready: collections.deque[ReadyHandle]
 
         def _check_thread(self) -> None: ...
         def _check_callback(self, callback: object, method: str) -> None: ...
@@ -229,30 +120,32 @@ class VirtualEventLoop(asyncio.BaseEventLoop):
         hold_timeout: float | None = DEFAULT_HOLD_TIMEOUT,
     ) -> None:
         super().__init__()
-        self._now = _seconds_to_ns(start)
-        self._timers: list[tuple[int, int, _Timer]] = []  # a heap of (when_ns, seq, timer)
-        self._seq = itertools.count()
-        self._cancelled_timers = 0  # cancelled timers still in the heap
+        error = reports.settings_error(start, max_idle_iterations, hold_timeout)
+        if error is not None:
+            asyncio.BaseEventLoop.close(self)  # closed, so that no __del__ warns of it
+            raise error
+        self._now = seconds_to_ns(start)
+        self._instants: list[int] = []  # a heap of the instants that have a bucket
+        self._buckets: dict[int, list[Timer]] = {}  # instant -> its timers, in order
+        self._cancelled_timers = 0  # cancelled timers still in a bucket
+        self._compact_above = _COMPACT_ABOVE
         self._max_idle = max_idle_iterations
         self._idle = 0  # iterations since time last moved
+        self._inline = False  # run_forever is running: _run_once iterates until stop()
         self._holds: set[Hold] = set()  # outside work outstanding
+        self._holders: dict[int, Hold] = {}  # executor thread -> the hold of the job it runs
         self._hold_lock = threading.Lock()
         self._hold_timeout = hold_timeout
         self._wakeup = threading.Event()  # set by call_soon_threadsafe and Hold.release
-        if max_idle_iterations < 1:
-            self.close()
-            raise ValueError(f"max_idle_iterations must be at least 1, got {max_idle_iterations}")
-        if hold_timeout is not None and not 0.0 < hold_timeout < math.inf:
-            self.close()
-            raise ValueError(
-                f"hold_timeout must be positive and finite or None, got {hold_timeout}"
-            )
+        if type(self).create_future is VirtualEventLoop.create_future:
+            # A C callable, so no Python frame: asyncio.sleep makes a future per call.
+            self.create_future = functools.partial(asyncio.Future, loop=self)  # type: ignore[method-assign]
 
     # -- the clock -----------------------------------------------------------------------------
 
     def time(self) -> float:
         """Virtual time in seconds: ``time_ns() / 1e9``, correctly rounded."""
-        return self._now / _NS
+        return self._now / NS
 
     def time_ns(self) -> int:
         """Virtual time in integer nanoseconds."""
@@ -270,15 +163,27 @@ class VirtualEventLoop(asyncio.BaseEventLoop):
         if self._debug:
             self._debug_checks(callback, "call_later")
         try:
-            step = round(delay * 1e9)
+            step = (delay * 1e9).__round__()  # round(), without looking the method up by name
         except OverflowError:  # infinite, or beyond any instant the clock can reach
-            if delay > 0:  # never due: kept out of the heap, so a task sleeping for ever waits
-                return _Timer(math.inf, callback, args, self, context)
+            if delay > 0:  # never due: kept out of the buckets, so a task sleeping for ever waits
+                return self._fill(NeverTimer(), callback, args, context)
             step = 0
         when = self._now + step if step > 0 else self._now
-        timer = _Timer(when / _NS, callback, args, self, context)
-        timer._scheduled = True
-        heapq.heappush(self._timers, (when, next(self._seq), timer))
+        timer: Timer = Timer()  # ReadyHandle's fields, set here rather than in a call: the hot path
+        timer._callback = callback
+        timer._args = args
+        timer._loop = self
+        timer._context = contextvars.copy_context() if context is None else context
+        timer._cancelled = False
+        timer._repr = None
+        timer._source_traceback = extract_stack(sys._getframe(1)) if self._debug else None
+        timer._ns = when
+        bucket = self._buckets.get(when)
+        if bucket is None:
+            self._buckets[when] = [timer]
+            heapq.heappush(self._instants, when)
+        else:
+            bucket.append(timer)
         return timer
 
     def call_at(
@@ -288,7 +193,7 @@ class VirtualEventLoop(asyncio.BaseEventLoop):
         *args: *_Ts,
         context: contextvars.Context | None = None,
     ) -> asyncio.TimerHandle:
-        return self.call_later(when - self._now / _NS, callback, *args, context=context)
+        return self.call_later(when - self._now / NS, callback, *args, context=context)
 
     def call_soon(
         self,
@@ -300,87 +205,138 @@ class VirtualEventLoop(asyncio.BaseEventLoop):
             raise RuntimeError("Event loop is closed")
         if self._debug:
             self._debug_checks(callback, "call_soon")
-        handle = _Handle(callback, args, self, context)
+        handle: ReadyHandle = ReadyHandle()  # as in call_later
+        handle._callback = callback
+        handle._args = args
+        handle._loop = self
+        handle._context = contextvars.copy_context() if context is None else context
+        handle._cancelled = False
+        handle._repr = None
+        handle._source_traceback = extract_stack(sys._getframe(1)) if self._debug else None
         self._ready.append(handle)
+        return handle
+
+    def _fill(self, handle: NeverTimer, callback: Any, args: Any, context: Any) -> NeverTimer:
+        """A bare handle's fields, off the hot path; the caller's caller is its source."""
+        handle._callback = callback
+        handle._args = args
+        handle._loop = self
+        handle._context = contextvars.copy_context() if context is None else context
+        handle._cancelled = False
+        handle._repr = None
+        handle._source_traceback = extract_stack(sys._getframe(2)) if self._debug else None
         return handle
 
     def _debug_checks(self, callback: object, method: str) -> None:
         self._check_thread()
         self._check_callback(callback, method)
 
-    def _call_soon(self, callback: Any, args: Any, context: Any) -> asyncio.Handle:
-        handle = _Handle(callback, args, self, context)  # for call_soon_threadsafe
-        self._ready.append(handle)
-        return handle
+    def call_soon_threadsafe(
+        self,
+        callback: Callable[[*_Ts], object],
+        *args: *_Ts,
+        context: contextvars.Context | None = None,
+    ) -> asyncio.Handle:
+        holder = self._holders.get(threading.get_ident())
+        if holder is not None:  # an executor job hands the loop work: it may wait for it
+            holder._asked = True
+        return super().call_soon_threadsafe(callback, *args, context=context)
 
     # -- the iteration -------------------------------------------------------------------------
 
+    def run_forever(self) -> None:
+        self._inline = True  # BaseEventLoop.run_forever calls _run_once once: it runs them all
+        try:
+            super().run_forever()
+        finally:
+            self._inline = False
+
     def _run_once(self) -> None:
-        """Run iterations until ``stop()``: ``run_forever``'s own loop, inlined for speed.
+        """One iteration; under ``run_forever``, iterations until ``stop()``, inlined for speed.
 
         An iteration appends the due timers to the ready callbacks; if none is ready, waits for
         outside work or jumps to the next timer (or raises); then runs the callbacks that were
         ready, in order.
         """
         ready = self._ready
-        timers = self._timers
+        instants = self._instants
         popleft = ready.popleft
+        inline = self._inline
         self._idle = 0
         while True:
             self._idle += 1
-            if timers and timers[0][0] <= self._now:
+            if instants and instants[0] <= self._now:
                 self._pop_due()
             if not ready and not self._stopping:
                 self._advance()  # a jump sets _idle to 0
             if self._idle > self._max_idle:
-                raise LivelockError(self._livelock_report())
+                now, idle, limit = self.time(), self._idle, self._max_idle
+                raise LivelockError(reports.livelock(now, idle, limit, list(ready)[:3]))
             for _ in range(len(ready)):
                 handle = popleft()
                 if handle._cancelled:
+                    if getattr(handle, "_counted", False):  # it leaves its bucket
+                        self._cancelled_timers -= 1
                     continue
                 try:  # Handle._run, inlined
-                    handle._context.run(handle._callback, *handle._args)
+                    if handle._callback is _SET_RESULT:
+                        future, result = handle._args
+                        if not future.cancelled():
+                            future.set_result(result)
+                    else:
+                        handle._context.run(handle._callback, *handle._args)
                 except (SystemExit, KeyboardInterrupt):
                     raise
                 except BaseException as exc:
                     self._callback_failed(handle, exc)
             handle = None  # type: ignore[assignment]  # no cycle through a raised exception
-            if self._stopping:
+            if self._stopping or not inline:
                 return
 
     def _pop_due(self) -> None:
-        timers, ready, now = self._timers, self._ready, self._now
-        while timers and timers[0][0] <= now:
-            timer = heapq.heappop(timers)[2]
-            timer._scheduled = False
-            if timer._cancelled:
-                self._cancelled_timers -= 1
-            else:
-                ready.append(timer)
+        instants, buckets, ready, now = self._instants, self._buckets, self._ready, self._now
+        while instants and instants[0] <= now:
+            ready.extend(buckets.pop(heapq.heappop(instants)))
 
     def _advance(self) -> None:
         """Nothing is ready: wait for outside work, else jump to the next timer, else raise."""
-        while self._holds and not self._ready:
-            if not self._wakeup.wait(self._hold_timeout):
-                raise DeadlockError(self._stalled_report())
-            self._wakeup.clear()
-        if self._ready:
-            return
-        timers = self._timers
-        if self._cancelled_timers > 100 and 2 * self._cancelled_timers > len(timers):
-            timers[:] = [entry for entry in timers if not entry[2]._cancelled]
-            heapq.heapify(timers)
-            self._cancelled_timers = 0
-        while timers and timers[0][2]._cancelled:
-            heapq.heappop(timers)[2]._scheduled = False
-            self._cancelled_timers -= 1
-        if not timers:
-            raise DeadlockError(self._deadlock_report())
-        self._now = timers[0][0]
-        self._idle = 0
-        self._pop_due()
+        if self._holds and not wait_for_outside_work(self):
+            return  # it called back
+        if self._cancelled_timers > self._compact_above:
+            self._compact()
+        instants, buckets = self._instants, self._buckets
+        while instants:  # every instant is in the future: the due ones were popped
+            when = heapq.heappop(instants)
+            bucket = buckets.pop(when)
+            for timer in bucket:
+                if not timer._cancelled:
+                    self._now = when
+                    self._idle = 0
+                    self._ready.extend(bucket)  # its cancelled timers are skipped as they come
+                    return
+            self._cancelled_timers -= sum(getattr(timer, "_counted", False) for timer in bucket)
+        waiting = [hold for hold in list(self._holds) if hold.waits_for_loop()]
+        raise DeadlockError(reports.deadlock(self.time(), asyncio.all_tasks(self), waiting))
 
-    def _callback_failed(self, handle: _Handle, exc: BaseException) -> None:
+    def _compact(self) -> None:
+        """Sweep the cancelled timers out of the buckets if they are most of them."""
+        if 2 * self._cancelled_timers <= self._pending_timers() + self._cancelled_timers:
+            self._compact_above = 2 * self._cancelled_timers  # look again when twice as many
+            return
+        for when, bucket in list(self._buckets.items()):
+            bucket[:] = [timer for timer in bucket if not timer._cancelled]
+            if not bucket:
+                del self._buckets[when]
+        self._instants[:] = self._buckets
+        heapq.heapify(self._instants)
+        self._cancelled_timers = 0
+        self._compact_above = _COMPACT_ABOVE
+
+    def _pending_timers(self) -> int:
+        """Timers waiting in buckets that are not cancelled."""
+        return sum(map(len, self._buckets.values())) - self._cancelled_timers
+
+    def _callback_failed(self, handle: ReadyHandle, exc: BaseException) -> None:
         source = format_helpers._format_callback_source(handle._callback, handle._args)
         context = {"message": f"Exception in callback {source}", "exception": exc, "handle": handle}
         if handle._source_traceback:
@@ -399,11 +355,22 @@ class VirtualEventLoop(asyncio.BaseEventLoop):
     def run_in_executor(
         self, executor: Any, func: Callable[[*_Ts], T], *args: *_Ts
     ) -> asyncio.Future[T]:
-        """``BaseEventLoop.run_in_executor``, holding time still until the job is done."""
+        """``BaseEventLoop.run_in_executor``, holding time still while the job works."""
+        if self._debug:
+            self._check_callback(func, "run_in_executor")
         name = getattr(func, "__qualname__", None) or type(func).__name__
-        what = f"the executor job {name}() started at {_caller()}"
-        future = super().run_in_executor(executor, func, *args)
-        future.add_done_callback(self.hold(what).release)
+        token = self.hold(f"the executor job {name}() started at {caller()}")
+        try:
+            # In a thread pool the job can be seen waiting for the loop; other executors may
+            # pickle what they run (a process pool), so they get the job as it is.
+            if executor is None or isinstance(executor, concurrent.futures.ThreadPoolExecutor):
+                future = super().run_in_executor(executor, token.run, func, *args)
+            else:
+                future = super().run_in_executor(executor, func, *args)
+        except BaseException:
+            token.release()
+            raise
+        future.add_done_callback(token.release)
         return future
 
     async def shutdown_default_executor(self, *args: Any, **kwargs: Any) -> None:
@@ -412,70 +379,13 @@ class VirtualEventLoop(asyncio.BaseEventLoop):
 
     def close(self) -> None:
         super().close()
-        self._timers.clear()
-
-    # -- reports -------------------------------------------------------------------------------
-
-    def _waiting(self) -> tuple[int, str]:
-        """How many tasks wait, and one line each saying where."""
-        tasks = sorted(asyncio.all_tasks(self), key=lambda task: task.get_name())
-        return len(tasks), "".join(
-            f"\n  task {t.get_name()!r} awaits at {where(t.get_coro())}" for t in tasks
-        )
-
-    def _deadlock_report(self) -> str:
-        count, lines = self._waiting()
-        return (
-            f"deadlock at t={self.time()} s: no callback is ready, no timer is pending and no"
-            f" outside work is outstanding, so nothing can wake the {count} waiting"
-            f" task(s){lines}"
-        )
-
-    def _stalled_report(self) -> str:
-        holders = "; ".join(sorted(hold.what for hold in list(self._holds)))
-        count, lines = self._waiting()
-        return (
-            f"outside work held time at t={self.time()} s for {self._hold_timeout:g} s of real"
-            f" time without calling back: {holders}. If it waits for this loop (e.g."
-            " run_coroutine_threadsafe(coro, loop).result() for a coroutine that sleeps), it"
-            " never ends: time cannot advance while it holds; await the coroutine in the loop"
-            f" instead, or give a larger hold_timeout. Waiting: {count} task(s), "
-            f"{len(self._timers) - self._cancelled_timers} timer(s){lines}"
-        )
-
-    def _livelock_report(self) -> str:
-        running = "; ".join(describe(handle) for handle in itertools.islice(self._ready, 3))
-        return (
-            f"livelock at t={self.time()} s: {self._idle} loop iterations in a row without time"
-            f" advancing, more than max_idle_iterations={self._max_idle}; expected the tasks to"
-            f" wait for a timer, but callbacks keep running at this instant, among them: {running}"
-        )
+        self._buckets.clear()
+        self._instants.clear()
+        self.__dict__.pop("create_future", None)  # the partial refers to the loop: no cycle
 
 
-def _caller() -> str:
-    """``file:line`` of the nearest caller outside this module and asyncio."""
-    frame = sys._getframe(1)
-    while frame.f_back is not None and (
-        frame.f_code.co_filename == __file__ or "asyncio" in frame.f_code.co_filename
-    ):
-        frame = frame.f_back
-    return f"{frame.f_code.co_filename}:{frame.f_lineno}"
-
-
-def _refuse(name: str) -> Callable[..., NoReturn]:
-    def refuse(self: VirtualEventLoop, *args: object, **kwargs: object) -> NoReturn:
-        raise UnsupportedOnVirtualClock(
-            f"loop.{name}() does real I/O, which the virtual clock cannot wait for (it has no"
-            " selector and never sleeps); run this program on the wall clock:"
-            " pacexec.run(main, clock='wall')"
-        )
-
-    refuse.__name__ = refuse.__qualname__ = name
-    return refuse
-
-
-for _name in _REAL_IO:
-    setattr(VirtualEventLoop, _name, _refuse(_name))
+for _name in reports.REAL_IO:
+    setattr(VirtualEventLoop, _name, reports.refusal(_name))
 
 
 def hold(loop: asyncio.AbstractEventLoop | None = None) -> Hold:

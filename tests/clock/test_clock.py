@@ -33,8 +33,8 @@ from pacexec._clock import (
     is_virtual,
     run,
 )
-from pacexec._clock.loop import _REAL_IO
-from pacexec._clock.run import WALL_MAX_WAIT, _ShortWaitSelector
+from pacexec._clock.reports import REAL_IO as _REAL_IO
+from pacexec._clock.wall import WALL_MAX_WAIT, _ShortWaitSelector
 
 T = TypeVar("T")
 Log = list[tuple[float, str]]
@@ -234,8 +234,9 @@ class TestOrder:
         loop.call_later(2_000, loop.stop)
         loop.run_forever()
         assert ran == [999]
-        assert loop._timers == []
-        assert loop._cancelled_timers == 0
+        assert loop._buckets == {}
+        assert loop._instants == []
+        assert (loop._pending_timers(), loop._cancelled_timers) == (0, 0)
         loop.close()
 
     def test_the_same_program_gives_the_same_trace_twice(self) -> None:
