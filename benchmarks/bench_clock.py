@@ -12,11 +12,13 @@ asyncio's default loop doing the same number of ``asyncio.sleep(0)``. An *event*
 completed; events per second are 100,000 over the real time of ``run_until_complete`` (the
 loop made beforehand), best of ``--repeat`` runs, the loops taking turns so that noise on a
 shared machine falls on all of them. looptime takes 15 to 30 real seconds for the sequential
-workload on its defaults, so it runs once (``--looptime-repeat``).
+workload on its defaults, so it runs once (``--looptime-repeat``; 0 leaves it out). Each run
+is also timed in CPU seconds of the benchmark's thread (``time.thread_time``), which a shared
+machine disturbs less than real time; both ratios are printed, the real-time one is the verdict.
 
 Virtual loops must end at the exact final time; pacexec's is asserted to the nanosecond. The
-script exits with status 1 if pacexec does not reach ``--target`` (1.3) times
-async-solipsism's events per second on both workloads.
+script exits with status 1 if pacexec does not reach ``--target`` (2.5) times
+async-solipsism's events per second (real time) on both workloads.
 """
 
 from __future__ import annotations
@@ -79,6 +81,7 @@ class Contender:
     repeat: int
     virtual: bool = True
     seconds: dict[str, list[float]] = field(default_factory=dict)
+    cpu_seconds: dict[str, list[float]] = field(default_factory=dict)
     finals: dict[str, float] = field(default_factory=dict)
 
     def best(self, workload: str) -> float:
@@ -86,6 +89,9 @@ class Contender:
 
     def events_per_second(self, workload: str) -> float:
         return EVENTS / self.best(workload)
+
+    def events_per_cpu_second(self, workload: str) -> float:
+        return EVENTS / min(self.cpu_seconds[workload])
 
 
 def workloads(seed: int) -> list[Workload]:
@@ -112,12 +118,13 @@ def time_one(contender: Contender, workload: Workload) -> None:
     loop = contender.new_loop()
     main = workload.make() if contender.virtual else workload.floor()
     gc.collect()
-    began = time.perf_counter()
+    began, began_cpu = time.perf_counter(), time.thread_time()
     loop.run_until_complete(main)
-    elapsed = time.perf_counter() - began
+    elapsed, cpu = time.perf_counter() - began, time.thread_time() - began_cpu
     final = loop.time()
     loop.close()
     contender.seconds.setdefault(workload.name, []).append(elapsed)
+    contender.cpu_seconds.setdefault(workload.name, []).append(cpu)
     if contender.virtual:
         contender.finals[workload.name] = final
 
@@ -132,9 +139,11 @@ def version(distribution: str) -> str:
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.partition("\n")[0])
     parser.add_argument("--repeat", type=int, default=7, help="runs per loop (best is kept)")
-    parser.add_argument("--looptime-repeat", type=int, default=1, help="runs for looptime")
+    parser.add_argument(
+        "--looptime-repeat", type=int, default=1, help="runs for looptime (0: none)"
+    )
     parser.add_argument("--seed", type=int, default=20240601, help="seed of the many-task delays")
-    parser.add_argument("--target", type=float, default=1.3, help="pacexec / solipsism, at least")
+    parser.add_argument("--target", type=float, default=2.5, help="pacexec / solipsism, at least")
     options = parser.parse_args(argv)
 
     contenders = [
@@ -143,6 +152,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         Contender("looptime", lambda: looptime.new_event_loop(start=0.0), options.looptime_repeat),
         Contender("asyncio sleep(0)", asyncio.new_event_loop, options.repeat, virtual=False),
     ]
+    contenders = [contender for contender in contenders if contender.repeat > 0]
     print(f"{sys.executable} {platform.python_version()} on {platform.machine()}")
     print(
         f"async-solipsism {version('async-solipsism')}, looptime {version('looptime')},"
@@ -160,11 +170,16 @@ def main(argv: Sequence[str] | None = None) -> int:
                 if turn < contender.repeat:
                     time_one(contender, workload)
         print(f"\n{workload.name}; must end at t = {workload.final!r} s")
-        print(f"  {'loop':<18}{'best s':>9}{'median s':>10}{'events/s':>12}  ratio  final t")
+        print(
+            f"  {'loop':<18}{'best s':>9}{'median s':>10}{'events/s':>12}  ratio"
+            f"{'best CPU s':>12}  CPU ratio  final t"
+        )
         pacexec_rate = contenders[0].events_per_second(workload.name)
+        pacexec_cpu_rate = contenders[0].events_per_cpu_second(workload.name)
         for contender in contenders:
             runs = contender.seconds[workload.name]
             rate = contender.events_per_second(workload.name)
+            cpu_rate = contender.events_per_cpu_second(workload.name)
             final = contender.finals.get(workload.name)
             if final is None:
                 verdict = "(not virtual)"
@@ -174,15 +189,21 @@ def main(argv: Sequence[str] | None = None) -> int:
                     failures.append(f"{contender.name} ended at {final!r} on {workload.name}")
             print(
                 f"  {contender.name:<18}{min(runs):>9.3f}{statistics.median(runs):>10.3f}"
-                f"{rate:>12,.0f}  {pacexec_rate / rate:>5.2f}  {verdict}"
+                f"{rate:>12,.0f}  {pacexec_rate / rate:>5.2f}"
+                f"{min(contender.cpu_seconds[workload.name]):>12.3f}"
+                f"  {pacexec_cpu_rate / cpu_rate:>9.2f}  {verdict}"
             )
         assert contenders[0].finals[workload.name] == workload.final, "pacexec must be exact"
         ratio = pacexec_rate / contenders[1].events_per_second(workload.name)
+        cpu_ratio = pacexec_cpu_rate / contenders[1].events_per_cpu_second(workload.name)
         mark = "ok" if ratio >= options.target else "MISSED"
-        print(f"  pacexec / async-solipsism = {ratio:.2f} (target {options.target}): {mark}")
+        print(
+            f"  pacexec / async-solipsism = {ratio:.2f} real, {cpu_ratio:.2f} CPU"
+            f" (target {options.target}, real): {mark}"
+        )
         if ratio < options.target:
             failures.append(f"{ratio:.2f} < {options.target} on {workload.name}")
-    print("\n'ratio' is pacexec's events/s over that loop's.")
+    print("\n'ratio' is pacexec's events/s over that loop's; 'CPU ratio' the same in CPU time.")
     for failure in failures:
         print(f"FAILED: {failure}")
     return 1 if failures else 0

@@ -12,13 +12,14 @@ from __future__ import annotations
 
 import asyncio
 import contextvars
+import heapq
 import math
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
     from .loop import VirtualEventLoop
 
-__all__ = ["NS", "NeverTimer", "ReadyHandle", "Timer", "seconds_to_ns"]
+__all__ = ["NS", "NeverTimer", "ReadyHandle", "Timer", "seconds_to_ns", "sweep"]
 
 NS = 1_000_000_000
 """Nanoseconds in a second: the virtual clock counts integer nanoseconds."""
@@ -85,3 +86,13 @@ class NeverTimer(Timer):
             self._cancelled = True
             self._callback = None
             self._args = None
+
+
+def sweep(buckets: dict[int, list[Timer]], instants: list[int]) -> None:
+    """Drop the cancelled timers from ``buckets``, and the instants left with none."""
+    for when, bucket in list(buckets.items()):
+        bucket[:] = [timer for timer in bucket if not timer._cancelled]
+        if not bucket:
+            del buckets[when]
+    instants[:] = buckets
+    heapq.heapify(instants)

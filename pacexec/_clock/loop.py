@@ -54,9 +54,7 @@ from __future__ import annotations
 
 import asyncio
 import collections
-import concurrent.futures
 import contextvars
-import functools
 import heapq
 import sys
 import threading
@@ -67,8 +65,8 @@ from typing import TYPE_CHECKING, Any, TypeVar, TypeVarTuple
 
 from .._errors import DeadlockError, LivelockError
 from . import reports
-from .handles import NS, NeverTimer, ReadyHandle, Timer, seconds_to_ns
-from .outside import Hold, caller, wait_for_outside_work
+from .handles import NS, NeverTimer, ReadyHandle, Timer, seconds_to_ns, sweep
+from .outside import Hold, OutsideWork, run_held, wait_for_outside_work
 
 __all__ = [
     "DEFAULT_HOLD_TIMEOUT",
@@ -91,6 +89,7 @@ DEFAULT_HOLD_TIMEOUT = 60.0
 # asyncio.sleep's timer callback, run without a context of its own: it only sets a future,
 # whose callbacks keep theirs.
 _SET_RESULT = futures._set_result_unless_cancelled  # type: ignore[attr-defined]
+_NO_CONTEXT = contextvars.Context()
 _COMPACT_ABOVE = 100  # cancelled timers in buckets before the loop considers sweeping them
 
 
@@ -130,16 +129,8 @@ class VirtualEventLoop(asyncio.BaseEventLoop):
         self._cancelled_timers = 0  # cancelled timers still in a bucket
         self._compact_above = _COMPACT_ABOVE
         self._max_idle = max_idle_iterations
-        self._idle = 0  # iterations since time last moved
         self._inline = False  # run_forever is running: _run_once iterates until stop()
-        self._holds: set[Hold] = set()  # outside work outstanding
-        self._holders: dict[int, Hold] = {}  # executor thread -> the hold of the job it runs
-        self._hold_lock = threading.Lock()
-        self._hold_timeout = hold_timeout
-        self._wakeup = threading.Event()  # set by call_soon_threadsafe and Hold.release
-        if type(self).create_future is VirtualEventLoop.create_future:
-            # A C callable, so no Python frame: asyncio.sleep makes a future per call.
-            self.create_future = functools.partial(asyncio.Future, loop=self)  # type: ignore[method-assign]
+        self._outside = OutsideWork(hold_timeout)
 
     # -- the clock -----------------------------------------------------------------------------
 
@@ -173,7 +164,9 @@ class VirtualEventLoop(asyncio.BaseEventLoop):
         timer._callback = callback
         timer._args = args
         timer._loop = self
-        timer._context = contextvars.copy_context() if context is None else context
+        if context is None:  # asyncio.sleep's timer needs none, see _run_once
+            context = _NO_CONTEXT if callback is _SET_RESULT else contextvars.copy_context()
+        timer._context = context
         timer._cancelled = False
         timer._repr = None
         timer._source_traceback = extract_stack(sys._getframe(1)) if self._debug else None
@@ -237,7 +230,7 @@ class VirtualEventLoop(asyncio.BaseEventLoop):
         *args: *_Ts,
         context: contextvars.Context | None = None,
     ) -> asyncio.Handle:
-        holder = self._holders.get(threading.get_ident())
+        holder = self._outside.holders.get(threading.get_ident())
         if holder is not None:  # an executor job hands the loop work: it may wait for it
             holder._asked = True
         return super().call_soon_threadsafe(callback, *args, context=context)
@@ -258,20 +251,34 @@ class VirtualEventLoop(asyncio.BaseEventLoop):
         outside work or jumps to the next timer (or raises); then runs the callbacks that were
         ready, in order.
         """
-        ready = self._ready
-        instants = self._instants
+        ready, instants, buckets, outside = (
+            self._ready,
+            self._instants,
+            self._buckets,
+            self._outside,
+        )
         popleft = ready.popleft
-        inline = self._inline
-        self._idle = 0
+        inline, limit = self._inline, self._max_idle
+        idle = 0  # iterations since time last moved
         while True:
-            self._idle += 1
+            idle += 1
             if instants and instants[0] <= self._now:
                 self._pop_due()
             if not ready and not self._stopping:
-                self._advance()  # a jump sets _idle to 0
-            if self._idle > self._max_idle:
-                now, idle, limit = self.time(), self._idle, self._max_idle
-                raise LivelockError(reports.livelock(now, idle, limit, list(ready)[:3]))
+                if (  # the usual jump, inline: to a bucket whose first timer is live
+                    instants
+                    and not outside.holds
+                    and not buckets[instants[0]][0]._cancelled
+                    and self._cancelled_timers <= self._compact_above
+                ):
+                    when = heapq.heappop(instants)
+                    ready.extend(buckets.pop(when))
+                    self._now = when
+                    idle = 0
+                elif self._advance():
+                    idle = 0
+            if idle > limit:
+                raise LivelockError(reports.livelock(self.time(), idle, limit, list(ready)[:3]))
             for _ in range(len(ready)):
                 handle = popleft()
                 if handle._cancelled:
@@ -279,12 +286,18 @@ class VirtualEventLoop(asyncio.BaseEventLoop):
                         self._cancelled_timers -= 1
                     continue
                 try:  # Handle._run, inlined
-                    if handle._callback is _SET_RESULT:
-                        future, result = handle._args
-                        if not future.cancelled():
+                    callback, args = handle._callback, handle._args
+                    if callback is _SET_RESULT:  # as the function does, asking less often
+                        future, result = args
+                        try:
                             future.set_result(result)
+                        except asyncio.InvalidStateError:
+                            if not future.cancelled():
+                                raise
+                    elif len(args) == 1:  # a task's or future's callback: no list, no tuple
+                        handle._context.run(callback, args[0])
                     else:
-                        handle._context.run(handle._callback, *handle._args)
+                        handle._context.run(callback, *args)
                 except (SystemExit, KeyboardInterrupt):
                     raise
                 except BaseException as exc:
@@ -298,10 +311,11 @@ class VirtualEventLoop(asyncio.BaseEventLoop):
         while instants and instants[0] <= now:
             ready.extend(buckets.pop(heapq.heappop(instants)))
 
-    def _advance(self) -> None:
-        """Nothing is ready: wait for outside work, else jump to the next timer, else raise."""
-        if self._holds and not wait_for_outside_work(self):
-            return  # it called back
+    def _advance(self) -> bool:
+        """Nothing is ready: wait for outside work (False once it calls back), else jump to the
+        next timer (True), else raise."""
+        if self._outside.holds and not wait_for_outside_work(self):
+            return False
         if self._cancelled_timers > self._compact_above:
             self._compact()
         instants, buckets = self._instants, self._buckets
@@ -311,11 +325,10 @@ class VirtualEventLoop(asyncio.BaseEventLoop):
             for timer in bucket:
                 if not timer._cancelled:
                     self._now = when
-                    self._idle = 0
                     self._ready.extend(bucket)  # its cancelled timers are skipped as they come
-                    return
+                    return True
             self._cancelled_timers -= sum(getattr(timer, "_counted", False) for timer in bucket)
-        waiting = [hold for hold in list(self._holds) if hold.waits_for_loop()]
+        waiting = [hold for hold in list(self._outside.holds) if hold.waits_for_loop()]
         raise DeadlockError(reports.deadlock(self.time(), asyncio.all_tasks(self), waiting))
 
     def _compact(self) -> None:
@@ -323,12 +336,7 @@ class VirtualEventLoop(asyncio.BaseEventLoop):
         if 2 * self._cancelled_timers <= self._pending_timers() + self._cancelled_timers:
             self._compact_above = 2 * self._cancelled_timers  # look again when twice as many
             return
-        for when, bucket in list(self._buckets.items()):
-            bucket[:] = [timer for timer in bucket if not timer._cancelled]
-            if not bucket:
-                del self._buckets[when]
-        self._instants[:] = self._buckets
-        heapq.heapify(self._instants)
+        sweep(self._buckets, self._instants)
         self._cancelled_timers = 0
         self._compact_above = _COMPACT_ABOVE
 
@@ -344,7 +352,7 @@ class VirtualEventLoop(asyncio.BaseEventLoop):
         self.call_exception_handler(context)
 
     def _write_to_self(self) -> None:
-        self._wakeup.set()
+        self._outside.wakeup.set()
 
     # -- outside work --------------------------------------------------------------------------
 
@@ -358,20 +366,7 @@ class VirtualEventLoop(asyncio.BaseEventLoop):
         """``BaseEventLoop.run_in_executor``, holding time still while the job works."""
         if self._debug:
             self._check_callback(func, "run_in_executor")
-        name = getattr(func, "__qualname__", None) or type(func).__name__
-        token = self.hold(f"the executor job {name}() started at {caller()}")
-        try:
-            # In a thread pool the job can be seen waiting for the loop; other executors may
-            # pickle what they run (a process pool), so they get the job as it is.
-            if executor is None or isinstance(executor, concurrent.futures.ThreadPoolExecutor):
-                future = super().run_in_executor(executor, token.run, func, *args)
-            else:
-                future = super().run_in_executor(executor, func, *args)
-        except BaseException:
-            token.release()
-            raise
-        future.add_done_callback(token.release)
-        return future
+        return run_held(self, super().run_in_executor, executor, func, *args)
 
     async def shutdown_default_executor(self, *args: Any, **kwargs: Any) -> None:
         with self.hold("shutdown_default_executor()"):  # its thread calls back threadsafe
@@ -381,7 +376,6 @@ class VirtualEventLoop(asyncio.BaseEventLoop):
         super().close()
         self._buckets.clear()
         self._instants.clear()
-        self.__dict__.pop("create_future", None)  # the partial refers to the loop: no cycle
 
 
 for _name in reports.REAL_IO:

@@ -12,6 +12,7 @@ the same every run; it looks at such a job at most every few milliseconds of rea
 from __future__ import annotations
 
 import asyncio
+import concurrent.futures
 import math
 import sys
 import threading
@@ -26,13 +27,30 @@ from .where import blocked_waiter
 if TYPE_CHECKING:
     from .loop import VirtualEventLoop
 
-__all__ = ["Hold", "caller", "wait_for_outside_work"]
+__all__ = ["Hold", "OutsideWork", "caller", "run_held", "wait_for_outside_work"]
 
 T = TypeVar("T")
 _Ts = TypeVarTuple("_Ts")
 
 # Real seconds between looks at jobs that may block waiting for the loop: first, at most.
 _FIRST_LOOK, _LAST_LOOK = 0.0001, 0.005
+
+
+class OutsideWork:
+    """A loop's outside work: its holds, the executor threads running them, and how to wake it.
+
+    One object, not five attributes of the loop: an instance with more than 30 attributes
+    loses CPython's fast attribute access, and the loop reads its own on every callback.
+    """
+
+    __slots__ = ("holders", "holds", "lock", "timeout", "wakeup")
+
+    def __init__(self, timeout: float | None) -> None:
+        self.holds: set[Hold] = set()  # outstanding
+        self.holders: dict[int, Hold] = {}  # executor thread -> the hold of the job it runs
+        self.lock = threading.Lock()
+        self.timeout = timeout  # hold_timeout
+        self.wakeup = threading.Event()  # set by call_soon_threadsafe and Hold.release
 
 
 class Hold:
@@ -54,20 +72,21 @@ class Hold:
         self._asked = False  # that thread has handed the loop a callback
         self.what = what or ("" if loop is None else f"a hold made at {caller()}")
         if loop is not None:
-            with loop._hold_lock:
-                loop._holds.add(self)
+            with loop._outside.lock:
+                loop._outside.holds.add(self)
 
     def release(self, _future: object = None) -> None:
         """Let time move again once no other hold is left; also usable as a done callback."""
         loop = self._loop
         if loop is None:
             return
-        with loop._hold_lock:
+        outside = loop._outside
+        with outside.lock:
             if self._released:
                 return
             self._released = True
-            loop._holds.discard(self)
-        loop._wakeup.set()
+            outside.holds.discard(self)
+        outside.wakeup.set()
 
     def waits_for_loop(self) -> bool:
         """Its thread has handed the loop a callback and is blocked where nobody woke it."""
@@ -77,7 +96,7 @@ class Hold:
     def run(self, func: Callable[[*_Ts], T], *args: *_Ts) -> T:
         """``func(*args)`` in an executor's thread, known to the loop as this hold's thread."""
         assert self._loop is not None
-        holders = self._loop._holders
+        holders = self._loop._outside.holders
         self._thread = thread = threading.get_ident()
         holders[thread] = self
         try:
@@ -102,18 +121,19 @@ def wait_for_outside_work(loop: VirtualEventLoop) -> bool:
     hold is left, or every holder is blocked waiting for the loop). Raises DeadlockError when
     the work makes no call back for ``hold_timeout`` real seconds.
     """
-    limit = math.inf if loop._hold_timeout is None else loop._hold_timeout
+    outside = loop._outside
+    limit = math.inf if outside.timeout is None else outside.timeout
     quiet = 0.0  # real seconds waited without a call back: the sum of the waits that timed out
     look = _FIRST_LOOK
-    while loop._holds and not loop._ready:
-        holds = list(loop._holds)
+    while outside.holds and not loop._ready:
+        holds = list(outside.holds)
         if all(hold.waits_for_loop() for hold in holds):
             return True
         # A job that handed the loop a callback may block for the answer at any moment: look
-        # again soon. Other work calls back or is released, either of which sets _wakeup.
+        # again soon. Other work calls back or is released, either of which sets wakeup.
         timeout = min(look if any(hold._asked for hold in holds) else math.inf, limit - quiet)
-        if loop._wakeup.wait(None if timeout == math.inf else timeout):
-            loop._wakeup.clear()
+        if outside.wakeup.wait(None if timeout == math.inf else timeout):
+            outside.wakeup.clear()
             quiet, look = 0.0, _FIRST_LOOK
             continue
         quiet += timeout
@@ -125,6 +145,32 @@ def wait_for_outside_work(loop: VirtualEventLoop) -> bool:
                 )
             )
     return not loop._ready
+
+
+def run_held(
+    loop: VirtualEventLoop,
+    submit: Callable[..., asyncio.Future[T]],
+    executor: object,
+    func: Callable[[*_Ts], T],
+    *args: *_Ts,
+) -> asyncio.Future[T]:
+    """``submit(executor, func, *args)`` (``BaseEventLoop.run_in_executor``) under a hold.
+
+    In a thread pool the job runs through :meth:`Hold.run`, so that the loop can see it wait;
+    other executors may pickle what they run (a process pool) and get ``func`` as it is.
+    """
+    name = getattr(func, "__qualname__", None) or type(func).__name__
+    token = Hold(loop, f"the executor job {name}() started at {caller()}")
+    try:
+        if executor is None or isinstance(executor, concurrent.futures.ThreadPoolExecutor):
+            future = submit(executor, token.run, func, *args)
+        else:
+            future = submit(executor, func, *args)
+    except BaseException:
+        token.release()
+        raise
+    future.add_done_callback(token.release)
+    return future
 
 
 def caller() -> str:

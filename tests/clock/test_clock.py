@@ -684,7 +684,7 @@ class TestOutsideWork:
         assert time.perf_counter() - began >= 0.04
         assert loop.time() == 1.0
         token.release()  # a second release does nothing
-        assert not loop._holds
+        assert not loop._outside.holds
         loop.close()
 
     def test_waiting_for_outside_work_does_not_spin(self) -> None:
