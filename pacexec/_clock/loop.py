@@ -142,6 +142,13 @@ class VirtualEventLoop(asyncio.BaseEventLoop):
         """Virtual time in integer nanoseconds."""
         return self._now
 
+    def advance_time(self, seconds: float) -> None:
+        """Move the clock ``seconds`` ahead at once (as CPython's test loop can); timers that
+        come due meanwhile run in the next iteration, in order, at the new time."""
+        step = (seconds * 1e9).__round__()
+        if step > 0:
+            self._now += step
+
     def call_later(
         self,
         delay: float,
@@ -312,8 +319,7 @@ class VirtualEventLoop(asyncio.BaseEventLoop):
             ready.extend(buckets.pop(heapq.heappop(instants)))
 
     def _advance(self) -> bool:
-        """Nothing is ready: wait for outside work (False once it calls back), else jump to the
-        next timer (True), else raise."""
+        """Nothing ready: wait for outside work (False: it called back), jump (True) or raise."""
         if self._outside.holds and not wait_for_outside_work(self):
             return False
         if self._cancelled_timers > self._compact_above:

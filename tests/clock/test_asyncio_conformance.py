@@ -95,6 +95,31 @@ class TestRunOnceIsOneIteration:
         loop.close()
 
 
+class TestAdvanceTime:
+    """``advance_time(seconds)``, the method of CPython's test loop its tests call."""
+
+    def test_the_clock_jumps_and_the_timers_passed_run_next_in_order_at_the_new_time(self) -> None:
+        loop = VirtualEventLoop()
+        ran: list[tuple[str, float]] = []
+
+        def mark(name: str) -> None:
+            ran.append((name, loop.time()))
+
+        for name, delay in (("b", 2.0), ("a", 1.0), ("c", 2.0), ("late", 20.0)):
+            loop.call_later(delay, mark, name)
+        loop.advance_time(10.0)
+        assert loop.time() == 10.0
+        loop.advance_time(0.0)
+        loop.advance_time(-5.0)  # never backwards
+        assert loop.time() == 10.0
+        loop.run_until_complete(asyncio.sleep(0))
+        assert ran == [("a", 10.0), ("b", 10.0), ("c", 10.0)]
+        loop.run_until_complete(asyncio.sleep(15.0))
+        assert ran[-1] == ("late", 20.0)
+        assert loop.time() == 25.0
+        loop.close()
+
+
 class TestAsleepTimerRunsLikeAsyncioS:
     """asyncio.sleep's timer runs without a context of its own, with the same outcomes."""
 
