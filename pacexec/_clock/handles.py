@@ -16,9 +16,6 @@ import heapq
 import math
 from typing import TYPE_CHECKING, Any
 
-if TYPE_CHECKING:
-    from .loop import VirtualEventLoop
-
 __all__ = ["NS", "NeverTimer", "ReadyHandle", "Timer", "seconds_to_ns", "sweep"]
 
 NS = 1_000_000_000
@@ -40,7 +37,7 @@ class ReadyHandle(asyncio.Handle):
         _callback: Any
         _args: Any
         _context: contextvars.Context
-        _loop: VirtualEventLoop
+        _loop: Any  # the VirtualEventLoop (not imported: the loop imports this module)
         _source_traceback: Any
         _repr: str | None
 

@@ -18,14 +18,14 @@ import sys
 import threading
 from collections.abc import Callable
 from types import TracebackType
-from typing import TYPE_CHECKING, TypeVar, TypeVarTuple
+from typing import Any, TypeVar, TypeVarTuple
 
 from .._errors import DeadlockError
 from . import reports
 from .where import blocked_waiter
 
-if TYPE_CHECKING:
-    from .loop import VirtualEventLoop
+# The loop is typed Any here: it imports this module, which may not import it back.
+VirtualEventLoop = Any
 
 __all__ = ["Hold", "OutsideWork", "caller", "run_held", "wait_for_outside_work"]
 

@@ -9,13 +9,12 @@ from __future__ import annotations
 import asyncio
 import math
 from collections.abc import Callable, Iterable
-from typing import TYPE_CHECKING, NoReturn
+from typing import Any, NoReturn
 
 from .._errors import UnsupportedOnVirtualClock
 from .where import describe, thread_at, where
 
-if TYPE_CHECKING:
-    from .loop import Hold
+Hold = Any  # outside.Hold, which imports this module
 
 __all__ = ["REAL_IO", "deadlock", "livelock", "refusal", "settings_error", "stalled"]
 
@@ -47,7 +46,7 @@ def _tasks(tasks: Iterable[asyncio.Task[object]]) -> tuple[int, str]:
 
 def _holder(hold: Hold) -> str:
     if hold._thread is None:
-        return hold.what
+        return str(hold.what)
     return f"{hold.what}, now at {thread_at(hold._thread)}"
 
 
