@@ -66,7 +66,8 @@ class DeadlockError(ClockError):
     On a wall clock the program would hang for ever; the virtual clock says so at once. The
     message names every waiting task and the line where it awaits. Also raised when outside
     work holds time still without calling back for the loop's ``hold_timeout`` (real seconds):
-    most likely it waits for the loop itself; the message names each hold.
+    it waits on something the loop cannot give (a job waiting on the loop after handing it a
+    callback lets time move instead); the message names each hold and where it waits.
     """
 
 
