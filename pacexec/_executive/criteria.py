@@ -45,7 +45,6 @@ class CycleView(Generic[Point]):
     """The robot position r when the report was read."""
     world: WorldModel[Point]
     """The world the points live in (distances and the geometry of consistency)."""
-    v_max: float
     target_min: Point
     """The farthest point consistent with every FSS point and FP*'s first observation point
     (:meth:`~pacexec._model.space.WorldModel.consistent_target`; on the corridor, the nearest
@@ -58,6 +57,11 @@ class CycleView(Generic[Point]):
     """(D_all - D_to_min) / v_max when positive, else 0: the time the robot would stand."""
     settled: bool
     """The FSS is empty or holds only FP*'s first observation point: nothing left to decide."""
+
+    @property
+    def v_max(self) -> float:
+        """The robot's top speed [m/s] (the world's)."""
+        return self.world.v_max
 
     @property
     def observation_point(self) -> Point:
@@ -86,7 +90,6 @@ def assess(
         report=report,
         position=position,
         world=world,
-        v_max=v_max,
         target_min=target_min,
         d_to_min=d_to_min,
         d_all=d_all,

@@ -324,7 +324,7 @@ class Executive(Generic[Point]):
             finally:
                 self._books.observed(t_start, self._now())
         s = world.noise(x)
-        new = updated_belief(world, belief, x, z)
+        new = updated_belief(belief, z, s)
         verdict = classify(world, new)
         self._books.observations.append(
             Observation(

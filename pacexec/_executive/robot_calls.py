@@ -28,6 +28,9 @@ HALT_TIMEOUT = 5.0
 
 Answer = TypeVar("Answer")
 
+#: What a robot's numeric answer must be (the error text says it).
+A_NUMBER = f"a finite number of at most {MAX_MAGNITUDE:g} in size"
+
 
 def _number(value: object) -> float | None:
     return finite_number(value, MAX_MAGNITUDE)
@@ -45,7 +48,7 @@ class RobotCalls(Generic[Point]):
         robot: Robot[Point],
         call_timeout: float | None,
         as_point: Callable[[object], Point | None],
-        point_kind: str = f"a finite number of at most {MAX_MAGNITUDE:g} in size",
+        point_kind: str = A_NUMBER,
     ) -> None:
         self.robot = robot
         self.call_timeout = call_timeout
@@ -99,7 +102,7 @@ class RobotCalls(Generic[Point]):
         answer: str,
         *,
         error: type[MissionError] = MotionError,
-        kind: str = f"a finite number of at most {MAX_MAGNITUDE:g} in size",
+        kind: str = A_NUMBER,
     ) -> Answer:
         try:
             async with asyncio.timeout(deadline):

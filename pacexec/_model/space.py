@@ -114,9 +114,10 @@ class WorldModel(Protocol[Point]):
         ...
 
 
-def updated_belief(world: WorldModel[Point], belief: Belief, point: Point, z: float) -> Belief:
-    """The belief after measuring ``z`` from ``point`` (an exact look where the noise is 0)."""
-    mu1, s1 = posterior(belief.mu, belief.sigma, z, world.noise(point))
+def updated_belief(belief: Belief, z: float, noise: float) -> Belief:
+    """The belief after measuring ``z`` with standard deviation ``noise`` (0: an exact look;
+    a world gives the noise of a look from a point, :meth:`WorldModel.noise`)."""
+    mu1, s1 = posterior(belief.mu, belief.sigma, z, noise)
     return Belief(float(mu1), float(s1))
 
 
