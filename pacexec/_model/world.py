@@ -117,6 +117,14 @@ class World(BaseModel):
     )
     vision_n: float = Field(default=2.0, ge=0.0, description="vision noise exponent n")
     k: float = Field(default=2.0, gt=0.0, description="confidence multiplier of the classification")
+    detour_now: bool = Field(
+        default=True,
+        strict=True,
+        description=(
+            "the robot may take the hallway without looking, at the start and after every "
+            "unknown outcome (docs/model.md section 9); false keeps the paper's forced look"
+        ),
+    )
 
     @model_validator(mode="before")
     @classmethod
