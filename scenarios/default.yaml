@@ -1,5 +1,11 @@
 # The default mission: the model page's world (Miura & Shirai 1998, Fig. 7) with every
-# parameter written out, and the paper's middle case, an initial p_passable of 0.4.
+# parameter written out, and the paper's middle case, an initial p_passable of 0.4, with one
+# change: the robot starts 5 m before x*, not 10 m. In the model page's world a robot that
+# never looks takes the hallway in 60 s, which beats every plan that looks first up to
+# p_passable 0.55, so the planning this library is about would matter only from 0.6 on (model
+# page section 9). From 5 m the hallway still takes 60 s while a look costs half the drive,
+# and looking pays from about p 0.25 upwards: the middle of the range. The robot may still
+# take the hallway without looking (detour_now, default true) where that is cheaper.
 # Shows: planning hidden behind acting (the hiding strategy, model page section 7): the first
 # cycle comes in one-candidate slices, so the robot drives towards the nearest subgoal candidate
 # almost at once while the planner narrows the FSS, commits when more thinking would cost more
@@ -8,7 +14,7 @@
 # --strategy all`.
 description: the model page's defaults, initial p_passable 0.4
 world:
-  x0: 0.0           # start of the robot [m]
+  x0: 5.0           # start of the robot [m]: 5 m before x* (see above)
   x_star: 10.0      # zero-uncertainty point, just before the gate [m]
   x_gate: 10.5      # the gate [m]
   l_after: 5.0      # gate to destination [m]
@@ -21,6 +27,7 @@ world:
   vision_a: 0.01    # vision noise s(x) = a (x* - x)^n [m]
   vision_n: 2.0
   k: 2.0            # confidence multiplier of the classification
+  detour_now: true  # the robot may take the hallway without looking
 true_width: null    # null: sampled from the prior with the seed
 seed: 0
 strategy: hiding

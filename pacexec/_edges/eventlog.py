@@ -71,7 +71,14 @@ _LINES: dict[str, Callable[[Mapping[str, Any]], str]] = {
     ),
     "arrival": lambda f: f"arrived (target {_m(f.get('target'))})",
     "stop": lambda f: f"stop ({f.get('reason')})",
-    "commit": lambda f: f"commit (case {f.get('case')}): observe at {_m(f.get('observe_at'))}",
+    "commit": lambda f: (
+        f"commit (case {f.get('case')}): "
+        + (
+            "take the hallway without looking"
+            if f.get("hallway")
+            else f"observe at {_m(f.get('observe_at'))}"
+        )
+    ),
     "recommit": lambda f: (
         f"recommit: observe at {_m(f.get('observe_at'))} instead of {_m(f.get('was'))}"
     ),

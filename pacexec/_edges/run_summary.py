@@ -32,12 +32,21 @@ def observed(result: Any) -> str:
     )
 
 
+def route_text(result: Any) -> str:
+    """The route, and "without looking" when the robot took the hallway unseen."""
+    if result.route is None:
+        return "-"
+    if result.route_reason == "hallway-now":
+        return f"{result.route} (the hallway taken without looking)"
+    return str(result.route)
+
+
 def human(result: Any, name: str, scenario: Any, faults: dict[str, str]) -> str:
     lines = [
         f"{name}: strategy {result.strategy}, {result.clock} clock, seed {result.seed}",
         f"  {width_line(result, scenario)}",
         f"  observed   {observed(result) or 'nothing'}",
-        f"  route      {result.route or '-'}; robot at {result.position:.2f} m",
+        f"  route      {route_text(result)}; robot at {result.position:.2f} m",
         f"  mission    {result.mission_time:.2f} s = motion {result.motion_time:.2f} + "
         f"observation {result.observation_time:.2f} + idle {result.idle_time:.2f} + "
         f"waiting {result.waiting_time:.2f}",

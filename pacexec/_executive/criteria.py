@@ -46,9 +46,10 @@ class CycleView(Generic[Point]):
     world: WorldModel[Point]
     """The world the points live in (distances and the geometry of consistency)."""
     target_min: Point
-    """The farthest point consistent with every FSS point and FP*'s first observation point
+    """The farthest point consistent with every FSS point and FP*'s first step, a look at its
+    first observation point or the hallway now
     (:meth:`~pacexec._model.space.WorldModel.consistent_target`; on the corridor, the nearest
-    of them not behind r)."""
+    of them not behind r, or r while FP* is the hallway)."""
     d_to_min: float
     """The distance from r to target_min (>= 0)."""
     d_all: float
@@ -56,7 +57,8 @@ class CycleView(Generic[Point]):
     penalty: float
     """(D_all - D_to_min) / v_max when positive, else 0: the time the robot would stand."""
     settled: bool
-    """The FSS is empty or holds only FP*'s first observation point: nothing left to decide."""
+    """The FSS is empty or holds only FP*'s first observation point (FP* a look): nothing left
+    to decide."""
 
     @property
     def v_max(self) -> float:
@@ -64,8 +66,14 @@ class CycleView(Generic[Point]):
         return self.world.v_max
 
     @property
+    def takes_hallway(self) -> bool:
+        """Committing now takes the hallway from r without looking (FP* is the hallway now)."""
+        return self.report.fp_star_hallway
+
+    @property
     def observation_point(self) -> Point:
-        """Where committing now would observe: FP*'s first point, or r if the robot passed it."""
+        """Where committing now would observe: FP*'s first point, or r if the robot passed it
+        (r too when FP* takes the hallway: no look)."""
         first = self.report.fp_star_first
         return self.position if self.world.passed(self.position, first) else first
 
@@ -79,13 +87,17 @@ def assess(
 ) -> CycleView[Point]:
     """Size up a report for a robot at ``position`` (the quantities of sections 5 and 8)."""
     v_max = world.v_max
-    points = (*report.fss, report.fp_star_first)
-    target_min = world.consistent_target(position, points, report.p_star)
+    hallway = report.fp_star_hallway
+    # S: the FSS and FP*; FP*'s first step is a look at its point, or the hallway's direction
+    points = report.fss if hallway else (*report.fss, report.fp_star_first)
+    target_min = world.consistent_target(position, points, report.p_star, hallway=hallway)
     d_to_min = world.distance(position, target_min)
     d_all = v_max * report.c_exp_next
     penalty = max(d_all - d_to_min, 0.0) / v_max
     fss = report.fss
-    settled = not fss or (len(fss) == 1 and world.same_point(fss[0], report.fp_star_first))
+    settled = not fss or (
+        not hallway and len(fss) == 1 and world.same_point(fss[0], report.fp_star_first)
+    )
     return CycleView(
         report=report,
         position=position,

@@ -60,6 +60,7 @@ def cycle_fields(view: CycleView[Point], verdict: Verdict, target: Point | None)
         "min_c_new": report.min_c_new,
         "c_fp_star": report.c_fp_star,
         "fp_star_first": report.fp_star_first,
+        "fp_star_hallway": report.fp_star_hallway,
         "c_exp": report.c_exp_next,
         "cycle_time": report.cycle_time,
         "exhausted": report.exhausted,
@@ -85,10 +86,12 @@ def cycle_record(
 
 
 def commit_fields(view: CycleView[Point], verdict: Verdict) -> dict[str, Any]:
-    """The fields of a ``commit`` event: which cycle decided, by which rule, to look where."""
+    """The fields of a ``commit`` event: which cycle decided, by which rule, to look where (or
+    to take the hallway without looking: ``hallway``)."""
     report = view.report
     return {
         "episode": report.episode, "cycle": report.cycle, "case": verdict.case,
         "x": view.position, "fp_star_first": report.fp_star_first,
         "c_fp_star": report.c_fp_star, "observe_at": view.observation_point,
+        "hallway": view.takes_hallway,
     }  # fmt: skip

@@ -75,7 +75,7 @@ from .events import (
 from .ledger import Ledger
 from .motion import Motion
 from .preparing import Preparing
-from .results import MissionResult, Observation, Outcome
+from .results import MissionResult, Observation, Outcome, RouteReason
 from .robot_calls import RobotCalls
 from .strategies import DEFAULT_STRATEGY, Strategy, get_strategy
 
@@ -202,6 +202,9 @@ class Executive(Generic[Point]):
                 raise MissionError(f"no decision after {self.max_episodes} planning episodes")
             books.episodes += 1
             point = await self._plan(books.episodes, belief)
+            if point is None:  # FP* takes the hallway now: no look (docs/model.md, section 9)
+                await self._take_detour("hallway-now")
+                return
             await motion.drive(point, reason="observe")
             try:
                 belief, verdict = await self._observe(belief)
@@ -220,8 +223,9 @@ class Executive(Generic[Point]):
                 await self._act(verdict)
                 return
 
-    async def _plan(self, number: int, belief: Belief) -> Point:
-        """One planning episode; returns the observation point chosen at commit."""
+    async def _plan(self, number: int, belief: Belief) -> Point | None:
+        """One planning episode; returns the observation point chosen at commit, or None when
+        the commitment takes the hallway without looking."""
         began = self._now()
         self._books.begin_planning(began)
         x = await self._motion.read_position()
@@ -248,6 +252,8 @@ class Executive(Generic[Point]):
                     # Iteration ended without an "exhausted" report: nothing left to refine.
                     view = self._assess(last.report, await self._motion.read_position())
                     self._commit(view, Verdict(True, "exhausted"))
+                    if view.takes_hallway:
+                        return None
                     self._preparing.start(episode)
                     return view.observation_point
                 x = await self._motion.read_position()
@@ -258,6 +264,8 @@ class Executive(Generic[Point]):
                 self._log_cycle(view, verdict, target)
                 if verdict.commit:
                     self._commit(view, verdict)
+                    if view.takes_hallway:
+                        return None
                     point = view.observation_point
                     if self.strategy.provisional and not (view.settled or item.exhausted):
                         point = await self._provisional(episode, channel, point)
@@ -297,7 +305,9 @@ class Executive(Generic[Point]):
                 x = await motion.read_position()
                 episode.robot_moved(x)
                 new = item.fp_star_first
-                switch = not at_or_past(world, x, new) and not world.same_point(new, point)
+                # a commitment to look stays one: the hallway is not taken after driving on
+                passed = at_or_past(world, x, new)
+                switch = not (item.fp_star_hallway or passed or world.same_point(new, point))
                 target = new if switch else point
                 self._log_cycle(self._assess(item, x), Verdict(True, "provisional"), target)
                 if switch:
@@ -343,16 +353,21 @@ class Executive(Generic[Point]):
         if verdict == "passable":
             self._event("route", route="gate", reason="passable")
             self._books.route = "gate"
+            self._books.route_reason = "passable"
             destination = world.destination("gate")
             end = await motion.drive(destination, reason="gate")
             if at_or_past(world, end, destination):
                 return
             # The robot believed "passable" but the gate stopped it: detour from here.
             self._event("blocked", x=end)
-        reason = "blocked" if verdict == "passable" else "impassable"
+        await self._take_detour("blocked" if verdict == "passable" else "impassable")
+
+    async def _take_detour(self, reason: RouteReason) -> None:
+        """Drive to the destination through the hallway; ``reason`` says why."""
         self._event("route", route="detour", reason=reason)
         self._books.route = "detour"
-        await motion.drive(world.destination("detour"), reason="detour")
+        self._books.route_reason = reason
+        await self._motion.drive(self.world.destination("detour"), reason="detour")
 
     def _assess(self, report: CycleReport[Point], position: Point) -> CycleView[Point]:
         return assess(report, position, self.world)

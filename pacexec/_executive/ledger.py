@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 from typing import Generic, Literal
 
 from .._model.space import Point, WorldModel
-from .results import CycleRecord, MissionResult, Observation, Outcome, Route
+from .results import CycleRecord, MissionResult, Observation, Outcome, Route, RouteReason
 
 __all__ = ["Ledger", "Move"]
 
@@ -72,6 +72,7 @@ class Ledger(Generic[Point]):
     cycle_log: list[CycleRecord[Point]] = field(default_factory=list)
     episodes: int = 0
     route: Route | None = None
+    route_reason: RouteReason | None = None
 
     def start(self, position: Point) -> None:
         self.position = position
@@ -164,6 +165,7 @@ class Ledger(Generic[Point]):
             episodes=self.episodes,
             observations=tuple(self.observations),
             route=self.route,
+            route_reason=self.route_reason,
             path=tuple(path),
             cycle_log=tuple(self.cycle_log),
         )

@@ -8,9 +8,13 @@ from typing import Any, Generic, Literal
 from .._model.classification import Classification
 from .._model.space import Point, Route
 
-__all__ = ["CycleRecord", "MissionResult", "Observation", "Outcome", "Route"]
+__all__ = ["CycleRecord", "MissionResult", "Observation", "Outcome", "Route", "RouteReason"]
 
 Outcome = Literal["normal", "cancelled", "fault", "error"]
+RouteReason = Literal["passable", "impassable", "blocked", "hallway-now"]
+"""Why the robot took its route: the look's classification (``passable``, ``impassable``), the
+gate found too narrow on arrival (``blocked``), or the hallway taken without a look that
+decided it (``hallway-now``, docs/model.md section 9)."""
 """How a mission ended: ``normal``; ``fault``: the world failed it (a robot call, an
 observation, the planner, no decision), and :meth:`~pacexec.Executive.run` returns the result;
 ``error``: code raised (a criterion of the strategy, or pacexec itself), and ``run`` raises
@@ -87,6 +91,9 @@ class MissionResult(Generic[Point]):
     observations: tuple[Observation[Point], ...]
     route: Route | None
     """``gate`` or ``detour``; None if the mission did not get that far."""
+    route_reason: RouteReason | None = None
+    """Why the robot took ``route`` (:data:`RouteReason`): ``hallway-now`` when it took the
+    hallway without looking; None if the mission did not get that far."""
     path: tuple[tuple[float, Point], ...] = field(repr=False)
     """(time, position) waypoints of the robot; shortest paths between them."""
     cycle_log: tuple[CycleRecord[Point], ...] = field(repr=False)
@@ -112,4 +119,5 @@ class MissionResult(Generic[Point]):
             "episodes": self.episodes,
             "observations": [o.as_dict() for o in self.observations],
             "route": self.route,
+            "route_reason": self.route_reason,
         }

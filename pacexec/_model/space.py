@@ -106,11 +106,18 @@ class WorldModel(Protocol[Point]):
         ...
 
     def consistent_target(
-        self, position: Point, points: Sequence[Point], towards: Point | None
+        self,
+        position: Point,
+        points: Sequence[Point],
+        towards: Point | None,
+        *,
+        hallway: bool = False,
     ) -> Point:
         """The farthest point from ``position`` on a shortest path to every one of ``points``
         (not passed), heading ``towards`` a preferred point of them; ``position`` itself when
-        no motion agrees with all (the strict criterion, docs/model.md sections 5 and 8)."""
+        no motion agrees with all (the strict criterion, docs/model.md sections 5 and 8).
+        With ``hallway`` the hallway taken from ``position`` without looking is one of them
+        too: the path must also be on its way (docs/model.md, section 9)."""
         ...
 
 

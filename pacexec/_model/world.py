@@ -217,11 +217,19 @@ class World(BaseModel):
         return np.linspace(self.x0, self.x_star, count)
 
     def consistent_target(
-        self, position: float, points: Sequence[float], towards: float | None
+        self,
+        position: float,
+        points: Sequence[float],
+        towards: float | None,
+        *,
+        hallway: bool = False,
     ) -> float:
         """The nearest of ``points`` not behind ``position`` (on the way to all of them,
         wherever ``towards`` is); ``position`` when every one is behind it (only a strategy
-        that drove past its points gets there, and it must not move on)."""
+        that drove past its points gets there, and it must not move on). The hallway
+        (``hallway``) starts back towards x0, away from every point ahead: the robot stands."""
+        if hallway:
+            return position
         ahead = [p for p in points if not self.passed(position, p)]
         return max(min(ahead), position) if ahead else position
 

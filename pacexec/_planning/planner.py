@@ -26,6 +26,13 @@ Choices made where docs/model.md leaves room:
   it starts as the root's feasible plan (x*) and changes only to a strictly cheaper candidate.
   Should the robot pass FP*'s first point (the executive never lets it), FP* is re-chosen
   among the candidates still ahead.
+- **The hallway now** (docs/model.md, section 9; when ``World.detour_now``) is one more fully
+  specified plan beside the candidates: no look, cost detour(r) from where the robot stands,
+  counted from the origin like every cost ((r - origin) / v_max + detour(r)). It competes for
+  FP* by the same rule (it comes after every candidate, so a tie keeps the look); it is never in
+  the FSS (its C_new is its cost, never below C_FP*). Its cost from the origin rises as the
+  robot drives ahead, so once a cheaper candidate has beaten it, it does not come back unless
+  the robot turns round. Every state of every plan tree may take it too (:mod:`.plans.forest`).
 - The FSS only ever shrinks: a candidate leaves it when C_new >= C_FP* or when the robot has
   passed its point (further than 1e-9 m), and never returns within the episode.
 - p* and the report's other argmins break ties towards the smaller x.
@@ -50,10 +57,10 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .._clock import run
-from .._model.world import Belief, World, check_on_corridor
+from .._model.world import Belief, World, check_on_corridor, detour_cost
 from .incumbent import keep_incumbent
 from .learning.shipped import default_predictor
-from .plans.forest import Plan, PlanForest
+from .plans.forest import Plan, PlanForest, PlanHallway
 from .predictor import ImprovementPredictor
 from .report import CycleReport
 from .settings import PlannerSettings, Timing
@@ -196,10 +203,20 @@ class AnytimeEpisode:
     # -- results between cycles --------------------------------------------------------------
 
     def incumbent(self) -> Plan:
-        """FP*'s full plan tree and its cost (C_FP*, from the origin); after cycle 0."""
+        """FP*'s full plan tree and its cost (C_FP*, from the origin); after cycle 0. When FP*
+        is the hallway now, its root is a :class:`~pacexec._planning.plans.tree.PlanHallway`."""
         if self._forest is None:
             raise RuntimeError("the episode has not run its first cycle yet")
+        if self.fp_star_hallway:
+            return Plan(
+                origin=self.origin, cost=self._c_fp, root=PlanHallway(self._position, self.belief)
+            )
         return self._forest.plan(self._incumbent)
+
+    @property
+    def fp_star_hallway(self) -> bool:
+        """Whether FP* is the hallway now (after cycle 0)."""
+        return self._forest is not None and self._incumbent == self._forest.n_candidates
 
     def candidates(self) -> tuple[CandidateState, ...]:
         """Every candidate of the episode (dropped ones too), ascending in x; after cycle 0."""
@@ -224,6 +241,27 @@ class AnytimeEpisode:
     def forest(self) -> PlanForest | None:
         """The candidates' plan trees (None before cycle 0); read it between cycles only."""
         return self._forest
+
+    # -- the plans FP* is chosen from ------------------------------------------------------
+
+    def _plan_costs(self) -> FloatArray:
+        """C_temp of every candidate, then the hallway now [s from the origin]: the plans the
+        incumbent rule chooses FP* from (index ``n_candidates`` is the hallway)."""
+        forest = self._forest
+        assert forest is not None
+        return np.append(forest.c_temp, self._hallway_cost())
+
+    def _live(self, candidates: BoolArray) -> BoolArray:
+        """``candidates`` (a mask over the forest's candidates) and the hallway, where allowed."""
+        return np.append(candidates, self._world.detour_now)
+
+    def _hallway_cost(self) -> float:
+        """The hallway from where the robot stands, from the origin; inf where not allowed."""
+        world = self._world
+        if not world.detour_now:
+            return math.inf
+        travelled = world.distance(self.origin, self._position) / world.v_max
+        return travelled + float(detour_cost(world, self._position))
 
     # -- the cycle -----------------------------------------------------------------------
 
@@ -265,11 +303,11 @@ class AnytimeEpisode:
         assert forest is not None
         self._alive &= self._world.ahead(self._position, forest.cand_x)
         alive = self._alive
-        c_temp = forest.c_temp
-        self._incumbent = keep_incumbent(c_temp, alive, self._incumbent)
-        self._c_fp = float(c_temp[self._incumbent])
+        costs = self._plan_costs()
+        self._incumbent = keep_incumbent(costs, self._live(alive), self._incumbent)
+        self._c_fp = float(costs[self._incumbent])
         # the FSS
-        c_new = c_temp - self._dc
+        c_new = forest.c_temp - self._dc
         self._fss &= alive & (c_new < self._c_fp)
         fss = np.flatnonzero(self._fss)
         exhausted = not bool(np.any(forest.open_counts()[fss] > 0))
@@ -310,12 +348,15 @@ class AnytimeEpisode:
             p_star=p_star,
             min_c_new=min_c_new,
             c_fp_star=self._c_fp,
-            fp_star_first=float(forest.cand_x[self._incumbent]),
+            fp_star_first=(
+                self._position if self.fp_star_hallway else float(forest.cand_x[self._incumbent])
+            ),
             c_exp_next=c_exp_next,
             cycle_time=cycle_time,
             exhausted=exhausted,
             pending=pending,
             fp_star_bracketed=fp_star_bracketed,
+            fp_star_hallway=self.fp_star_hallway,
         )
 
     def __repr__(self) -> str:

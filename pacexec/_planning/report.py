@@ -43,7 +43,8 @@ class CycleReport(Generic[Point]):
     c_fp_star: float
     """Cost of the incumbent FP*, the best fully specified plan so far [s]."""
     fp_star_first: Point
-    """First observation point of FP*."""
+    """First observation point of FP*; where the robot stood at the report when FP* takes the
+    hallway without looking (``fp_star_hallway``)."""
     c_exp_next: float
     """Predicted duration of the next refinement step [s]; 0 when nothing is left to expand.
     In a partial report of a sliced cycle, the rest of that cycle."""
@@ -59,6 +60,11 @@ class CycleReport(Generic[Point]):
     fp_star_bracketed: bool = True
     """Whether FP* is bracketed in a sliced cycle 0: its grid neighbours are evaluated (or
     absent), so it is a local minimum of C_temp. Always True when ``pending`` is 0."""
+    fp_star_hallway: bool = False
+    """FP* is the hallway now: take the hallway from where the robot stands, without looking
+    (docs/model.md, section 9; only in a world that allows it). Its first step is the hallway's
+    direction, so while it is FP* the strict consistency criterion holds the robot where every
+    FSS point and the hallway are still on its way."""
 
 
 @runtime_checkable

@@ -25,7 +25,9 @@ from pacexec._model.world import World
 from pacexec._planning.report import CycleReport
 
 ROOT = Path(__file__).resolve().parent.parent.parent
-DEFAULT = load_scenario(ROOT / "scenarios" / "default.yaml")
+# The paper's corridor with its forced look (scenarios/p040.yaml: detour_now false): the
+# mechanics of slicing, preparing and hiding are about plans that look.
+DEFAULT = load_scenario(ROOT / "scenarios" / "p040.yaml")
 SETTINGS = DEFAULT.planner
 EPS = 1e-9
 

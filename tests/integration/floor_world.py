@@ -73,10 +73,15 @@ class FloorWorld:
     def passed(self, position: XY, point: XY) -> bool:
         return False
 
-    def consistent_target(self, position: XY, points: Sequence[XY], towards: XY | None) -> XY:
+    def consistent_target(
+        self, position: XY, points: Sequence[XY], towards: XY | None, *, hallway: bool = False
+    ) -> XY:
         """The farthest point towards ``towards`` (else the nearest of ``points``) on a straight
         path to every point: on open floor, the nearest point of S when all of S lies on one
-        ray from r beyond it, else r."""
+        ray from r beyond it, else r. The hallway's first step is the straight line to its
+        destination, so with ``hallway`` that destination is one more point of S."""
+        if hallway:
+            points = (*points, self.destination("detour"))
         if not points:
             return position
         aim = (

@@ -16,7 +16,9 @@ from pacexec._planning.planner import AnytimeEpisode, AnytimePlanner
 from pacexec._planning.report import CycleReport
 
 ROOT = Path(__file__).resolve().parent.parent.parent
-DEFAULT = load_scenario(ROOT / "scenarios" / "default.yaml")
+# The paper's corridor with its forced look (scenarios/p040.yaml: detour_now false): the
+# mechanics of slicing, preparing and hiding are about plans that look.
+DEFAULT = load_scenario(ROOT / "scenarios" / "p040.yaml")
 SETTINGS = DEFAULT.planner
 GRID = SETTINGS.grid(DEFAULT.world)
 EPS = 1e-9

@@ -20,7 +20,7 @@ from pacexec._model import (
     prob_passable,
 )
 from pacexec._planning import PlanForest, PlannerSettings
-from pacexec._planning.plans.forest import PlanObservation, expansion_evaluations
+from pacexec._planning.plans.forest import PlanHallway, PlanObservation, expansion_evaluations
 from pacexec._planning.plans.reference import (
     reference_candidate_costs,
     reference_plan_cost,
@@ -54,6 +54,12 @@ SCENARIOS = [
         id="off-grid-origin",
     ),
 ]
+
+
+def looked(node: PlanObservation | PlanHallway) -> PlanObservation:
+    """``node``, which the test knows to be an observation (a candidate's root is one)."""
+    assert isinstance(node, PlanObservation)
+    return node
 
 
 #: Alternatives kept and refined, small enough for the recursive reference (fast tests).
@@ -109,7 +115,7 @@ class TestCandidates:
         forest = PlanForest(w, 0.0, w.prior, settings=PlannerSettings(n_bins=4, n_grid=11))
         forest.expand()
         plan = forest.plan(5)  # first observation at 5 m
-        un = plan.root.unknown
+        un = looked(plan.root).unknown
         assert un is not None
         assert un.bins is not None
         oc = outcomes(w, w.prior.mu, w.prior.sigma, 5.0)
@@ -198,10 +204,10 @@ class TestReference:
         for _ in range(3):
             forest.expand()
 
-        def in_place(node: PlanObservation) -> int:
-            if node.unknown is None or node.unknown.bins is None:
+        def in_place(node: PlanObservation | PlanHallway) -> int:
+            if isinstance(node, PlanHallway) or node.unknown is None or node.unknown.bins is None:
                 return 0
-            return sum((b.next.x == node.x) + in_place(b.next) for b in node.unknown.bins)
+            return sum(int(b.next.x == node.x) + in_place(b.next) for b in node.unknown.bins)
 
         assert sum(in_place(forest.plan(c).root) for c in range(forest.n_candidates)) > 0
 
@@ -223,10 +229,10 @@ class TestExpansion:
         rec = forest.expand()
         assert rec.improvement[0] >= 0.0
         assert np.all(forest.c_temp <= before)
-        plan = forest.plan(0)
-        assert plan.root.unknown is not None
-        assert plan.root.unknown.bins is not None
-        assert {b.next.x for b in plan.root.unknown.bins} <= {9.0, 10.0}
+        root = looked(forest.plan(0).root)
+        assert root.unknown is not None
+        assert root.unknown.bins is not None
+        assert {b.next.x for b in root.unknown.bins} <= {9.0, 10.0}
 
     def test_nodes_below_min_reach_stay_closed_with_their_feasible_plan(self) -> None:
         w = World(p_passable=0.4)
@@ -305,7 +311,9 @@ class TestRevision:
         assert np.all(forest.c_temp[chosen] <= before[chosen])
 
     def test_the_node_guard_stops_expansion_and_keeps_plans_valid(self) -> None:
-        w, s = World(p_passable=0.25), PlannerSettings(n_grid=11, n_bins=4)
+        # the forced look: with the hallway allowed, p 0.25 keeps a tree of 41 nodes
+        w = World(p_passable=0.25, detour_now=False)
+        s = PlannerSettings(n_grid=11, n_bins=4)
         forest = PlanForest(w, 0.0, w.prior, settings=s, max_nodes=300, **ALT)
         steps = 0
         while forest.open_counts().sum() and steps < 50:
@@ -374,7 +382,7 @@ class TestMonteCarlo:
         assert float(costs.mean()) == pytest.approx(plan.cost, rel=0.01)
 
     def test_the_true_width_deciding_at_the_gate_only_adds_cost(self) -> None:
-        w = World(p_passable=0.4)
+        w = World(p_passable=0.4, detour_now=False)  # with it, FP* takes the hallway at once
         forest = PlanForest(w, 0.0, w.prior)
         forest.expand()
         plan = forest.plan(int(np.argmin(forest.c_temp)))
@@ -392,10 +400,13 @@ class TestPlanTree:
         forest.expand()
         plan = forest.plan(4)
         assert plan.origin == 0.0
+        assert isinstance(plan.root, PlanObservation)
         assert plan.root.x == 4.0
         assert plan.root.belief == w.prior
 
-        def leaves(node: PlanObservation, depth: int) -> list[int]:
+        def leaves(node: PlanObservation | PlanHallway, depth: int) -> list[int]:
+            if isinstance(node, PlanHallway):  # no look: the hallway from where it stands
+                return [depth]
             if node.unknown is None:
                 assert node.x == w.x_star
                 return [depth]

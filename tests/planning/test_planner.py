@@ -217,7 +217,7 @@ class TestTiming:
 
 class TestRobotMoved:
     def test_candidates_behind_the_robot_leave_the_fss_for_good(self) -> None:
-        world = World(p_passable=0.1)
+        world = World(p_passable=0.1, detour_now=False)  # the hallway would empty the FSS
         planner = AnytimePlanner(world, UpperBoundPredictor(0.5))  # the FSS starts wide
         reports, _, ep = reports_of(planner, moves=[3.0, 3.2, 3.2, 4.6, 4.6, 4.6])
         assert min(reports[0].fss) < 3.0
@@ -296,10 +296,25 @@ class TestAgainstTheReference:
         ("world", "planner_settings", "position", "belief"),
         [
             pytest.param(
-                World(p_passable=0.25), PlannerSettings(n_grid=11, n_bins=4), 0.0, None, id="p0.25"
+                World(p_passable=0.25, detour_now=False),
+                PlannerSettings(n_grid=11, n_bins=4),
+                0.0,
+                None,
+                id="p0.25",
             ),
             pytest.param(
-                World(p_passable=0.1), PlannerSettings(n_grid=13, n_bins=5), 0.0, None, id="p0.1"
+                World(p_passable=0.1, detour_now=False),
+                PlannerSettings(n_grid=13, n_bins=5),
+                0.0,
+                None,
+                id="p0.1",
+            ),
+            pytest.param(  # the hallway in the states' trees (and FP* for a while)
+                World(p_passable=0.6, x0=4.0),
+                PlannerSettings(n_grid=11, n_bins=4),
+                4.0,
+                None,
+                id="hallway",
             ),
             pytest.param(
                 World(p_passable=0.5),

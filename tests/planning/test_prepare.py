@@ -12,6 +12,7 @@ from pacexec._clock import run
 from pacexec._planning.hiding.prepare import Preparation
 from pacexec._planning.hiding.slicing import SlicedPlanner
 from pacexec._planning.planner import AnytimeEpisode
+from pacexec._planning.plans.forest import PlanObservation
 
 from .sliced_support import CASES, DEFAULT, GRID, SETTINGS, belief_at, sliced_cycle, whole_cycle
 
@@ -55,7 +56,9 @@ class TestPreparedEpisodes:
         ep0 = run(cycle0())
         prep = Preparation.of(planner, ep0.incumbent())
         assert prep is not None
-        unknown = ep0.incumbent().root.unknown
+        root = ep0.incumbent().root
+        assert isinstance(root, PlanObservation)
+        unknown = root.unknown
         assert unknown is not None
         assert len(prep.bins) == SETTINGS.n_bins
         assert math.isclose(sum(b.probability for b in prep.bins), 1.0, abs_tol=1e-9)

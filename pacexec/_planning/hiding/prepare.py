@@ -39,7 +39,7 @@ import numpy as np
 from scipy.special import ndtr
 
 from ..._model.world import Belief, vision_sigma
-from ..plans.forest import Plan
+from ..plans.forest import Plan, PlanHallway
 from ..timing import Schedule, charge
 from .coarse import coarse_evaluations, coarse_incumbent
 
@@ -84,8 +84,11 @@ class Preparation:
 
     @classmethod
     def of(cls, planner: AnytimePlanner, plan: Plan) -> Preparation | None:
-        """The preparation for FP*'s plan ``plan``; None when FP* observes at x* (exact)."""
+        """The preparation for FP*'s plan ``plan``; None when FP* observes at x* (exact) or
+        takes the hallway (no outcome is left unknown)."""
         root = plan.root
+        if isinstance(root, PlanHallway):
+            return None
         unknown = root.unknown
         if unknown is None or not unknown.z_hi > unknown.z_lo:
             return None

@@ -122,6 +122,7 @@ class RefinementCycle:
         """Evaluations of the slices still to run (each candidate's open nodes)."""
         return forest.evaluations(self.mask(*self.todo)) if self.todo else 0
 
-    def fp_star(self, forest: PlanForest, alive: BoolArray) -> int:
-        """FP* now, by the whole cycle's rule from the cycle's first incumbent."""
-        return keep_incumbent(forest.c_temp, alive, self.incumbent)
+    def fp_star(self, costs: FloatArray, live: BoolArray) -> int:
+        """FP* now among the plans ``costs`` (the candidates' C_temp, then the hallway) that
+        are ``live``, by the whole cycle's rule from the cycle's first incumbent."""
+        return keep_incumbent(costs, live, self.incumbent)

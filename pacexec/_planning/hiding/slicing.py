@@ -312,7 +312,7 @@ class SlicedEpisode(AnytimeEpisode):
         assert forest is not None
         known = self._evaluated & self._alive
         known[-1] = True  # the feasible plan, x*, is always known
-        return keep_incumbent(forest.c_temp, known, forest.n_candidates - 1)
+        return keep_incumbent(self._plan_costs(), self._live(known), forest.n_candidates - 1)
 
     def _bracketed(self, inc: int) -> bool:
         if self._sliced_planner.confirm == "likely" and self._guess == inc:
@@ -367,7 +367,7 @@ class SlicedEpisode(AnytimeEpisode):
             self._alive &= self._world.ahead(self._position, forest.cand_x)
             rest = settings.tau * cycle.rest_evaluations(forest)
             report = self._mid_report(
-                cycle.fp_star(forest, self._alive), cycle.refined, charged,
+                cycle.fp_star(self._plan_costs(), self._live(self._alive)), cycle.refined, charged,
                 pending=len(cycle.todo), rest=rest, bracketed=True,
             )  # fmt: skip
         else:
@@ -400,7 +400,7 @@ class SlicedEpisode(AnytimeEpisode):
         forest = self._forest
         assert forest is not None
         self._incumbent = inc
-        self._c_fp = float(forest.c_temp[inc])
+        self._c_fp = float(self._plan_costs()[inc])
         c_new = forest.c_temp - self._dc
         self._fss &= self._alive & ~(known & (c_new >= self._c_fp))
         fss = np.flatnonzero(self._fss)

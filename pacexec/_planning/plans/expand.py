@@ -90,10 +90,13 @@ def expand_chunk(
     weight = split.mass / np.where(split.p_unknown > 0.0, split.p_unknown, 1.0)[:, None]
     weight[split.p_unknown <= 0.0] = 1.0 / k_bins
     y = split.y_bar  # (N, K) states' standardised margins
-    f_star = t.feasible(t.x[xi][:, None], ndtr(y))  # cost of going to x*
+    f_look = t.feasible(t.x[xi][:, None], ndtr(y))  # cost of going to x*
+    # a state's fallback: F, or the hallway where it stands (docs/model.md section 9)
+    f_star = t.without_looking(xi[:, None], f_look)
     ev = evaluate(t, xi, s_post, y, f_star)
     best = ev.best.reshape(n_nodes, k_bins)
-    improvement = np.sum(weight * np.maximum(f_star - best, 0.0), axis=1)
+    # what the node's F (every bin going to x*) gains: the improvement the predictor learns
+    improvement = np.sum(weight * np.maximum(f_look - best, 0.0), axis=1)
 
     # the alternatives kept: the chosen one, and those whose predicted refined cost can
     # still beat the state's best (C_new < C_best, as the root's FSS)

@@ -134,7 +134,7 @@ from .backup import backup_trees
 from .expand import expand_chunk, prediction_bound
 from .kernel import Tables, dc_upper_bound, expansion_evaluations, safe_ratio, split_bins
 from .rows import AltRows, NodeRows, StateRows, empty_rows
-from .tree import Plan, PlanBin, PlanObservation, PlanUnknown, export_plan
+from .tree import Plan, PlanBin, PlanHallway, PlanObservation, PlanUnknown, export_plan
 
 __all__ = [
     "DEFAULT_MAX_NODES",
@@ -143,6 +143,7 @@ __all__ = [
     "Plan",
     "PlanBin",
     "PlanForest",
+    "PlanHallway",
     "PlanObservation",
     "PlanUnknown",
     "expansion_evaluations",

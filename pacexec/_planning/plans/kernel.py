@@ -64,6 +64,8 @@ class Tables:
     inv_v: float
     t_obs: float
     width: float
+    hallway: bool
+    """A state may take the hallway where it stands (``World.detour_now``)."""
 
     @classmethod
     def of(cls, world: World, settings: PlannerSettings) -> Tables:
@@ -88,6 +90,7 @@ class Tables:
             inv_v=1.0 / world.v_max,
             t_obs=world.t_obs,
             width=world.robot_width,
+            hallway=world.detour_now,
         )
 
     def feasible(self, position: FloatArray | float, p: FloatArray) -> FloatArray:
@@ -97,6 +100,19 @@ class Tables:
             (x_star - np.asarray(position)) * self.inv_v + self.child_base[-1] + p * self.dpd,
             dtype=np.float64,
         )
+
+    def without_looking(self, xi: IntArray, f_look: FloatArray) -> FloatArray:
+        """The best plan of bin states at grid indices ``xi`` (broadcast against ``f_look``,
+        their feasible plans F) that makes no further noisy look: F, or the hallway from where
+        they stand (detour(x), docs/model.md section 9) when the world allows it."""
+        if not self.hallway:
+            return f_look
+        return np.minimum(f_look, self.detour[xi])
+
+    def takes_hallway(self, xi: int, f_look: float) -> bool:
+        """Whether a bin state at grid index ``xi`` whose best plan makes no noisy look takes
+        the hallway rather than F (strictly cheaper: a tie keeps the look at x*)."""
+        return self.hallway and float(self.detour[xi]) < f_look
 
 
 def expansion_evaluations(settings: PlannerSettings, index: IntArray) -> int:

@@ -24,7 +24,7 @@ from ..._model.classification import classify_arrays
 from ..._model.world import World
 from ..predictor import ImprovementPredictor, UpperBoundPredictor
 from ..settings import PlannerSettings
-from .forest import DEFAULT_MIN_GAIN, Plan, PlanObservation
+from .forest import DEFAULT_MIN_GAIN, Plan, PlanHallway, PlanObservation
 
 __all__ = ["reference_candidate_costs", "reference_plan_cost", "simulate_plan"]
 
@@ -234,6 +234,8 @@ def reference_candidate_costs(  # noqa: PLR0917 (a plain function, on purpose)
         states: list[_RState] = []
         for wj, m in zip(ob.weights, ob.means, strict=True):
             f_star = model.feasible(x, model.p_of(m, ob.s_post))
+            if world.detour_now:  # or the hallway from where the state stands
+                f_star = min(f_star, model.detour(x))
             evaluated = []
             best = f_star
             for a in range(node.i, model.n - 1):
@@ -308,8 +310,10 @@ def reference_plan_cost(world: World, plan: Plan, settings: PlannerSettings | No
     """
     model = _Model(world, settings)
 
-    def cost(node: PlanObservation, x_from: float, mu: float, sigma: float) -> float:
+    def cost(node: PlanObservation | PlanHallway, x_from: float, mu: float, sigma: float) -> float:
         x = node.x
+        if isinstance(node, PlanHallway):
+            return (x - x_from) / world.v_max + model.detour(x)
         if node.unknown is None:  # x*: exact
             p = model.p_of(mu, sigma)
             return (
@@ -341,7 +345,8 @@ def simulate_plan(
 ) -> FloatArray:
     """Costs [s] of ``n_missions`` seeded Monte Carlo missions that follow ``plan``.
 
-    Semantics: the width w is drawn from the plan root's belief; an observation at x < x*
+    Semantics: the width w is drawn from the plan root's belief; a hallway leaf pays
+    detour(x) from where it stands, with no look; an observation at x < x*
     returns z = w + e, e ~ N(0, s(x)^2), and the robot keeps the **true** posterior (exact
     Bayes over all its measurements) and classifies by it as the executive does
     (:func:`~pacexec._model.classification.classify_arrays`). Passable pays pass(x),
@@ -374,10 +379,13 @@ def simulate_plan(
     def exact(idx: IntArray) -> None:
         total[idx] += np.where(w_true[idx] > width, pass_star, det_star)
 
-    def visit(node: PlanObservation, idx: IntArray, x_from: float) -> None:
+    def visit(node: PlanObservation | PlanHallway, idx: IntArray, x_from: float) -> None:
         if idx.size == 0:
             return
         x = node.x
+        if isinstance(node, PlanHallway):  # no look: the hallway from x
+            total[idx] += (x - x_from) / v + (x - world.x0 + world.l_detour) / v
+            return
         total[idx] += (x - x_from) / v + world.t_obs
         dist = world.x_star - x
         s = world.vision_a * dist**world.vision_n if dist > 0 else 0.0

@@ -51,7 +51,7 @@ class StateRows:
     node: IntArray
     weight: FloatArray  # bin probability given the unknown outcome
     y: FloatArray  # standardised margin of the state's posterior
-    f_star: FloatArray  # cost of going to x* from the state (always available)
+    f_star: FloatArray  # best plan without a noisy look: x*, or the hallway (always available)
     value: FloatArray  # backed-up cost: min(f_star, q of the live alternatives)
     choice: IntArray  # the chosen alternative's row, or -1 for x*
     dcs: FloatArray  # predicted improvement of the state's next step

@@ -10,11 +10,13 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from scipy.special import ndtr
+
 from ..._model.world import Belief
 from .kernel import Tables
 from .rows import AltRows, NodeRows, StateRows
 
-__all__ = ["Plan", "PlanBin", "PlanObservation", "PlanUnknown", "export_plan"]
+__all__ = ["Plan", "PlanBin", "PlanHallway", "PlanObservation", "PlanUnknown", "export_plan"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -27,6 +29,16 @@ class PlanObservation:
     """Belief about the gate width just before observing."""
     unknown: PlanUnknown | None
     """The unknown outcome; None when it is impossible (``x`` = x*, an exact measurement)."""
+
+
+@dataclass(frozen=True, slots=True)
+class PlanHallway:
+    """A leaf: take the hallway from ``x`` without looking (docs/model.md, section 9)."""
+
+    x: float
+    """Where the robot stands when it turns to the hallway [m]."""
+    belief: Belief
+    """Belief about the gate width when it does (no look changes it)."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -51,8 +63,9 @@ class PlanBin:
     """Probability of the bin given the unknown outcome."""
     belief: Belief
     """Posterior at the bin's conditional mean of z."""
-    next: PlanObservation
-    """The best next observation from this state (at x* it is the feasible plan)."""
+    next: PlanObservation | PlanHallway
+    """The best next step from this state: an observation (at x* it is the feasible plan), or
+    the hallway from where the state stands."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -63,8 +76,8 @@ class Plan:
     """Robot position [m] from which ``cost`` counts."""
     cost: float
     """Expected time [s] of the plan (C_temp: F at every open node)."""
-    root: PlanObservation
-    """The first observation, from the episode's belief."""
+    root: PlanObservation | PlanHallway
+    """The first step from the episode's belief: an observation, or the hallway at once."""
 
 
 def export_plan(
@@ -103,8 +116,13 @@ def export_plan(
                 s = s0 + j
                 mu_j = t.width + s_post * float(states.y[s])
                 alt = int(states.choice[s])
+                nxt: PlanObservation | PlanHallway
                 if alt < 0:
-                    nxt = observation(t.n - 1, -1, mu_j, s_post)
+                    f_look = float(t.feasible(t.x[xi], ndtr(states.y[s])))
+                    if t.takes_hallway(xi, f_look):
+                        nxt = PlanHallway(float(t.x[xi]), Belief(mu_j, s_post))
+                    else:
+                        nxt = observation(t.n - 1, -1, mu_j, s_post)
                 else:
                     nxt = observation(int(alts.action[alt]), int(alts.child[alt]), mu_j, s_post)
                 out.append(PlanBin(float(states.weight[s]), Belief(mu_j, s_post), nxt))
