@@ -24,7 +24,13 @@ from pacexec._model.world import (
     prob_passable,
     vision_sigma,
 )
-from pacexec._planning.optimal import OptimalResult, Resolution, optimal_plan, solve_optimal
+from pacexec._planning.optimal import (
+    HALLWAY,
+    OptimalResult,
+    Resolution,
+    optimal_plan,
+    solve_optimal,
+)
 from pacexec._planning.optimal.simulation import simulate_missions, simulate_policy
 from pacexec._planning.settings import PlannerSettings
 
@@ -39,14 +45,29 @@ REFERENCE_FIRST_OBSERVATIONS = {0.1: 3.5, 0.25: 6.0, 0.4: 7.0, 0.8: 8.5}
 STRICTLY_AHEAD_COSTS = {0.1: 83.47888, 0.25: 78.71706, 0.4: 70.74227, 0.8: 46.08568}
 STRICTLY_AHEAD_FIRST_OBSERVATIONS = {0.1: 4.0, 0.25: 6.5, 0.4: 7.0, 0.8: 8.5}
 
+#: The forced-look optimum at the default resolution (``estimate_error=False``), its first
+#: observation, and the mean of 2,000 missions of its policy with ``default_rng(5)``, recorded
+#: at commit 4ca6938, before the hallway action existed: ``detour_now=False`` must give them
+#: bit for bit.
+FORCED_LOOK_BEFORE = {
+    0.1: (82.70328784870534, 3.5, 82.995),
+    0.4: (70.59430605582246, 7.0, 70.434),
+    0.6: (58.689921330429826, 8.0, 57.5835),
+    0.8: (46.07287142258638, 8.5, 45.48),
+}
 
 #: The planner's default candidate grid (21 points), on which the reference costs hold.
 GRID = PlannerSettings()
 
 
-def make_world(**fields: float) -> World:
-    """A validated world; ``World.model_validate`` keeps mypy happy without the pydantic plugin."""
-    return World.model_validate(fields)
+def make_world(**fields: float | bool) -> World:
+    """A validated world; ``World.model_validate`` keeps mypy happy without the pydantic plugin.
+
+    ``detour_now`` defaults to False here (World's default is True): the recorded costs above
+    are the paper's forced look, which the switch must leave bit for bit as they were; the
+    tests of the hallway action (:class:`TestTheHallwayWithoutLooking`) turn it on.
+    """
+    return World.model_validate({"detour_now": False, **fields})
 
 
 def grid_of(n_grid: int) -> PlannerSettings:
@@ -61,6 +82,7 @@ def oracle_cost(
     n_panels: int = 8,
     n_points: int = 8,
     max_looks: int | None = None,
+    hallway: bool = False,
 ) -> float:
     """The optimal cost by plain recursion over every observation sequence.
 
@@ -71,7 +93,8 @@ def oracle_cost(
     in place is allowed while the precision stays within the reach of ``Resolution.max_looks``
     (prior precision + max_looks * the sum of 1/s^2 up to the point). Its work grows as
     (n_panels * n_points) ** (looks in a sequence), so keep ``n_grid`` at 4 or 5 strictly
-    ahead and at 3 with ``max_looks=2``.
+    ahead and at 3 with ``max_looks=2``. With ``hallway`` every decision (the root and each
+    unknown state) may also take the hallway from where the robot stands, at detour(x).
     """
     grid = planner.grid(world)
     noise = vision_sigma(world, grid)
@@ -113,11 +136,15 @@ def oracle_cost(
         again = max_looks is not None and sigma**-2 + inverse[index] <= reach[index] * (1 + 1e-9)
         first = index if again else index + 1
         options = [act(float(grid[index]), t, sigma, mu) for t in range(first, grid.size)]
+        if hallway:
+            back = (float(grid[index]) - world.x0 + world.l_detour) / v
+            options.append(np.full(mu.shape, back))
         best: FloatArray = np.min(options, axis=0)
         return best
 
     root = np.array([world.prior_mean])
-    return float(min(act(world.x0, t, world.sigma0, root)[0] for t in range(grid.size)))
+    looks = min(act(world.x0, t, world.sigma0, root)[0] for t in range(grid.size))
+    return float(min(looks, world.l_detour / v)) if hallway else float(looks)
 
 
 def no_information_costs(world: World) -> tuple[float, float]:
@@ -532,3 +559,135 @@ class TestProperties:
         before = optimal_plan(world, estimate_error=False, settings=grid).optimal_cost
         after = optimal_plan(longer, estimate_error=False, settings=grid).optimal_cost
         assert after >= before * (1 - 1e-6)
+
+
+class TestTheHallwayWithoutLooking:
+    """docs/model.md section 9: with ``detour_now`` every decision may take the hallway."""
+
+    @pytest.mark.parametrize("p", sorted(FORCED_LOOK_BEFORE))
+    def test_without_the_switch_every_number_is_the_one_recorded_before_the_action(
+        self, p: float
+    ) -> None:
+        world = make_world(p_passable=p)
+        assert world.detour_now is False
+        cost, first, mission_mean = FORCED_LOOK_BEFORE[p]
+        result = optimal_plan(world, estimate_error=False)
+        assert result.optimal_cost == cost
+        assert result.first_observation == first
+        assert result.forced_look_cost == cost == result.looking_cost
+        assert result.detour_now is False
+        assert result.hallway_first is False
+        flown = simulate_missions(solve_optimal(world), np.random.default_rng(5), 2_000)
+        assert float(flown.costs.mean()) == mission_mean
+        assert not flown.hallway.any()
+
+    @pytest.mark.parametrize("p", [0.3, 0.6, 0.9])
+    def test_the_root_value_is_the_least_of_the_hallway_and_the_first_looks_with_the_action(
+        self, p: float
+    ) -> None:
+        world = make_world(p_passable=p, detour_now=True)
+        with_action, forced = solve_optimal(world), solve_optimal(make_world(p_passable=p))
+        hallway = float(detour_cost(world, world.x0))
+        value = with_action.root_value()
+        # Later states may take the hallway too, so the value is at most both ...
+        assert value <= min(hallway, forced.root_value())
+        # ... and exactly the least of the hallway now and every first look with the action.
+        assert value == min(hallway, float(with_action.root_costs()[1].min()))
+        # Having the hallway after an unknown outcome never makes a first look dearer.
+        assert np.all(with_action.root_costs()[1] <= forced.root_costs()[1] * (1 + 1e-12))
+
+    def test_the_hallway_after_an_unknown_outcome_lowers_the_optimum_below_both(self) -> None:
+        # At p 0.6 the root looks; the hallway later is worth 0.1 s over the forced look.
+        result = optimal_plan(make_world(p_passable=0.6, detour_now=True), estimate_error=False)
+        assert not result.hallway_first
+        assert result.optimal_cost == result.looking_cost
+        assert result.optimal_cost < min(result.hallway_cost, result.forced_look_cost) - 0.05
+        assert result.forced_look_cost == FORCED_LOOK_BEFORE[0.6][0]
+
+    def test_at_p_0_1_the_default_world_takes_the_hallway_at_once(self) -> None:
+        world = World(p_passable=0.1)
+        result = optimal_plan(world)
+        assert result.detour_now is True
+        assert result.hallway_first is True
+        assert result.optimal_cost == result.hallway_cost == 60.0
+        assert result.looking_cost > 60.0
+        assert result.forced_look_cost == FORCED_LOOK_BEFORE[0.1][0]
+        policy = solve_optimal(world)
+        assert policy.first_index() == HALLWAY
+        flown = simulate_missions(policy, np.random.default_rng(1), 1_000)
+        assert np.all(flown.costs == 60.0)
+        assert flown.hallway.all()
+        assert not flown.looks.any()
+
+    def test_at_p_0_8_the_default_world_looks_first(self) -> None:
+        world = World(p_passable=0.8)
+        result = optimal_plan(world)
+        assert result.hallway_first is False
+        assert result.optimal_cost == result.looking_cost < result.hallway_cost
+        assert result.optimal_cost <= result.forced_look_cost
+        assert solve_optimal(world).first_index() == result.first_index >= 0
+
+    def test_after_an_unknown_outcome_the_policy_takes_the_hallway_near_the_impassable_edge(
+        self,
+    ) -> None:
+        world = World(p_passable=0.6)
+        policy = solve_optimal(world)
+        for index in (0, 10, 19):
+            sigma = float(np.exp(-0.5 * policy._log_precision[index][0]))
+            mu = world.robot_width + np.linspace(-world.k, world.k, 9) * sigma
+            chosen = policy.next_index(index, mu, sigma)
+            hallway = chosen == HALLWAY
+            # The hallway below the band's middle, a look (here or ahead) above it.
+            assert hallway[0] and not hallway[-1]
+            assert np.all(chosen[~hallway] >= index)
+            where = policy.next_observation(index, mu, sigma)
+            assert np.all(np.isnan(where) == hallway)
+            assert np.array_equal(where[~hallway], policy.grid[chosen[~hallway]])
+            back = float(detour_cost(world, policy.grid[index]))
+            assert np.all(policy.value(index, mu, sigma)[hallway] == back)
+            assert np.all(policy.value(index, mu, sigma)[~hallway] <= back)
+
+    @pytest.mark.parametrize("p", [0.6, 0.8])
+    def test_seeded_missions_average_to_the_dp_value_within_0_2_percent(self, p: float) -> None:
+        world = World(p_passable=p)
+        policy = solve_optimal(world)
+        expected = policy.root_value()
+        rng = np.random.default_rng([1998, round(1000 * p), 9])
+        n = 100_000
+        widths = rng.normal(world.prior.mu, world.sigma0, n)
+        flown = simulate_missions(policy, rng, n, widths=widths)
+        # Some missions take the hallway after an unknown outcome: that path is tested too.
+        assert 0.01 < flown.hallway.mean() < 0.5
+        assert np.all(flown.looks[flown.hallway] >= 1)
+        plain = 2.576 * flown.costs.std(ddof=1) / math.sqrt(n)
+        assert abs(flown.costs.mean() - expected) < plain
+        # The true passability (mean p, known) as a control variate: a standard error of
+        # about 0.03 %, so 0.2 % is over six of them.
+        passable = (widths > world.robot_width).astype(np.float64)
+        beta = np.cov(flown.costs, passable)[0, 1] / passable.var(ddof=1)
+        adjusted = flown.costs - beta * (passable - p)
+        se = adjusted.std(ddof=1) / math.sqrt(n)
+        assert se < 0.0005 * expected
+        assert abs(adjusted.mean() - expected) < 0.002 * expected
+
+    def test_on_a_three_point_grid_the_action_matches_exact_recursion(self) -> None:
+        world = make_world(p_passable=0.4, vision_a=0.003, t_obs=0.5, detour_now=True)
+        grid = grid_of(3)
+        expected = oracle_cost(world, grid, n_panels=6, n_points=6, max_looks=2, hallway=True)
+        result = optimal_plan(
+            world, resolution=Resolution(max_looks=2), estimate_error=False, settings=grid
+        )
+        assert not result.hallway_first
+        assert result.optimal_cost == pytest.approx(expected, rel=1e-4)
+        # The hallway after unknown outcomes is worth over 5 % here (the forced look's oracle).
+        assert oracle_cost(world, grid, n_panels=6, n_points=6, max_looks=2) > 1.05 * expected
+        assert result.forced_look_cost > 1.05 * expected
+
+    def test_the_summary_reports_the_hallway_the_forced_look_and_the_switch(self) -> None:
+        summary = json.loads(json.dumps(optimal_summary(World())))
+        assert summary["detour_now"] is True
+        assert summary["hallway_first"] is True
+        assert summary["optimal_cost"] == summary["hallway_cost"] == 60.0
+        assert summary["forced_look_cost"] == FORCED_LOOK_BEFORE[0.4][0]
+        assert summary["looking_cost"] == min(summary["candidate_costs"]) > 60.0
+        assert summary["candidates"][summary["first_index"]] == summary["first_observation"]

@@ -15,7 +15,21 @@ is at x_j with the posterior and picks again, at x_j itself or ahead (see below)
 x* is exact, so x* never leaves the state unknown; choosing x* is the feasible plan F. Costs are
 those of :mod:`pacexec._model.world`: the robot acts on its classification and pays that
 classification's outcome. A root belief that is already classified (|u| > k) is still observed
-first, as every plan of the model does.
+first, as every plan of the model does -- unless the world lets it take the hallway (below).
+
+Taking the hallway without looking
+----------------------------------
+docs/model.md section 9: with ``world.detour_now`` (the default) the robot may, at the root and
+after every unknown outcome, take the hallway from where it stands at the exact cost
+detour(x) = (x - x0 + l_detour) / v_max, no look. The DP weighs it at every decision: the root
+from any position, and every unknown state V_j(P, u) (a constant option detour(x_j) of the
+state, so it enters the look in place's fixed point as part of its upper bound "ahead"), so
+V = min(hallway, looks). The policy names it :data:`HALLWAY` (-1) in its index results and
+NaN in :meth:`OptimalPolicy.next_observation`; the simulated missions pay detour(x) from where
+they stand and end. With ``detour_now`` false (the paper's forced look, every plan observes
+first) no hallway option is computed at all and every number is the reference's as before
+(bit for bit). The root value with the action is at most min(detour(x0), the forced-look
+value), and equals min(detour(x0), the cheapest first look with the action after it).
 
 Decision on re-observing
 ------------------------
@@ -108,6 +122,7 @@ Modules
 
 from __future__ import annotations
 
+from .policy import HALLWAY as HALLWAY
 from .policy import MAX_SOLVE_WORK as MAX_SOLVE_WORK
 from .policy import OptimalPolicy as OptimalPolicy
 from .policy import check_solvable as check_solvable
@@ -118,6 +133,7 @@ from .reference import optimal_plan as optimal_plan
 from .resolution import Resolution as Resolution
 
 __all__ = [
+    "HALLWAY",
     "MAX_SOLVE_WORK",
     "OptimalPolicy",
     "OptimalResult",

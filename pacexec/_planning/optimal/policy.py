@@ -18,6 +18,7 @@ from ..._model.world import (
     World,
     check_belief,
     check_on_corridor,
+    detour_cost,
     look_cost,
     outcomes,
     posterior,
@@ -28,6 +29,7 @@ from .precision import CAP_TOLERANCE, precision_nodes
 from .resolution import Resolution
 
 __all__ = [
+    "HALLWAY",
     "MAX_SOLVE_WORK",
     "OptimalPolicy",
     "check_solvable",
@@ -37,6 +39,13 @@ __all__ = [
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.intp]
+
+HALLWAY = -1
+"""The index :meth:`OptimalPolicy.first_index` and :meth:`OptimalPolicy.next_index` return for
+"take the hallway from where the robot stands, without looking" (docs/model.md section 9; only
+when ``world.detour_now``). It is not a grid index: ``grid[HALLWAY]`` would silently be x*, so
+test for it (``index == HALLWAY``) or use :meth:`OptimalPolicy.next_observation`, which gives
+NaN there."""
 
 #: Keeps Gauss-Legendre points off probability 0 and 1 when the unknown outcome is impossible.
 _Q_FLOOR = 1e-300
@@ -135,7 +144,8 @@ class OptimalPolicy:
     """The solved dynamic programme for one world and root belief, and its policy.
 
     The tables hold V_j(P, u), the optimal expected cost from an unknown state just after
-    observing at grid index j with posterior precision P and normalised mean u, for the
+    observing at grid index j with posterior precision P and normalised mean u (the hallway
+    from x_j among its options when ``world.detour_now``), for the
     precisions reachable from ``belief`` (states off those precisions are clamped to the
     nearest reachable range). With ``reobserve`` (the default) the state may look again at
     x_j; without it every later look is strictly ahead (the reference as it was before
@@ -206,12 +216,17 @@ class OptimalPolicy:
             sig = np.broadcast_to(sigma[:, None], mu.shape)
             x = float(self._grid[j])
             ahead = self._action_costs(x, j + 1, mu.ravel(), sig.ravel()).min(axis=1)
+            if world.detour_now:
+                # The hallway from x_j is one more option, a constant of the state: every later
+                # option (the look in place's fixed point too) is weighed against it.
+                ahead = np.minimum(ahead, self.hallway_cost(x))
             self._tables[j] = ahead.reshape(mu.shape)
             if self.reobserve:
                 self._solve_in_place(j, self._tables[j].copy(), mu, sig)
 
     def _solve_in_place(self, j: int, ahead: FloatArray, mu: FloatArray, sigma: FloatArray) -> None:
-        """Add the look in place at index ``j`` to its table, which holds ``ahead`` on entry.
+        """Add the look in place at index ``j`` to its table, which holds ``ahead`` on entry
+        (the best look strictly ahead, or the hallway from x_j when that is cheaper).
 
         A look in place maps precision P to P + 1/s_j^2 at the same index, so the rows are
         solved from the highest precision down. A row whose target lies at or above the next
@@ -339,11 +354,19 @@ class OptimalPolicy:
         ]
         return np.stack(columns, axis=1)
 
+    def hallway_cost(self, position: float) -> float:
+        """detour(position): the hallway from ``position`` without looking; inf when the
+        world forbids it (``world.detour_now`` false, the paper's forced look)."""
+        if not self.world.detour_now:
+            return math.inf
+        return float(detour_cost(self.world, position))
+
     def _next_costs(self, index: int, mu: ArrayLike, sigma: ArrayLike) -> tuple[int, FloatArray]:
         """(first option, costs (..., options)) of the next look after unknown at ``index``.
 
         With ``reobserve`` the first option is ``index`` itself (a look in place), offered
-        where the precision stays within the grid's reach (else its cost is inf).
+        where the precision stays within the grid's reach (else its cost is inf). The hallway
+        is not among the columns (it is :meth:`hallway_cost` of ``grid[index]``).
         """
         if not 0 <= index < self._grid.size - 1:
             raise ValueError(
@@ -368,7 +391,10 @@ class OptimalPolicy:
     def root_costs(self, position: float | None = None) -> tuple[int, FloatArray]:
         """(first candidate index, cost of observing first at each candidate from there on).
 
-        Costs count from the robot at ``position`` (default x0) with the root belief.
+        Costs count from the robot at ``position`` (default x0) with the root belief; after
+        an unknown outcome each plan acts optimally, the hallway included when the world
+        allows it. The hallway at once is not among them: it is :meth:`hallway_cost`, and
+        :meth:`root_value` is the least of both.
         """
         origin = self.world.x0 if position is None else float(position)
         first = self.first_candidate(origin)
@@ -376,36 +402,58 @@ class OptimalPolicy:
         sigma = np.array([self._root.sigma])
         return first, self._action_costs(origin, first, mu, sigma)[0]
 
+    def root_value(self, position: float | None = None) -> float:
+        """The optimal expected cost from ``position`` (default x0) with the root belief:
+        the cheapest first look or, when ``world.detour_now``, the hallway at once."""
+        origin = self.world.x0 if position is None else float(position)
+        return min(self.hallway_cost(origin), float(self.root_costs(origin)[1].min()))
+
     def first_index(self, position: float | None = None) -> int:
-        """Grid index of the policy's first observation from ``position`` (default x0)."""
-        first, costs = self.root_costs(position)
-        return first + int(np.argmin(costs))
+        """Grid index of the policy's first observation from ``position`` (default x0), or
+        :data:`HALLWAY` when taking the hallway at once is strictly cheaper than every look."""
+        origin = self.world.x0 if position is None else float(position)
+        first, costs = self.root_costs(origin)
+        best = int(np.argmin(costs))
+        if self.hallway_cost(origin) < costs[best]:
+            return HALLWAY
+        return first + best
 
     def next_index(self, index: int, mu: ArrayLike, sigma: ArrayLike) -> IntArray:
-        """The policy after an unknown outcome at grid ``index``: the next grid index to observe.
+        """The policy after an unknown outcome at grid ``index``: the next grid index to
+        observe, or :data:`HALLWAY`.
 
         ``mu`` and ``sigma`` (broadcast together) are posteriors. With ``reobserve`` the
         answer is ``index`` itself (look again where the robot stands) or any index ahead of
-        it; without, it is strictly ahead.
+        it; without, it is strictly ahead. Where ``world.detour_now`` and the hallway from
+        ``grid[index]`` is strictly cheaper than every look, it is :data:`HALLWAY` (-1, not a
+        grid index: test for it before indexing the grid).
         """
         first, costs = self._next_costs(index, mu, sigma)
         chosen: IntArray = first + np.argmin(costs, axis=-1)
+        if self.world.detour_now:
+            hallway = self.hallway_cost(float(self._grid[index]))
+            chosen = np.where(hallway < costs.min(axis=-1), HALLWAY, chosen)
         return chosen
 
     def next_observation(self, index: int, mu: ArrayLike, sigma: ArrayLike) -> FloatArray:
         """Like :meth:`next_index`, as positions [m] on the candidate grid (``grid[index]``
-        itself for a look in place)."""
-        result: FloatArray = self._grid[self.next_index(index, mu, sigma)]
+        itself for a look in place; NaN where the policy takes the hallway: no observation)."""
+        chosen = self.next_index(index, mu, sigma)
+        hallway = chosen == HALLWAY
+        result: FloatArray = np.where(hallway, math.nan, self._grid[np.where(hallway, 0, chosen)])
         return result
 
     def value(self, index: int, mu: ArrayLike, sigma: ArrayLike) -> FloatArray:
         """Optimal expected cost from an unknown state after observing at grid ``index``.
 
         Computed by one look-ahead over the tables (not by interpolating V itself), so it is
-        the cost :meth:`next_index` minimises.
+        the cost :meth:`next_index` minimises: the cheapest next look, or the hallway from
+        ``grid[index]`` when the world allows it and that is cheaper.
         """
-        result: FloatArray = self._next_costs(index, mu, sigma)[1].min(axis=-1)
-        return result
+        best: FloatArray = self._next_costs(index, mu, sigma)[1].min(axis=-1)
+        if self.world.detour_now:
+            best = np.minimum(best, self.hallway_cost(float(self._grid[index])))
+        return best
 
 
 def solve_optimal(

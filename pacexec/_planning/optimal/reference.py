@@ -9,7 +9,7 @@ import numpy as np
 
 from ..._model.world import Belief, World, detour_cost, feasible_cost, pass_cost, prob_passable
 from ..settings import PlannerSettings
-from .policy import OptimalPolicy
+from .policy import HALLWAY, OptimalPolicy
 from .resolution import Resolution
 
 __all__ = ["OptimalResult", "optimal_plan"]
@@ -17,14 +17,39 @@ __all__ = ["OptimalResult", "optimal_plan"]
 
 @dataclass(frozen=True, slots=True, kw_only=True)
 class OptimalResult:
-    """The optimal plan's expected cost from one robot position and belief."""
+    """The optimal plan's expected cost from one robot position and belief.
+
+    Every cost follows the world's ``detour_now`` switch (docs/model.md section 9): with it
+    (the default) the optimum may take the hallway at once or after any unknown outcome;
+    without it every plan observes first (the paper's forced look). ``hallway_cost``,
+    ``looking_cost`` and ``forced_look_cost`` say where looking pays.
+    """
 
     optimal_cost: float
-    """Expected time [s] of the optimal plan with zero planning time."""
+    """Expected time [s] of the optimal plan with zero planning time, under the world's
+    ``detour_now``: min(``hallway_cost``, ``looking_cost``) with it, ``looking_cost`` without."""
     first_observation: float
-    """The optimal plan's first observation point [m], on the candidate grid."""
+    """The first observation point [m] of the best plan that looks first, on the candidate
+    grid: the optimal plan's first look, unless ``hallway_first`` (then the optimal plan
+    takes the hallway at once and this is the look it prefers to all others)."""
     first_index: int
-    """Its index in the candidate grid."""
+    """Its index in the candidate grid (never :data:`~.policy.HALLWAY`; see ``hallway_first``)."""
+    hallway_first: bool
+    """Whether the optimal first action is the hallway at once, without looking (only with
+    ``detour_now``; strictly cheaper than every first look)."""
+    detour_now: bool
+    """The world's switch the costs follow: the hallway without looking allowed or not."""
+    hallway_cost: float
+    """detour(position): taking the hallway at once, without looking [s] (reported whatever
+    the switch, for comparison)."""
+    looking_cost: float
+    """The least of ``candidate_costs``: the best plan that looks first [s] (the hallway
+    still allowed after an unknown outcome with ``detour_now``)."""
+    forced_look_cost: float
+    """The optimum with ``detour_now`` false [s]: every plan observes first and never takes
+    the hallway without a decisive look (the paper's reference; ``optimal_cost`` itself when
+    the world has the switch off). forced_look_cost / optimal_cost is what the hallway
+    action saves."""
     position: float
     """Robot position [m] from which the costs count."""
     belief: Belief
@@ -32,7 +57,8 @@ class OptimalResult:
     candidates: tuple[float, ...]
     """The root's candidate first observation points: grid points at or ahead of the robot."""
     candidate_costs: tuple[float, ...]
-    """Expected cost [s] of observing first at each candidate, then acting optimally."""
+    """Expected cost [s] of observing first at each candidate, then acting optimally (the
+    hallway among the later options with ``detour_now``)."""
     feasible_cost: float
     """F at the root: go to x*, observe exactly, act (an upper bound of ``optimal_cost``)."""
     perfect_information_cost: float
@@ -52,6 +78,11 @@ class OptimalResult:
             "optimal_cost": self.optimal_cost,
             "first_observation": self.first_observation,
             "first_index": self.first_index,
+            "hallway_first": self.hallway_first,
+            "detour_now": self.detour_now,
+            "hallway_cost": self.hallway_cost,
+            "looking_cost": self.looking_cost,
+            "forced_look_cost": self.forced_look_cost,
             "position": self.position,
             "belief": {"mu": self.belief.mu, "sigma": self.belief.sigma},
             "candidates": list(self.candidates),
@@ -82,9 +113,10 @@ def optimal_plan(
     """The optimal plan with zero planning time, from ``position`` (default x0) and ``belief``.
 
     ``belief`` defaults to the prior; ``settings`` gives the candidate grid (default
-    :class:`~pacexec.PlannerSettings`'s). With ``estimate_error`` the programme is solved
-    again at half the resolution (about 1/8 of the work) to fill ``coarse_cost`` and
-    ``error_estimate``.
+    :class:`~pacexec.PlannerSettings`'s). The optimum follows ``world.detour_now``; with it on,
+    the programme is solved a second time with it off to fill ``forced_look_cost`` (double the
+    work). With ``estimate_error`` the programme is solved again at half the resolution
+    (about 1/8 of the work) to fill ``coarse_cost`` and ``error_estimate``.
     """
     root = world.prior if belief is None else belief
     origin = world.x0 if position is None else float(position)
@@ -92,12 +124,21 @@ def optimal_plan(
     policy = OptimalPolicy(world, root, res, reobserve=reobserve, settings=settings)
     first, costs = policy.root_costs(origin)
     best = int(np.argmin(costs))
-    cost = float(costs[best])
+    looking = float(costs[best])
+    hallway = float(detour_cost(world, origin))
+    cost = policy.root_value(origin)
+    forced = looking
+    if world.detour_now:
+        forced_world = world.model_copy(update={"detour_now": False})
+        forced_policy = OptimalPolicy(
+            forced_world, root, res, reobserve=reobserve, settings=settings
+        )
+        forced = forced_policy.root_value(origin)
     coarse: float | None = None
     error: float | None = None
     if estimate_error:
         half = OptimalPolicy(world, root, res.scaled(0.5), reobserve=reobserve, settings=settings)
-        coarse = float(half.root_costs(origin)[1].min())
+        coarse = half.root_value(origin)
         error = abs(cost - coarse) / cost
     p = float(prob_passable(world, root.mu, root.sigma))
     informed = p * float(pass_cost(world, origin)) + (1.0 - p) * float(detour_cost(world, origin))
@@ -106,6 +147,11 @@ def optimal_plan(
         optimal_cost=cost,
         first_observation=float(grid[first + best]),
         first_index=first + best,
+        hallway_first=policy.first_index(origin) == HALLWAY,
+        detour_now=world.detour_now,
+        hallway_cost=hallway,
+        looking_cost=looking,
+        forced_look_cost=forced,
         position=origin,
         belief=root,
         candidates=tuple(float(x) for x in grid[first:]),

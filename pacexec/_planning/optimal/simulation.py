@@ -2,7 +2,7 @@
 
 The simulated robot samples a width, measures with the model's noise, classifies by the one
 rule of :mod:`pacexec._model.classification` and follows :meth:`OptimalPolicy.next_index`
-after each unknown outcome; the mean of its mission times estimates the policy's expected
+after each unknown outcome (the hallway :data:`~.policy.HALLWAY` included); the mean of its mission times estimates the policy's expected
 cost, which the tests and ``benchmarks/optimal_convergence.py`` compare with the DP's value.
 """
 
@@ -15,7 +15,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ..._model.classification import classify_arrays
 from ..._model.world import detour_cost, pass_cost, posterior, vision_sigma
-from .policy import OptimalPolicy
+from .policy import HALLWAY, OptimalPolicy
 
 __all__ = ["PolicyMissions", "simulate_missions", "simulate_policy"]
 
@@ -33,6 +33,10 @@ class PolicyMissions:
     """Observations made, the last (decisive) one included."""
     in_place: IntArray
     """Of those, looks in place: again at the grid point of the previous observation."""
+    hallway: NDArray[np.bool_]
+    """Whether the mission took the hallway without a decisive look: at once (no look at all)
+    or after an unknown outcome (``world.detour_now``, docs/model.md section 9). Missions that
+    detour after an "impassable" classification are not counted here."""
 
 
 def simulate_policy(
@@ -73,7 +77,9 @@ def simulate_missions(
     (:func:`~pacexec._model.classification.classify_arrays`) and pays pass(x) or detour(x)
     on a decision, else moves to the policy's next point: with ``policy.reobserve``
     that may be the point where it stands (a look in place: no travel, another t_obs and a
-    fresh measurement), else it is strictly ahead. Costs follow the model: the
+    fresh measurement), else it is strictly ahead; where the policy takes the hallway
+    (:data:`~.policy.HALLWAY`, at the root or after an unknown outcome) the mission pays
+    detour(x) from where it stands and ends, no look counted. Costs follow the model: the
     classification's outcome is paid, and the mean estimates the policy's expected cost.
     With ``true_outcomes`` the true width decides instead, as in a simulated mission (model
     page, section 1): a robot that wrongly classified "passable" drives to the gate, finds it
@@ -90,9 +96,14 @@ def simulate_missions(
         w = np.asarray(widths, dtype=np.float64)
         if w.shape != (n_missions,):
             raise ValueError(f"widths must have shape ({n_missions},); got {w.shape}")
-    total = np.full(n_missions, (grid[first] - origin) / world.v_max)
     looks = np.zeros(n_missions, dtype=np.intp)
     in_place = np.zeros(n_missions, dtype=np.intp)
+    if first == HALLWAY:
+        # The hallway at once: every mission costs detour(origin), no look, no noise drawn.
+        total = np.full(n_missions, float(detour_cost(world, origin)))
+        return PolicyMissions(total, looks, in_place, np.ones(n_missions, dtype=bool))
+    hallway = np.zeros(n_missions, dtype=bool)
+    total = np.full(n_missions, (grid[first] - origin) / world.v_max)
     index = np.full(n_missions, first, dtype=np.intp)
     mu = np.full(n_missions, policy.belief.mu)
     sigma = np.full(n_missions, policy.belief.sigma)
@@ -115,10 +126,17 @@ def simulate_missions(
         active, mu1, s1 = active[unknown], mu1[unknown], s1[unknown]
         mu[active], sigma[active] = mu1, s1
         current = index[active]
+        chosen = np.empty(active.size, dtype=np.intp)
         for here in np.unique(current):
             group = current == here
-            chosen = policy.next_index(int(here), mu1[group], s1[group])
-            total[active[group]] += (grid[chosen] - grid[here]) / world.v_max
-            in_place[active[group]] += chosen == here
-            index[active[group]] = chosen
-    return PolicyMissions(total, looks, in_place)
+            chosen[group] = policy.next_index(int(here), mu1[group], s1[group])
+        leave = chosen == HALLWAY
+        # The hallway from where the robot stands ends the mission without another look.
+        total[active[leave]] += detour_cost(world, grid[current[leave]])
+        hallway[active[leave]] = True
+        stay = ~leave
+        active, current, chosen = active[stay], current[stay], chosen[stay]
+        total[active] += (grid[chosen] - grid[current]) / world.v_max
+        in_place[active] += chosen == current
+        index[active] = chosen
+    return PolicyMissions(total, looks, in_place, hallway)
