@@ -68,7 +68,7 @@ def main(argv: list[str] | None = None) -> int:
     print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     ok = True
     for label, params in cases:
-        world = World(**params)
+        world = World.model_validate(params)
         opt = optimal_plan(world)
         err = abs(opt.error_estimate or 0.0)
         for k in ks:

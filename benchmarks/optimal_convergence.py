@@ -33,7 +33,7 @@ import time
 import numpy as np
 
 from pacexec._model.world import World
-from pacexec._planning.optimal import OptimalPolicy, Resolution, solve_optimal
+from pacexec._planning.optimal import HALLWAY, OptimalPolicy, Resolution, solve_optimal
 from pacexec._planning.optimal.simulation import simulate_missions
 
 PS = (0.1, 0.25, 0.4, 0.8)
@@ -42,11 +42,18 @@ Z99 = 2.576
 TARGET = 1e-3
 
 
+def world_at(p: float) -> World:
+    """The default world at ``p`` with the paper's forced look (``detour_now=False``): the
+    worlds whose accuracy RESULTS.md records (with the hallway action the optimum of p 0.1-0.4
+    is the hallway at once, 60 s exactly; ``benchmarks/where_looking_pays.py`` compares both)."""
+    return World.model_validate({"p_passable": p, "detour_now": False})
+
+
 def root_cost(policy: OptimalPolicy) -> tuple[float, float]:
-    """(cost, first observation) from x0."""
-    first, costs = policy.root_costs()
-    best = int(np.argmin(costs))
-    return float(costs[best]), float(policy.grid[first + best])
+    """(cost, first observation) from x0; the first observation is NaN for the hallway."""
+    first = policy.first_index()
+    where = math.nan if first == HALLWAY else float(policy.grid[first])
+    return policy.root_value(), where
 
 
 def in_place() -> None:
@@ -54,7 +61,7 @@ def in_place() -> None:
     print("| p | optimal [s] | first | strictly ahead [s] | first | saved by looking in place |")
     print("|---|---|---|---|---|---|")
     for p in PS:
-        world = World.model_validate({"p_passable": p})
+        world = world_at(p)
         cost, first = root_cost(solve_optimal(world))
         ahead, ahead_first = root_cost(solve_optimal(world, reobserve=False))
         print(
@@ -73,7 +80,7 @@ def joint(factors: tuple[float, ...]) -> bool:
     print("|---|---|---|---|---|---|---|---|---|---|---|")
     ok = True
     for p in PS:
-        world = World.model_validate({"p_passable": p})
+        world = world_at(p)
         rows: list[tuple[float, Resolution, float, float, float]] = []
         for f in factors:
             res = Resolution().scaled(f)
@@ -99,7 +106,7 @@ def joint(factors: tuple[float, ...]) -> bool:
 
 def one_at_a_time(reference_factor: float) -> None:
     p = 0.1
-    world = World.model_validate({"p_passable": p})
+    world = world_at(p)
     base = Resolution().scaled(reference_factor)
     finest = Resolution().scaled(2 * reference_factor)
     reference, _ = root_cost(solve_optimal(world, resolution=finest))
@@ -129,7 +136,7 @@ def monte_carlo(missions: int, chunk: int, seed: int) -> bool:
     print("|---|---|---|---|---|---|---|---|---|")
     ok = True
     for p in PS:
-        world = World.model_validate({"p_passable": p})
+        world = world_at(p)
         policy = solve_optimal(world)
         expected, _ = root_cost(policy)
         rng = np.random.default_rng([seed, round(1000 * p)])

@@ -31,5 +31,9 @@ def optimal_summary(world: World, settings: PlannerSettings | None = None) -> di
 
     ``settings`` gives the candidate grid (a scenario's ``planner:`` section; default
     :class:`~pacexec.PlannerSettings`'s), so the reference is that of the planner it measures.
+    ``optimal_cost`` follows the world's ``detour_now``; ``hallway_first``, ``hallway_cost``,
+    ``looking_cost`` and ``forced_look_cost`` (the optimum with ``detour_now`` false) show where
+    looking pays. ``first_observation`` is the first look of the best plan that looks, also
+    when ``hallway_first`` (see :class:`~pacexec.OptimalResult`).
     """
     return optimal_plan(world, settings=settings).to_dict()

@@ -415,12 +415,15 @@ class TestTheOptimalReferenceAtTheEdges:
     def test_sigma0_1e_minus_9_is_the_limit_of_narrow_priors(self) -> None:
         from pacexec import World, optimal_plan
 
-        assert optimal_plan(World(sigma0=1e-9)).optimal_cost == pytest.approx(74.4, rel=1e-7)
+        # The forced look (the hallway at once, 60 s, would hide the limit).
+        world = World(sigma0=1e-9, detour_now=False)
+        assert optimal_plan(world).optimal_cost == pytest.approx(74.4, rel=1e-7)
 
     def test_a_normal_prior_is_solved_as_before(self) -> None:
         from pacexec import World, optimal_plan
 
-        assert optimal_plan(World(), estimate_error=False).optimal_cost == pytest.approx(
+        world = World(detour_now=False)  # the forced look, as recorded before the hallway
+        assert optimal_plan(world, estimate_error=False).optimal_cost == pytest.approx(
             70.59430605582246, rel=1e-12
         )
 

@@ -638,7 +638,8 @@ class TestTheHallwayWithoutLooking:
             chosen = policy.next_index(index, mu, sigma)
             hallway = chosen == HALLWAY
             # The hallway below the band's middle, a look (here or ahead) above it.
-            assert hallway[0] and not hallway[-1]
+            assert hallway[0]
+            assert not hallway[-1]
             assert np.all(chosen[~hallway] >= index)
             where = policy.next_observation(index, mu, sigma)
             assert np.all(np.isnan(where) == hallway)

@@ -29,7 +29,9 @@ class SweepPoint:
     saved: MeanCI | None
     """sequential - parallel, paired by world (None unless both strategies ran)."""
     optimal_cost: float
-    """The optimal plan's expected cost with zero planning time (:func:`~pacexec.optimal_plan`)."""
+    """The optimal plan's expected cost with zero planning time (:func:`~pacexec.optimal_plan`)
+    of the world as configured: with its ``detour_now`` switch (the hallway without looking
+    among the optimum's options when on)."""
     faults: int
     """Missions at this p that did not end normally (their times are still counted)."""
     idle: dict[str, MeanCI] = field(default_factory=dict)
@@ -57,7 +59,9 @@ class SweepPoint:
 
 
 def optimal_costs(scenario: Scenario, p_values: Iterable[float]) -> dict[float, float]:
-    """The optimal reference at each p on the scenario's candidate grid (0.1-0.3 s each)."""
+    """The optimal reference at each p on the scenario's candidate grid (0.1-0.3 s each; twice
+    that with ``detour_now``, which solves the forced look too), under the world's
+    ``detour_now`` (``with_p_passable`` keeps every other world field)."""
     from ..._planning.optimal import optimal_plan  # noqa: PLC0415
 
     return {

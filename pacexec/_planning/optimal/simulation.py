@@ -2,8 +2,9 @@
 
 The simulated robot samples a width, measures with the model's noise, classifies by the one
 rule of :mod:`pacexec._model.classification` and follows :meth:`OptimalPolicy.next_index`
-after each unknown outcome (the hallway :data:`~.policy.HALLWAY` included); the mean of its mission times estimates the policy's expected
-cost, which the tests and ``benchmarks/optimal_convergence.py`` compare with the DP's value.
+after each unknown outcome (the hallway :data:`~.policy.HALLWAY` included); the mean of its
+mission times estimates the policy's expected cost, which the tests and
+``benchmarks/optimal_convergence.py`` compare with the DP's value.
 """
 
 from __future__ import annotations
