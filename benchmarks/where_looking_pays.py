@@ -3,7 +3,7 @@
 Usage: ``.venv/bin/python benchmarks/where_looking_pays.py [--quick] [--p 0.05 0.1 ...]
 [--plot benchmarks/figures/where_looking_pays.png]``
 
-docs/model.md section 9 lets the robot take the hallway from where it stands without looking
+docs/model.md section 10 lets the robot take the hallway from where it stands without looking
 (``World.detour_now``). For each world below and each prior p_passable this prints, from the
 optimal reference (:func:`~pacexec._planning.optimal.optimal_plan`, default resolution, the
 planner's default 21-point grid, robot at x0 with the prior, zero planning time):
@@ -40,17 +40,18 @@ ROOT = Path(__file__).resolve().parent.parent
 PS = (0.05, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 0.95)
 QUICK_PS = (0.1, 0.3, 0.5, 0.7, 0.9)
 
-#: (label, world fields other than p_passable): the four the question asks for, then the
-#: candidate defaults (a start nearer the gate, a sharper camera, both).
+#: (label, world fields other than p_passable): the model page's world, the shipped default
+#: scenario's, the three others the question asks for, then other candidate defaults.
 WORLDS: tuple[tuple[str, dict[str, float]], ...] = (
-    ("default", {}),
+    ("the model page's world", {}),
+    ("scenarios/default.yaml (x0 = 5)", {"x0": 5.0}),
     ("longer hallway (l_detour 60)", {"l_detour": 60.0}),
     ("sharper camera (vision_a 0.0025)", {"vision_a": 0.0025}),
     ("shorter trip to the gate (x0 = 4)", {"x0": 4.0}),
     ("candidate: x0 = 6", {"x0": 6.0}),
     ("candidate: x0 = 4, vision_a 0.0025", {"x0": 4.0, "vision_a": 0.0025}),
 )
-QUICK_WORLDS = WORLDS[:4]
+QUICK_WORLDS = WORLDS[:5]
 
 
 def solve(fields: dict[str, float], p: float) -> OptimalResult:
@@ -117,7 +118,7 @@ def plot(all_results: dict[str, dict[float, OptimalResult]], path: Path) -> None
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--quick", action="store_true", help="5 values of p, the first 4 worlds")
+    parser.add_argument("--quick", action="store_true", help="5 values of p, the first 5 worlds")
     parser.add_argument("--p", type=float, nargs="+", default=None, help="the p grid")
     parser.add_argument("--margin", type=float, default=0.005, help="'looking pays' threshold")
     parser.add_argument(

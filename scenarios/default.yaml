@@ -3,8 +3,8 @@
 # change: the robot starts 5 m before x*, not 10 m. In the model page's world a robot that
 # never looks takes the hallway in 60 s, which beats every plan that looks first up to
 # p_passable 0.55, so the planning this library is about would matter only from 0.6 on (model
-# page section 9). From 5 m the hallway still takes 60 s while a look costs half the drive,
-# and looking pays from about p 0.25 upwards: the middle of the range. The robot may still
+# page section 10). From 5 m the hallway still takes 60 s while a look costs half the drive,
+# and looking pays from p 0.2 upwards (benchmarks/RESULTS.md, "Where looking pays"). It may still
 # take the hallway without looking (detour_now, default true) where that is cheaper.
 # Shows: planning hidden behind acting (the hiding strategy, model page section 7): the first
 # cycle comes in one-candidate slices, so the robot drives towards the nearest subgoal candidate

@@ -8,6 +8,7 @@
 # observe_fallback: stop (the mission ends in a fault, exit status 1).
 description: the default mission with a camera that fails twice and a late motion command
 world:
+  x0: 5.0          # as in default.yaml: 5 m before x*, where looking pays at p 0.4
   p_passable: 0.4
 true_width: 0.9
 seed: 0

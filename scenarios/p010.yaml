@@ -4,7 +4,7 @@
 description: Fig. 11, initial p_passable 0.1
 world:
   # The paper's plans always look before they decide, and its Fig. 11 and Fig. 12 rely
-  # on that: keep the forced look to reproduce them (docs/model.md section 9; with the
+  # on that: keep the forced look to reproduce them (docs/model.md section 10; with the
   # default, true, the robot may take the hallway at once where not looking pays).
   detour_now: false
   p_passable: 0.1

@@ -6,7 +6,7 @@
 description: initial p_passable 0.8, the FSS is at x* at once
 world:
   # The paper's plans always look before they decide, and its Fig. 11 and Fig. 12 rely
-  # on that: keep the forced look to reproduce them (docs/model.md section 9; with the
+  # on that: keep the forced look to reproduce them (docs/model.md section 10; with the
   # default, true, the robot may take the hallway at once where not looking pays).
   detour_now: false
   p_passable: 0.8

@@ -57,8 +57,8 @@ from typing import Any, Generic, Literal
 
 from .._clock import is_virtual
 from .._errors import MissionError, ObservationError, PlannerError
-from .._model.classification import Classification, classify
-from .._model.space import Point, WorldModel, at_or_past, updated_belief
+from .._model.classification import Classification
+from .._model.space import Point, WorldModel, at_or_past
 from .._model.world import Belief
 from .._planning.report import CycleReport, Planner, PlanningEpisode
 from .._robot.protocol import Robot
@@ -73,9 +73,10 @@ from .events import (
     on_mission_clock,
 )
 from .ledger import Ledger
+from .looking import observe_here
 from .motion import Motion
 from .preparing import Preparing
-from .results import MissionResult, Observation, Outcome, RouteReason
+from .results import MissionResult, Outcome, RouteReason
 from .robot_calls import RobotCalls
 from .strategies import DEFAULT_STRATEGY, Strategy, get_strategy
 
@@ -202,12 +203,12 @@ class Executive(Generic[Point]):
                 raise MissionError(f"no decision after {self.max_episodes} planning episodes")
             books.episodes += 1
             point = await self._plan(books.episodes, belief)
-            if point is None:  # FP* takes the hallway now: no look (docs/model.md, section 9)
+            if point is None:  # FP* takes the hallway now: no look (docs/model.md, section 10)
                 await self._take_detour("hallway-now")
                 return
             await motion.drive(point, reason="observe")
             try:
-                belief, verdict = await self._observe(belief)
+                belief, verdict = await observe_here(world, motion, belief, self.observe_retries)
             except ObservationError as exc:
                 exact = world.exact_point()
                 if self.observe_fallback == "stop" or at_or_past(world, books.position, exact):
@@ -217,7 +218,7 @@ class Executive(Generic[Point]):
                     "fallback", plan="feasible", x=books.position, target=exact, error=str(exc)
                 )
                 await motion.drive(exact, reason="fallback")
-                belief, verdict = await self._observe(belief)
+                belief, verdict = await observe_here(world, motion, belief, self.observe_retries)
             await self._preparing.stop(verdict, books.observations)
             if verdict != "unknown":
                 await self._act(verdict)
@@ -316,36 +317,6 @@ class Executive(Generic[Point]):
                     break
             else:
                 return point
-
-    async def _observe(self, belief: Belief) -> tuple[Belief, Classification]:
-        """Observe where the robot stands, again after a failure; update and classify."""
-        world, calls = self.world, self._motion.calls
-        x = await self._motion.read_position()
-        tries = 1 + self.observe_retries
-        for attempt in range(1, tries + 1):
-            t_start = self._now()
-            try:
-                z = await calls.observe(world.t_obs)
-                break
-            except ObservationError as exc:
-                self._event("observation-failed", x=x, attempt=attempt, tries=tries, error=str(exc))
-                if attempt >= tries:
-                    raise ObservationError(f"{exc} ({tries} tries at x={x:g})") from exc
-            finally:
-                self._books.observed(t_start, self._now())
-        s = world.noise(x)
-        new = updated_belief(belief, z, s)
-        verdict = classify(world, new)
-        self._books.observations.append(
-            Observation(
-                position=x, time=self._now(), measurement=float(z), classification=verdict,
-                mu=new.mu, sigma=new.sigma,
-            )
-        )  # fmt: skip
-        self._event(
-            "observation", x=x, z=z, s=s, mu=new.mu, sigma=new.sigma, classification=verdict
-        )
-        return new, verdict
 
     async def _act(self, verdict: Classification) -> None:
         """Go through the gate, or take the detour (also when the gate turns out too narrow)."""

@@ -14,7 +14,7 @@ Outcome = Literal["normal", "cancelled", "fault", "error"]
 RouteReason = Literal["passable", "impassable", "blocked", "hallway-now"]
 """Why the robot took its route: the look's classification (``passable``, ``impassable``), the
 gate found too narrow on arrival (``blocked``), or the hallway taken without a look that
-decided it (``hallway-now``, docs/model.md section 9)."""
+decided it (``hallway-now``, docs/model.md section 10)."""
 """How a mission ended: ``normal``; ``fault``: the world failed it (a robot call, an
 observation, the planner, no decision), and :meth:`~pacexec.Executive.run` returns the result;
 ``error``: code raised (a criterion of the strategy, or pacexec itself), and ``run`` raises

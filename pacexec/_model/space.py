@@ -117,7 +117,7 @@ class WorldModel(Protocol[Point]):
         (not passed), heading ``towards`` a preferred point of them; ``position`` itself when
         no motion agrees with all (the strict criterion, docs/model.md sections 5 and 8).
         With ``hallway`` the hallway taken from ``position`` without looking is one of them
-        too: the path must also be on its way (docs/model.md, section 9)."""
+        too: the path must also be on its way (docs/model.md, section 10)."""
         ...
 
 

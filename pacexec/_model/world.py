@@ -122,7 +122,7 @@ class World(BaseModel):
         strict=True,
         description=(
             "the robot may take the hallway without looking, at the start and after every "
-            "unknown outcome (docs/model.md section 9); false keeps the paper's forced look"
+            "unknown outcome (docs/model.md section 10); false keeps the paper's forced look"
         ),
     )
 

@@ -26,7 +26,7 @@ Choices made where docs/model.md leaves room:
   it starts as the root's feasible plan (x*) and changes only to a strictly cheaper candidate.
   Should the robot pass FP*'s first point (the executive never lets it), FP* is re-chosen
   among the candidates still ahead.
-- **The hallway now** (docs/model.md, section 9; when ``World.detour_now``) is one more fully
+- **The hallway now** (docs/model.md, section 10; when ``World.detour_now``) is one more fully
   specified plan beside the candidates: no look, cost detour(r) from where the robot stands,
   counted from the origin like every cost ((r - origin) / v_max + detour(r)). It competes for
   FP* by the same rule (it comes after every candidate, so a tie keeps the look); it is never in

@@ -62,7 +62,7 @@ class CycleReport(Generic[Point]):
     absent), so it is a local minimum of C_temp. Always True when ``pending`` is 0."""
     fp_star_hallway: bool = False
     """FP* is the hallway now: take the hallway from where the robot stands, without looking
-    (docs/model.md, section 9; only in a world that allows it). Its first step is the hallway's
+    (docs/model.md, section 10; only in a world that allows it). Its first step is the hallway's
     direction, so while it is FP* the strict consistency criterion holds the robot where every
     FSS point and the hallway are still on its way."""
 

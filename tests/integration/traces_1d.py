@@ -5,7 +5,12 @@ its result's summary, one JSON line a mission, in ``traces_1d/<scenario>.jsonl``
 that changes no decision and no number leaves them equal; new fields may appear in an event,
 but no recorded field may change. Record again only for a change meant to alter results:
 
-    python -m tests.integration.traces_1d   # rewrites tests/integration/traces_1d/
+    python -m tests.integration.traces_1d [NAME ...]  # rewrites tests/integration/traces_1d/
+
+(NAME: a scenario's file stem, e.g. ``default``; all of them when none is given.) Recorded
+again for the hallway without looking (docs/model.md section 10): ``default``, ``faults`` and
+``tiny``, whose worlds allow it; the paper's four scenarios keep the forced look, and their
+recorded fields did not change.
 """
 
 from __future__ import annotations
@@ -13,7 +18,8 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
-from collections.abc import Iterator, Mapping
+import sys
+from collections.abc import Iterator, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -91,13 +97,16 @@ def missions(path: Path) -> Iterator[dict[str, Any]]:
             yield {"strategy": strategy, "seed": seed, "result": summary, "events": sink.events}
 
 
-def record() -> None:
+def record(names: Sequence[str] = ()) -> None:
+    """Record the scenarios ``names`` (file stems), or all when none is given."""
     FIXTURES.mkdir(exist_ok=True)
     for path in shipped_scenarios():
+        if names and path.stem not in names:
+            continue
         lines = [json.dumps(m, sort_keys=True) for m in missions(path)]
         (FIXTURES / f"{path.stem}.jsonl").write_text("\n".join(lines) + "\n", encoding="utf-8")
         print(f"{path.name}: {len(lines)} missions")
 
 
 if __name__ == "__main__":
-    record()
+    record(sys.argv[1:])

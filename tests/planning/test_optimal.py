@@ -562,7 +562,7 @@ class TestProperties:
 
 
 class TestTheHallwayWithoutLooking:
-    """docs/model.md section 9: with ``detour_now`` every decision may take the hallway."""
+    """docs/model.md section 10: with ``detour_now`` every decision may take the hallway."""
 
     @pytest.mark.parametrize("p", sorted(FORCED_LOOK_BEFORE))
     def test_without_the_switch_every_number_is_the_one_recorded_before_the_action(

@@ -371,6 +371,10 @@ class TestAgainstTheReference:
         assert float(costs.mean()) == pytest.approx(plan.cost, rel=0.01)
 
 
+#: How far a K-bin claim may dip below the exact optimum (see the test below).
+K_BIN_ERROR = 1e-4
+
+
 class TestAgainstTheOptimum:
     @pytest.mark.parametrize(
         ("world", "n_grid"),
@@ -390,7 +394,10 @@ class TestAgainstTheOptimum:
         reports, _ = run_to_exhaustion(AnytimePlanner(world, settings=s), 0.0, world.prior)
         opt = optimal_plan(world, settings=s)
         assert opt.error_estimate is not None
-        floor = opt.optimal_cost * (1.0 - abs(opt.error_estimate))
+        # With the hallway a bin state chooses it or x* at its conditional mean, so the K-bin
+        # claim may dip below the optimum by the bins' own error: at p 0.8, 46.0487 s against
+        # 46.0501 s (-0.003 %), while 400,000 missions of that plan average 46.065 +- 0.040 s.
+        floor = opt.optimal_cost * (1.0 - max(abs(opt.error_estimate), K_BIN_ERROR))
         assert reports[-1].c_fp_star >= floor
         assert reports[-1].c_fp_star <= opt.optimal_cost * 1.01
 

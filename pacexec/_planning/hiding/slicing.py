@@ -292,9 +292,12 @@ class SlicedEpisode(AnytimeEpisode):
         reach = 3.0 * world.v_max * settings.tau * settings.n_bins
         kept_before = self._fss[:nearest] & self._evaluated[:nearest] & self._alive[:nearest]
         close = forest.cand_x[nearest] - self._position <= reach + POSITION_TOLERANCE
-        if close and not bool(np.any(kept_before)):
-            return nearest
         inc = self._best_evaluated()
+        hallway = inc == forest.n_candidates  # FP* holds the robot: no nearest to free it
+        if close and not hallway and not bool(np.any(kept_before)):
+            return nearest
+        if hallway:  # can a look still beat it? bracket the best look evaluated
+            inc = self._best_look_evaluated()
         for j in (inc - 1, inc + 1):
             if 0 <= j < len(self._evaluated) and not self._evaluated[j] and self._alive[j]:
                 return j
@@ -307,12 +310,24 @@ class SlicedEpisode(AnytimeEpisode):
         self.order.append(float(forest.cand_x[c]))
 
     def _best_evaluated(self) -> int:
-        """FP* among the evaluated live candidates, by the whole cycle's rule."""
+        """FP* among the evaluated live candidates and the hallway, by the whole cycle's rule."""
         forest = self._forest
         assert forest is not None
+        return keep_incumbent(
+            self._plan_costs(), self._live(self._known()), forest.n_candidates - 1
+        )
+
+    def _best_look_evaluated(self) -> int:
+        """The cheapest evaluated live candidate (x* included): the best plan that looks."""
+        forest = self._forest
+        assert forest is not None
+        return keep_incumbent(forest.c_temp, self._known(), forest.n_candidates - 1)
+
+    def _known(self) -> BoolArray:
+        """The evaluated live candidates, and x* (the feasible plan, always known)."""
         known = self._evaluated & self._alive
-        known[-1] = True  # the feasible plan, x*, is always known
-        return keep_incumbent(self._plan_costs(), self._live(known), forest.n_candidates - 1)
+        known[-1] = True
+        return known
 
     def _bracketed(self, inc: int) -> bool:
         if self._sliced_planner.confirm == "likely" and self._guess == inc:
@@ -332,7 +347,10 @@ class SlicedEpisode(AnytimeEpisode):
         inc = self._best_evaluated()
         pending = int(np.count_nonzero(~self._evaluated))
         rest = settings.tau * (settings.n_bins * pending + self._leftover)
-        bracketed = self._bracketed(inc)
+        # With the hallway as FP* the question is whether a look can still beat it: the best
+        # look evaluated must be bracketed (a local minimum of C_temp), as FP* would be.
+        hallway = inc == forest.n_candidates
+        bracketed = self._bracketed(self._best_look_evaluated() if hallway else inc)
         return self._mid_report(
             inc, self._evaluated, charged, pending=pending, rest=rest, bracketed=bracketed
         )

@@ -19,7 +19,7 @@ first, as every plan of the model does -- unless the world lets it take the hall
 
 Taking the hallway without looking
 ----------------------------------
-docs/model.md section 9: with ``world.detour_now`` (the default) the robot may, at the root and
+docs/model.md section 10: with ``world.detour_now`` (the default) the robot may, at the root and
 after every unknown outcome, take the hallway from where it stands at the exact cost
 detour(x) = (x - x0 + l_detour) / v_max, no look. The DP weighs it at every decision: the root
 from any position, and every unknown state V_j(P, u) (a constant option detour(x_j) of the

@@ -42,7 +42,7 @@ IntArray = NDArray[np.intp]
 
 HALLWAY = -1
 """The index :meth:`OptimalPolicy.first_index` and :meth:`OptimalPolicy.next_index` return for
-"take the hallway from where the robot stands, without looking" (docs/model.md section 9; only
+"take the hallway from where the robot stands, without looking" (docs/model.md section 10; only
 when ``world.detour_now``). It is not a grid index: ``grid[HALLWAY]`` would silently be x*, so
 test for it (``index == HALLWAY``) or use :meth:`OptimalPolicy.next_observation`, which gives
 NaN there."""
@@ -138,6 +138,37 @@ def _fixed_point(ahead: FloatArray, constant: FloatArray, matrix: FloatArray) ->
         rhs = constant[chosen] + matrix[np.ix_(chosen, ~chosen)] @ ahead[~chosen]
         value[chosen] = np.linalg.solve(np.eye(inner.shape[0]) - inner, rhs)
     raise RuntimeError("policy iteration of a look in place did not settle")  # pragma: no cover
+
+
+def _interpolate(
+    nodes: FloatArray, table: FloatArray, k: float, precision: FloatArray, u: FloatArray
+) -> FloatArray:
+    """A table V(P, u) on log-precision ``nodes`` x n_u nodes of [-k, k], interpolated
+    linearly at precisions ``precision`` (n,) and normalised means ``u`` (n, m)."""
+    n_u = table.shape[1]
+    if nodes.size == 1:
+        p0 = np.zeros(precision.shape, dtype=np.intp)
+        fp = np.zeros(precision.shape)
+    else:
+        logp = np.clip(np.log(precision), nodes[0], nodes[-1])
+        p0 = np.clip(np.searchsorted(nodes, logp) - 1, 0, nodes.size - 2)
+        # Nodes one apart in log P can be equal in floating point when the prior is far
+        # more precise than any look (sigma0 of 1e-9 m): such a cell has no width to
+        # interpolate across (0 / 0), and its lower node is the value.
+        span = nodes[p0 + 1] - nodes[p0]
+        fp = np.divide(logp - nodes[p0], span, out=np.zeros(precision.shape), where=span > 0.0)
+    position = (np.clip(u, -k, k) + k) * ((n_u - 1) / (2.0 * k))
+    i0 = np.clip(np.floor(position).astype(np.intp), 0, n_u - 2)
+    fu = position - i0
+    flat = table.ravel()
+    cell = (p0 * n_u)[:, None] + i0
+    step = (np.minimum(p0 + 1, nodes.size - 1) - p0)[:, None] * n_u
+    low = flat.take(cell)
+    low += (flat.take(cell + 1) - low) * fu
+    high = flat.take(cell + step)
+    high += (flat.take(cell + step + 1) - high) * fu
+    result: FloatArray = low + (high - low) * fp[:, None]
+    return result
 
 
 class OptimalPolicy:
@@ -268,36 +299,6 @@ class OptimalPolicy:
 
     # -- evaluation ------------------------------------------------------------------------
 
-    def _interpolate(self, index: int, precision: FloatArray, u: FloatArray) -> FloatArray:
-        """V_index at precisions ``precision`` (n,) and normalised means ``u`` (n, m)."""
-        nodes = self._log_precision[index]
-        table = self._tables[index]
-        n_u = table.shape[1]
-        if nodes.size == 1:
-            p0 = np.zeros(precision.shape, dtype=np.intp)
-            fp = np.zeros(precision.shape)
-        else:
-            logp = np.clip(np.log(precision), nodes[0], nodes[-1])
-            p0 = np.clip(np.searchsorted(nodes, logp) - 1, 0, nodes.size - 2)
-            # Nodes one apart in log P can be equal in floating point when the prior is far
-            # more precise than any look (sigma0 of 1e-9 m): such a cell has no width to
-            # interpolate across (0 / 0), and its lower node is the value.
-            span = nodes[p0 + 1] - nodes[p0]
-            fp = np.divide(logp - nodes[p0], span, out=np.zeros(precision.shape), where=span > 0.0)
-        k = self.world.k
-        position = (np.clip(u, -k, k) + k) * ((n_u - 1) / (2.0 * k))
-        i0 = np.clip(np.floor(position).astype(np.intp), 0, n_u - 2)
-        fu = position - i0
-        flat = table.ravel()
-        cell = (p0 * n_u)[:, None] + i0
-        step = (np.minimum(p0 + 1, nodes.size - 1) - p0)[:, None] * n_u
-        low = flat.take(cell)
-        low += (flat.take(cell + 1) - low) * fu
-        high = flat.take(cell + step)
-        high += (flat.take(cell + step + 1) - high) * fu
-        result: FloatArray = low + (high - low) * fp[:, None]
-        return result
-
     def _unknown_kernel(
         self, origin: float, index: int, mu: FloatArray, sigma: FloatArray
     ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
@@ -340,7 +341,10 @@ class OptimalPolicy:
             x = float(self._grid[index])
             return look_cost(world, origin, x, out.p_pass, out.p_imp)
         cost, p_unknown, precision, u1 = self._unknown_kernel(origin, index, mu, sigma)
-        continuation: FloatArray = self._interpolate(index, precision, u1) @ self._gl_weights
+        values = _interpolate(
+            self._log_precision[index], self._tables[index], self.world.k, precision, u1
+        )
+        continuation: FloatArray = values @ self._gl_weights
         total: FloatArray = cost + p_unknown * continuation
         return total
 

@@ -19,7 +19,7 @@ __all__ = ["OptimalResult", "optimal_plan"]
 class OptimalResult:
     """The optimal plan's expected cost from one robot position and belief.
 
-    Every cost follows the world's ``detour_now`` switch (docs/model.md section 9): with it
+    Every cost follows the world's ``detour_now`` switch (docs/model.md section 10): with it
     (the default) the optimum may take the hallway at once or after any unknown outcome;
     without it every plan observes first (the paper's forced look). ``hallway_cost``,
     ``looking_cost`` and ``forced_look_cost`` say where looking pays.

@@ -36,7 +36,7 @@ class PolicyMissions:
     """Of those, looks in place: again at the grid point of the previous observation."""
     hallway: NDArray[np.bool_]
     """Whether the mission took the hallway without a decisive look: at once (no look at all)
-    or after an unknown outcome (``world.detour_now``, docs/model.md section 9). Missions that
+    or after an unknown outcome (``world.detour_now``, docs/model.md section 10). Missions that
     detour after an "impassable" classification are not counted here."""
 
 

@@ -91,12 +91,12 @@ def expand_chunk(
     weight[split.p_unknown <= 0.0] = 1.0 / k_bins
     y = split.y_bar  # (N, K) states' standardised margins
     f_look = t.feasible(t.x[xi][:, None], ndtr(y))  # cost of going to x*
-    # a state's fallback: F, or the hallway where it stands (docs/model.md section 9)
+    # a state's fallback: F, or the hallway where it stands (docs/model.md section 10); the
+    # node's F is their weighted sum (kernel.open_feasible), so expansion never makes it worse
     f_star = t.without_looking(xi[:, None], f_look)
     ev = evaluate(t, xi, s_post, y, f_star)
     best = ev.best.reshape(n_nodes, k_bins)
-    # what the node's F (every bin going to x*) gains: the improvement the predictor learns
-    improvement = np.sum(weight * np.maximum(f_look - best, 0.0), axis=1)
+    improvement = np.sum(weight * np.maximum(f_star - best, 0.0), axis=1)
 
     # the alternatives kept: the chosen one, and those whose predicted refined cost can
     # still beat the state's best (C_new < C_best, as the root's FSS)
@@ -109,7 +109,7 @@ def expand_chunk(
     cost_r, punk_r = ev.cost[rows], ev.punk[rows]
     reach_r = pair_reach[pair] * punk_r
     p_bar_r = safe_ratio(ev.spb[rows], punk_r)
-    f_r = t.child_base[act] + p_bar_r * t.dpd
+    f_r = ev.f_child[rows]
     parent_s = s_post[pair // k_bins]
     y_c = y.ravel()[pair]
     d_c, r_c, s2 = observe_from(t, y_c, parent_s, act)

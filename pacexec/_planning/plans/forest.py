@@ -132,7 +132,14 @@ from ..predictor import ImprovementPredictor, UpperBoundPredictor
 from ..settings import PlannerSettings
 from .backup import backup_trees
 from .expand import expand_chunk, prediction_bound
-from .kernel import Tables, dc_upper_bound, expansion_evaluations, safe_ratio, split_bins
+from .kernel import (
+    Tables,
+    dc_upper_bound,
+    expansion_evaluations,
+    open_feasible,
+    safe_ratio,
+    split_bins,
+)
 from .rows import AltRows, NodeRows, StateRows, empty_rows
 from .tree import Plan, PlanBin, PlanHallway, PlanObservation, PlanUnknown, export_plan
 
@@ -261,9 +268,13 @@ class PlanForest:
         s_post = sig * s_new / np.sqrt(sig * sig + s_new * s_new)
         d = (mu - t.width) / s_post
         split = split_bins(t, d, r)
-        spb = np.sum(split.mass * ndtr(split.y_bar), axis=1)
+        phi = ndtr(split.y_bar)
+        spb = np.sum(split.mass * phi, axis=1)
         p_bar = safe_ratio(spb, split.p_unknown)
-        f_node = t.child_base[noisy] + p_bar * t.dpd
+        if t.hallway:  # each bin state may take the hallway instead of going on to x*
+            f_node, _ = open_feasible(t, noisy, split.mass, phi, split.p_unknown)
+        else:
+            f_node = t.child_base[noisy] + p_bar * t.dpd
         c_temp = np.empty(n_cand)
         look = look_cost(world, self.origin, t.x[noisy], split.p_pass, split.p_imp)
         c_temp[:-1] = look + split.p_unknown * f_node

@@ -28,6 +28,7 @@ __all__ = [
     "evaluate",
     "expansion_evaluations",
     "observe_from",
+    "open_feasible",
     "safe_ratio",
     "split_bins",
 ]
@@ -104,7 +105,7 @@ class Tables:
     def without_looking(self, xi: IntArray, f_look: FloatArray) -> FloatArray:
         """The best plan of bin states at grid indices ``xi`` (broadcast against ``f_look``,
         their feasible plans F) that makes no further noisy look: F, or the hallway from where
-        they stand (detour(x), docs/model.md section 9) when the world allows it."""
+        they stand (detour(x), docs/model.md section 10) when the world allows it."""
         if not self.hallway:
             return f_look
         return np.minimum(f_look, self.detour[xi])
@@ -231,6 +232,24 @@ def observe_from(
     return d, r, s2
 
 
+def open_feasible(
+    t: Tables, xi: IntArray, mass: FloatArray, phi: FloatArray, p_unknown: FloatArray
+) -> tuple[FloatArray, FloatArray]:
+    """F of open nodes at grid indices ``xi`` through their K bins when the hallway is allowed:
+    each bin state goes on to x* or takes the hallway where it stands, whichever is cheaper
+    (its :meth:`Tables.without_looking`), so expanding the node never makes it worse.
+
+    ``mass`` (M, K) are the bins' unconditional probabilities, ``phi`` (M, K) their p(b_j),
+    ``p_unknown`` (M,) their sum. Returns (F of each node, sum_j mass_j F_j); a node that
+    cannot be reached (``p_unknown`` 0) gets its equal-weight F."""
+    f_bins = t.child_base[xi][:, None] + phi * t.dpd
+    np.minimum(f_bins, t.detour[xi][:, None], out=f_bins)
+    f_sum = np.einsum("ij,ij->i", mass, f_bins)
+    reach = p_unknown > 0.0
+    f = np.where(reach, f_sum / np.where(reach, p_unknown, 1.0), f_bins.mean(axis=1))
+    return np.asarray(f, dtype=np.float64), np.asarray(f_sum, dtype=np.float64)
+
+
 def dc_upper_bound(t: Tables, xi: IntArray, f: FloatArray, p_bar: FloatArray) -> FloatArray:
     """dC_ub of open nodes at grid indices ``xi``: F - (p pass(x) + (1 - p) detour(x))."""
     informed = p_bar * t.pass_[xi] + (1.0 - p_bar) * t.detour[xi]
@@ -255,6 +274,7 @@ class Evaluated:
     cost: FloatArray  # (E,) one-step cost (the child's F for its unknown outcome)
     punk: FloatArray  # (E,)
     spb: FloatArray  # (E,) sum_j mass_j p_j of the child's bins
+    f_child: FloatArray  # (E,) F of the child (through its bins, the hallway in them if allowed)
 
 
 def evaluate(
@@ -283,6 +303,7 @@ def evaluate(
     cost = np.empty(total)
     punk = np.empty(total)
     spb = np.empty(total)
+    f_child = np.empty(total)
     step = max(1, CHUNK_ELEMENTS // (k_bins + 1))
     work = SplitWork(min(step, total), k_bins)
     for lo in range(0, total, step):
@@ -291,18 +312,30 @@ def evaluate(
         act = action[lo:hi]
         d, r, _ = observe_from(t, pair_y[pair], pair_s[pair], act)
         split = split_bins(t, d, r, work)
-        s = np.einsum("ij,ij->i", split.mass, ndtr(split.y_bar, out=work.phi[: hi - lo]))
+        phi = ndtr(split.y_bar, out=work.phi[: hi - lo])
+        s = np.einsum("ij,ij->i", split.mass, phi)
         punk[lo:hi] = split.p_unknown
         spb[lo:hi] = s
         # (x' - x)/v + pass(x') = pass(x): the travel folds into the pass term
-        cost[lo:hi] = (
-            t.t_obs
-            + split.p_pass * pair_pass_here[pair]
-            + (1.0 - split.p_pass) * (t.x[act] - pair_x[pair]) * t.inv_v
-            + split.p_imp * t.detour[act]
-            + split.p_unknown * t.child_base[act]
-            + s * t.dpd
-        )
+        if t.hallway:
+            f_child[lo:hi], f_sum = open_feasible(t, act, split.mass, phi, split.p_unknown)
+            cost[lo:hi] = (
+                t.t_obs
+                + split.p_pass * pair_pass_here[pair]
+                + (1.0 - split.p_pass) * (t.x[act] - pair_x[pair]) * t.inv_v
+                + split.p_imp * t.detour[act]
+                + f_sum
+            )
+        else:
+            f_child[lo:hi] = t.child_base[act] + safe_ratio(s, split.p_unknown) * t.dpd
+            cost[lo:hi] = (
+                t.t_obs
+                + split.p_pass * pair_pass_here[pair]
+                + (1.0 - split.p_pass) * (t.x[act] - pair_x[pair]) * t.inv_v
+                + split.p_imp * t.detour[act]
+                + split.p_unknown * t.child_base[act]
+                + s * t.dpd
+            )
     if total > 0:
         has = n_act > 0
         seg_starts = starts[has]
@@ -315,7 +348,7 @@ def evaluate(
         better = seg_min < best[pairs]
         best[pairs[better]] = seg_min[better]
         first[pairs[better]] = at[better]
-    return Evaluated(best, first, pair_of, action, cost, punk, spb)
+    return Evaluated(best, first, pair_of, action, cost, punk, spb, f_child)
 
 
 def candidate_rows(
@@ -339,7 +372,7 @@ def candidate_rows(
         punk = ev.punk[lo:hi]
         reach = pair_reach[pair]
         p_bar = safe_ratio(ev.spb[lo:hi], punk)
-        dc_ub = dc_upper_bound(t, act, t.child_base[act] + p_bar * t.dpd, p_bar)
+        dc_ub = dc_upper_bound(t, act, ev.f_child[lo:hi], p_bar)
         gain = ev.best[pair] - ev.cost[lo:hi] + punk * np.maximum(dc_ub, 0.0)
         maybe = ~is_choice[lo:hi] & (reach * punk >= min_reach) & (reach * gain > gain_floor)
         out.append(lo + np.flatnonzero(maybe))

@@ -121,7 +121,15 @@ class _Model:
         return _Observed(p_pass, p_imp, p_unknown, s_post, weights, means, z_lo, z_hi)
 
     def open_cost(self, x: float, ob: _Observed) -> float:
-        """F of the open node left by observation ``ob`` at x, through its K bins."""
+        """F of the open node left by observation ``ob`` at x, through its K bins (each bin
+        taking the hallway instead, where the world allows it and that is cheaper)."""
+        if self.w.detour_now:
+            costs = [
+                min(self.feasible(x, self.p_of(m, ob.s_post)), self.detour(x)) for m in ob.means
+            ]
+            if ob.p_unknown <= 0.0:
+                return sum(costs) / len(costs)
+            return sum(wj * c for wj, c in zip(ob.weights, costs, strict=True))
         p_bar = sum(
             wj * self.p_of(m, ob.s_post) for wj, m in zip(ob.weights, ob.means, strict=True)
         )
@@ -342,6 +350,7 @@ def simulate_plan(
     n_missions: int,
     *,
     truth_at_gate: bool = False,
+    settings: PlannerSettings | None = None,
 ) -> FloatArray:
     """Costs [s] of ``n_missions`` seeded Monte Carlo missions that follow ``plan``.
 
@@ -351,7 +360,8 @@ def simulate_plan(
     Bayes over all its measurements) and classifies by it as the executive does
     (:func:`~pacexec._model.classification.classify_arrays`). Passable pays pass(x),
     impassable detour(x). Unknown: at an open node the robot goes to x* and measures exactly
-    (pass(x*) if w > W, else detour(x*));
+    (pass(x*) if w > W, else detour(x*)), or, where the world allows it, takes the hallway
+    from x when the plan's bin (of ``settings``' K) that z falls in says so;
     at an expanded node it follows the bin of the plan's unknown interval [z_lo, z_hi] that z
     falls in (clamped to the first or last bin when the true classification is unknown but z
     lies outside the plan's interval). At x* the measurement is exact.
@@ -360,6 +370,7 @@ def simulate_plan(
     "passable" while w <= W finds out there and detours from the gate
     ((x_gate - x)/v + detour(x_gate)); a wrong "impassable" still detours.
     """
+    model = _Model(world, settings)
     w_true = rng.normal(plan.root.belief.mu, plan.root.belief.sigma, n_missions)
     mu = np.full(n_missions, plan.root.belief.mu)
     var = np.full(n_missions, plan.root.belief.sigma**2)
@@ -392,6 +403,7 @@ def simulate_plan(
         if s == 0.0 or node.unknown is None:
             exact(idx)
             return
+        mu_before, sigma_before = node.belief.mu, node.belief.sigma
         z = w_true[idx] + s * rng.standard_normal(idx.size)
         var1 = 1.0 / (1.0 / var[idx] + 1.0 / s**2)
         mu1 = var1 * (mu[idx] / var[idx] + z / s**2)
@@ -402,13 +414,21 @@ def simulate_plan(
         unknown = ~(passable | impassable)
         rest, z_rest = idx[unknown], z[unknown]
         un = node.unknown
-        if un.bins is None:
-            total[rest] += (world.x_star - x) / v + world.t_obs
-            exact(rest)
-            return
-        kb = len(un.bins)
+        kb = len(un.bins) if un.bins is not None else model.settings.n_bins
         j = np.floor((z_rest - un.z_lo) / (un.z_hi - un.z_lo) * kb).astype(np.intp)
         np.clip(j, 0, kb - 1, out=j)
+        if un.bins is None:  # open: each bin goes on to x*, or takes the hallway if cheaper
+            ob = model.observe(x, mu_before, sigma_before)
+            hallway = [
+                world.detour_now and model.detour(x) < model.feasible(x, model.p_of(m, ob.s_post))
+                for m in ob.means
+            ]
+            turn = np.asarray(hallway, dtype=bool)[j]
+            total[rest[turn]] += (x - world.x0 + world.l_detour) / v
+            on = rest[~turn]
+            total[on] += (world.x_star - x) / v + world.t_obs
+            exact(on)
+            return
         for b, pb in enumerate(un.bins):
             visit(pb.next, rest[j == b], x)
 

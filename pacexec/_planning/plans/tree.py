@@ -33,7 +33,7 @@ class PlanObservation:
 
 @dataclass(frozen=True, slots=True)
 class PlanHallway:
-    """A leaf: take the hallway from ``x`` without looking (docs/model.md, section 9)."""
+    """A leaf: take the hallway from ``x`` without looking (docs/model.md, section 10)."""
 
     x: float
     """Where the robot stands when it turns to the hallway [m]."""
