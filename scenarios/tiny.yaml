@@ -5,7 +5,9 @@
 # Shows: `--clock wall` makes the same decisions in the same order as the virtual clock.
 description: the default world, twenty times faster, for wall-clock runs
 world:
-  x0: 0.5          # as in default.yaml, 0.5 of the way to x* (where looking pays)
+  # The paper's forced look (docs/model.md section 10): a robot in this world that may take
+  # the hallway does so at once, and a run that plans over a few cycles is the point here.
+  detour_now: false
   x_star: 1.0
   x_gate: 1.05
   l_after: 0.5

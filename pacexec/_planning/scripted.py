@@ -32,10 +32,13 @@ def cycle_report(
     exhausted: bool = False,
     episode: int = 1,
     origin: float = 0.0,
+    fp_star_hallway: bool = False,
 ) -> CycleReport[float]:
     """A :class:`~pacexec.CycleReport` with defaults for what a test does not care about.
 
-    ``p_star`` defaults to the first FSS point; ``min_c_new`` is ``inf`` for an empty FSS.
+    ``p_star`` defaults to the first FSS point; ``min_c_new`` is ``inf`` for an empty FSS;
+    ``fp_star_hallway`` says FP* takes the hallway now (``fp_star_first`` is then the robot's
+    position at the report).
     """
     points = tuple(float(x) for x in fss)
     return CycleReport(
@@ -50,6 +53,7 @@ def cycle_report(
         c_exp_next=c_exp_next,
         cycle_time=cycle_time,
         exhausted=exhausted,
+        fp_star_hallway=fp_star_hallway,
     )
 
 

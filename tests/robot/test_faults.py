@@ -42,7 +42,9 @@ from pacexec._edges.trace import MemorySink
 from pacexec.testing import ScriptedPlanner, cycle_report
 from tests.support import E
 
-WORLD = World()
+# The model page's world with the paper's forced look: every mission looks, so every camera
+# fault is met (with the hallway allowed, World() at p 0.4 never looks: docs/model.md section 10).
+WORLD = World(detour_now=False)
 ROOT = Path(__file__).resolve().parents[2]
 TINY = ROOT / "scenarios" / "tiny.yaml"
 
@@ -235,7 +237,9 @@ class TestObservationFaults:
             E("arrival", t=34.0, x=15.5, target=15.5),
             E("end", t=34.0, cause=None, clock="virtual", cycles=1, distance=15.5, episodes=1,
               idle_time=1.0, mission_time=34.0, motion_time=31.0, observation_time=2.0,
-              outcome="normal", planning_time=1.0, position=15.5, route="gate", seed=None,
+              outcome="normal", planning_time=1.0, position=15.5, route="gate",
+              route_reason="passable",
+              seed=None,
               strategy="parallel", true_width=None, waiting_time=0.0),
         ]  # fmt: skip
 
@@ -330,7 +334,8 @@ class TestConnectionDrop:
               "the link went down"),
             E("end", t=2.0, cause=cause, clock="virtual", cycles=2, distance=0.5, episodes=1,
               idle_time=1.0, mission_time=2.0, motion_time=1.0, observation_time=0.0,
-              outcome="fault", planning_time=2.0, position=0.5, route=None, seed=None,
+              outcome="fault", planning_time=2.0, position=0.5, route=None, route_reason=None,
+              seed=None,
               strategy="parallel", true_width=None, waiting_time=0.0),
         ]  # fmt: skip
         assert flight.robot.distance == 0.5  # stopped by its own side of the link
@@ -390,7 +395,8 @@ class TestCancellation:
             E("end", t=2.75, cause="the mission was cancelled", clock="virtual", cycles=2,
               distance=0.875, episodes=1, idle_time=1.0, mission_time=2.75, motion_time=1.75,
               observation_time=0.0, outcome="cancelled", planning_time=2.5, position=0.875,
-              route=None, seed=None, strategy="parallel", true_width=None, waiting_time=0.0),
+              route=None, route_reason=None,
+              seed=None, strategy="parallel", true_width=None, waiting_time=0.0),
         ]  # fmt: skip
         assert executive.partial().outcome == "cancelled"
 

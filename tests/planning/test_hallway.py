@@ -1,0 +1,122 @@
+"""The hallway without looking in the plans and the planner (docs/model.md section 10)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from pacexec import PlannerSettings, World
+from pacexec._clock import run
+from pacexec._model.world import detour_cost
+from pacexec._planning.optimal import optimal_plan
+from pacexec._planning.planner import AnytimePlanner, run_to_exhaustion
+from pacexec._planning.plans.forest import PlanForest, PlanHallway, PlanObservation
+from pacexec._planning.plans.reference import reference_plan_cost, simulate_plan
+
+from .sliced_support import belief_at, sliced_cycle, whole_cycle
+
+FREE = PlannerSettings(timing="none")
+
+
+def hallway_leaves(node: PlanObservation | PlanHallway) -> int:
+    if isinstance(node, PlanHallway):
+        return 1
+    if node.unknown is None or node.unknown.bins is None:
+        return 0
+    return sum(hallway_leaves(b.next) for b in node.unknown.bins)
+
+
+class TestPlans:
+    def test_a_state_takes_the_hallway_only_where_the_world_allows_it(self) -> None:
+        allowed = World(p_passable=0.6, x0=4.0)
+        forced = World(p_passable=0.6, x0=4.0, detour_now=False)
+        s = PlannerSettings(n_grid=11, n_bins=4)
+        counts, costs = {}, {}
+        for world in (allowed, forced):
+            forest = PlanForest(world, 4.0, world.prior, settings=s)
+            for _ in range(3):
+                forest.expand()
+            counts[world.detour_now] = sum(
+                hallway_leaves(forest.plan(c).root) for c in range(forest.n_candidates)
+            )
+            costs[world.detour_now] = forest.c_temp.copy()
+        assert counts[True] > 0
+        assert counts[False] == 0
+        assert np.all(costs[True] <= costs[False] + 1e-9)  # one more choice never hurts
+
+    def test_a_plan_with_hallway_leaves_costs_what_it_claims(self) -> None:
+        world = World(p_passable=0.6, x0=4.0)
+        forest = PlanForest(world, 4.0, world.prior, settings=PlannerSettings(n_grid=11))
+        for _ in range(2):
+            forest.expand()
+        c = int(np.argmin(forest.c_temp))
+        plan = forest.plan(c)
+        assert hallway_leaves(plan.root) > 0
+        assert reference_plan_cost(world, plan) == pytest.approx(plan.cost, rel=1e-9)
+        missions = simulate_plan(world, plan, np.random.default_rng(5), 200_000)
+        half_width = 1.96 * missions.std() / math.sqrt(missions.size)
+        # the K-bin claim is an approximation of the plan's true cost: within 0.2 %
+        assert abs(missions.mean() - plan.cost) <= half_width + 0.002 * plan.cost
+
+
+class TestThePlanner:
+    def test_at_p_0_1_of_the_model_world_fp_star_is_the_hallway_at_once(self) -> None:
+        world = World(p_passable=0.1)
+        reports, ep = run_to_exhaustion(AnytimePlanner(world, settings=FREE), 0.0, world.prior)
+        last = reports[-1]
+        assert last.fp_star_hallway
+        assert last.fss == ()
+        assert last.c_fp_star == pytest.approx(world.l_detour / world.v_max)
+        assert isinstance(ep.incumbent().root, PlanHallway)
+
+    def test_the_forced_look_never_reports_it(self) -> None:
+        world = World(p_passable=0.1, detour_now=False)
+        reports, ep = run_to_exhaustion(AnytimePlanner(world, settings=FREE), 0.0, world.prior)
+        assert not any(r.fp_star_hallway for r in reports)
+        assert isinstance(ep.incumbent().root, PlanObservation)
+
+    def test_its_cost_counts_from_the_origin_and_rises_as_the_robot_drives_on(self) -> None:
+        world = World(p_passable=0.1)
+        planner = AnytimePlanner(world, settings=FREE)
+
+        async def main() -> tuple[float, float]:
+            ep = planner.episode(0.0, world.prior)
+            ep.robot_moved(2.0)  # a robot that drove on, against the strict criterion
+            first = await ep.__anext__()
+            return first.c_fp_star, first.fp_star_first
+
+        c_fp, first = run(main())
+        moved = 2.0 / world.v_max + float(detour_cost(world, 2.0))
+        # FP* is the cheaper of the hallway from 2 m (counted from 0 m) and the plans that look
+        assert c_fp <= moved + 1e-9
+        assert first >= 2.0
+
+    @pytest.mark.parametrize("p", [0.1, 0.25, 0.4, 0.8])
+    def test_exhausted_it_comes_within_half_a_percent_of_the_optimum(self, p: float) -> None:
+        world = World(p_passable=p, x0=5.0)  # scenarios/default.yaml's world
+        reports, _ = run_to_exhaustion(AnytimePlanner(world, settings=FREE), 5.0, world.prior)
+        optimum = optimal_plan(world, settings=FREE, estimate_error=False).optimal_cost
+        assert reports[-1].c_fp_star <= optimum * 1.005
+        assert reports[-1].c_fp_star >= optimum * (1.0 - 1e-4)
+
+
+class TestSlicedFirstCycle:
+    @pytest.mark.parametrize(
+        ("p", "sigma", "origin"),
+        [(0.05, 0.2, 0.0), (0.5, 0.2, 0.0), (0.2, 0.08, 5.0), (0.7, 0.03, 8.0)],
+    )
+    def test_the_finished_sliced_cycle_equals_the_whole_one_with_the_hallway(
+        self, p: float, sigma: float, origin: float
+    ) -> None:
+        world = World(p_passable=0.4)  # the model page's world, the hallway allowed
+        belief = belief_at(world, p, sigma)
+        whole, _, ep_w, _ = whole_cycle(world, origin, belief)
+        slices, _, ep_s, _, _ = sliced_cycle(world, origin, belief)
+        last = slices[-1]
+        for name in ("fss", "p_star", "min_c_new", "c_fp_star", "fp_star_first",
+                     "fp_star_hallway", "c_exp_next", "exhausted"):  # fmt: skip
+            assert getattr(last, name) == getattr(whole, name), name
+        assert ep_s.candidates() == ep_w.candidates()
+        assert ep_s.incumbent() == ep_w.incumbent()
