@@ -32,7 +32,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--samples", type=int, default=500)
     parser.add_argument("--p", default="0.1,0.15,0.2,0.25,0.3,0.4")
     args = parser.parse_args(argv)
-    scenario = load_scenario(ROOT / "scenarios" / "default.yaml")
+    scenario = load_scenario(ROOT / "scenarios" / "p040.yaml")
     variant = sliced_planner_factory(confirm="likely")
     print(f"confirm variant: N = {args.samples} worlds per p, seed 0; {machine()}\n")
     print("| p | hiding idle [s] | variant idle [s] | hiding mission [s] | variant mission [s] "

@@ -6,7 +6,7 @@ Usage: ``.venv/bin/python benchmarks/fig12.py [--samples 500] [--oracle-samples 
 Runs (or resumes, in ``benchmarks/out/``) the three sweeps that ``benchmarks/RESULTS.md``
 records, each the same as a ``python -m pacexec sweep`` command::
 
-    python -m pacexec sweep scenarios/default.yaml --p 0.05:0.95:0.05 --samples 500 --seed 0 \\
+    python -m pacexec sweep scenarios/p040.yaml --p 0.05:0.95:0.05 --samples 500 --seed 0 \\
         --strategies parallel sequential naive hiding sliced prepared sliced-nearest goodwin \\
         --out benchmarks/out/hiding --csv benchmarks/figures/hiding.csv \\
         --plot benchmarks/figures/hiding.png
@@ -14,7 +14,7 @@ records, each the same as a ``python -m pacexec sweep`` command::
         --strategies parallel sequential naive hiding --out benchmarks/out/fig12_fast \\
         --csv benchmarks/figures/fig12_fast_planner.csv \\
         --plot benchmarks/figures/fig12_fast_planner.png
-    python -m pacexec sweep scenarios/default.yaml ... --strategies oracle \\
+    python -m pacexec sweep scenarios/p040.yaml ... --strategies oracle \\
         --out benchmarks/out/fig12_oracle
 
 The oracle (planning free: it refines every episode to exhaustion) has a sweep of its own,
@@ -33,7 +33,7 @@ and the checks, on each speed:
 2. the parallel method is never significantly slower than the sequential one (no p with a
    saving whose whole 95 % interval is below 0).
 
-Exits 1 when a check fails on the scenario as shipped (``default.yaml``); the fast planner's
+Exits 1 when a check fails on the scenario as shipped (``p040.yaml``); the fast planner's
 checks are reported.
 """
 
@@ -57,7 +57,7 @@ from pacexec._edges.sweep import (
 )
 
 ROOT = Path(__file__).resolve().parent.parent
-DEFAULT = ROOT / "scenarios" / "default.yaml"
+DEFAULT = ROOT / "scenarios" / "p040.yaml"
 FAST = ROOT / "benchmarks" / "scenarios" / "fast_planner.yaml"
 EVERY = ("parallel", "sequential", "naive", "hiding", "sliced", "prepared", "sliced-nearest",
          "goodwin")  # fmt: skip

@@ -5,7 +5,7 @@ Usage: ``.venv/bin/python benchmarks/hiding.py [--samples 500] [--workers 2] [--
 
 Runs (or resumes from ``benchmarks/out/hiding``) the same sweep as::
 
-    python -m pacexec sweep scenarios/default.yaml --p 0.05:0.95:0.05 --samples 500 --seed 0 \\
+    python -m pacexec sweep scenarios/p040.yaml --p 0.05:0.95:0.05 --samples 500 --seed 0 \\
         --workers 2 --out benchmarks/out/hiding --csv benchmarks/figures/hiding.csv \\
         --plot benchmarks/figures/hiding.png
 
@@ -72,7 +72,7 @@ def main(argv: list[str] | None = None) -> int:
                         help="the sweep's store (resumable)")  # fmt: skip
     args = parser.parse_args(argv)
     spec = SweepSpec(
-        load_scenario(ROOT / "scenarios" / "default.yaml"),
+        load_scenario(ROOT / "scenarios" / "p040.yaml"),
         parse_p_range("0.05:0.95:0.05"),
         args.samples,
         seed=args.seed,

@@ -87,7 +87,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--lever", default="sliced", choices=["sliced", "provisional"])
     args = parser.parse_args(argv)
     spec = SweepSpec(
-        load_scenario(ROOT / "scenarios" / "default.yaml"),
+        load_scenario(ROOT / "scenarios" / "p040.yaml"),
         parse_p_range(args.p),
         args.samples,
         seed=0,

@@ -4,7 +4,7 @@ Usage: ``.venv/bin/python benchmarks/regime_map.py [--samples 200] [--workers 2]
 [--tau 0.0005 0.001 0.002 0.005 0.01 0.02 0.05 0.1] [--p 0.05:0.95:0.1]
 [--strategies parallel sequential hiding]``
 
-For every tau, one sweep of ``scenarios/default.yaml`` with that tau (``pacexec sweep``'s
+For every tau, one sweep of ``scenarios/p040.yaml`` with that tau (``pacexec sweep``'s
 machinery: common random numbers, the same worlds at every tau and p, resumable in
 ``benchmarks/out/regime/tau_<tau>``), then, per (tau, p), the paired saving
 ``sequential - strategy`` with its 95 % CI and every strategy's ratio to the optimal reference
@@ -59,7 +59,7 @@ def main(argv: list[str] | None = None) -> int:
     strategies = tuple(args.strategies)
     if "sequential" not in strategies:
         parser.error("the map is of savings over sequential: include it")
-    base = load_scenario(ROOT / "scenarios" / "default.yaml")
+    base = load_scenario(ROOT / "scenarios" / "p040.yaml")
     p_values = parse_p_range(args.p)
     runner = process_pool_runner(args.workers)
     print(f"regime map: {machine()}; N = {args.samples}, seed {args.seed}")

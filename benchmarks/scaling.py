@@ -2,7 +2,7 @@
 
 Usage: ``.venv/bin/python benchmarks/scaling.py [--samples 200] [--rounds 2] [--seeds 10]``
 
-1. **Throughput.** The sweep ``scenarios/default.yaml --p 0.1:0.9:0.1 --samples N --seed 0``
+1. **Throughput.** The sweep ``scenarios/p040.yaml --p 0.1:0.9:0.1 --samples N --seed 0``
    (every strategy: 4 missions a task) runs with 1 worker (in this process, as ``--workers 1``
    does) and with a pool of 2 (``--workers 2``: spawned processes, their start-up included),
    taking turns ``--rounds`` times so that noise on the shared machine falls on both; missions
@@ -45,7 +45,7 @@ BINS = (4, 8, 16)
 
 
 def throughput(samples: int, rounds: int) -> tuple[dict[int, list[float]], int, bool]:
-    scenario = load_scenario(ROOT / "scenarios" / "default.yaml")
+    scenario = load_scenario(ROOT / "scenarios" / "p040.yaml")
     spec = SweepSpec(scenario, parse_p_range("0.1:0.9:0.1"), samples, seed=0)
     optimal = optimal_costs(scenario, spec.p_values)
     missions = len(spec.tasks()) * len(spec.strategies)
@@ -62,7 +62,7 @@ def throughput(samples: int, rounds: int) -> tuple[dict[int, list[float]], int, 
 
 def mission_wall(n_grid: int, n_bins: int, strategy: str, seeds: int) -> tuple[float, float, int]:
     """(mean wall seconds of one mission over the seeds, best of 3; mission time, cycles)."""
-    base = load_scenario(ROOT / "scenarios" / "default.yaml")
+    base = load_scenario(ROOT / "scenarios" / "p040.yaml")
     scenario = base.with_overrides(
         planner={**base.planner.model_dump(), "n_grid": n_grid, "n_bins": n_bins}
     )
@@ -88,7 +88,7 @@ def main(argv: list[str] | None = None) -> int:
     best = {w: max(r) for w, r in rates.items()}
     ratio = best[2] / best[1]
     print(
-        f"Sweep throughput: default.yaml, 9 p values x {args.samples} worlds x 4 strategies = "
+        f"Sweep throughput: p040.yaml, 9 p values x {args.samples} worlds x 4 strategies = "
         f"{missions} missions, best of {args.rounds} rounds taken in turns\n"
     )
     print("| workers | missions/s (best) | all rounds | speed-up |")

@@ -3,7 +3,7 @@
 Usage: ``.venv/bin/python benchmarks/wall_vs_virtual.py [--scenario FILE] [--seeds 0 1]
 [--strategies parallel sequential hiding] [--concurrent 2] [--repeat 20]``
 
-Each (strategy, seed) mission of the scenario (default ``scenarios/default.yaml``: a mission
+Each (strategy, seed) mission of the scenario (default ``scenarios/p040.yaml``: a mission
 takes 40-120 s of robot time) runs once on asyncio's own loop (``clock="wall"``: real sleeps,
 the planner's work in a worker thread) and on the virtual clock, both traced. Every wall
 mission has its own loop in its own process; ``--concurrent`` of them run at once (they sleep
@@ -164,7 +164,7 @@ def compare(
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--scenario", default=str(ROOT / "scenarios" / "default.yaml"))
+    parser.add_argument("--scenario", default=str(ROOT / "scenarios" / "p040.yaml"))
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1])
     parser.add_argument("--strategies", nargs="+", default=["parallel", "sequential", "hiding"])
     parser.add_argument("--concurrent", type=int, default=2, help="wall missions at once")
