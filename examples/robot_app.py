@@ -1,8 +1,8 @@
 """pacexec inside a larger application: a mission, telemetry and a watchdog in one TaskGroup.
 
 Everything runs on one event loop, on either clock: ``--clock virtual`` runs the whole
-application in milliseconds and the same way every time; ``--clock wall`` in real time (about a
-second and a half with this world).
+application in milliseconds and the same way every time; ``--clock wall`` in real time (about
+two thirds of a second of mission with this world).
 
 - The mission: pacexec's :class:`~pacexec.Executive` with its anytime planner, a simulated robot
   and the application's own commitment criterion, :func:`patient` (the paper's, but at most
@@ -18,7 +18,7 @@ Run it::
 
     python examples/robot_app.py --clock virtual
     python examples/robot_app.py --clock wall
-    python examples/robot_app.py --budget 0.7      # the watchdog cancels the mission (exit 2)
+    python examples/robot_app.py --budget 0.5      # the watchdog cancels the mission (exit 2)
 """
 
 from __future__ import annotations
@@ -33,8 +33,11 @@ import numpy as np
 
 import pacexec
 
-#: A fast world (the default one, twenty times smaller and four times faster).
+#: A fast world (the default one, twenty times smaller and four times faster). Like
+#: scenarios/default.yaml, the robot starts halfway to x*, where looking pays: from further back
+#: it would take the hallway at once, without looking (docs/model.md section 10).
 WORLD = pacexec.World(
+    x0=0.5,
     x_star=1.0,
     x_gate=1.05,
     l_after=0.5,
@@ -124,7 +127,8 @@ def main(argv: list[str] | None = None) -> int:
     print(f"mission: {result.outcome}" + (f" ({result.cause})" if result.cause else ""))
     print(
         f"  {result.clock} clock, {result.mission_time:.2f} s, route {result.route}, "
-        f"{result.cycles} cycles ({', '.join(c.case for c in result.cycle_log)})"
+        f"{result.cycles} cycle{'' if result.cycles == 1 else 's'} "
+        f"({', '.join(c.case for c in result.cycle_log)})"
     )
     x = [position for _, position in report.samples]
     print(f"telemetry: {len(x)} samples, x from {min(x):.2f} to {max(x):.2f} m")

@@ -11,11 +11,11 @@ drivers; keep the contracts: positions in metres on the gate world's line, times
 running loop's clock, ``move_to`` answering at once.
 
 Prints the outcome, the route and the time accounts of one mission (on the virtual clock;
-on the wall clock the same, give or take milliseconds, after about 12 s)::
+on the wall clock the same, give or take milliseconds, after about 9 s)::
 
-    mission normal: route gate in 11.80 s (motion 7.70, observation 2.00, idle 2.10, \
+    mission normal: route gate in 8.80 s (motion 4.70, observation 2.00, idle 2.10, \
     waiting 0.00) on the virtual clock
-      looked from x=2.12 m: 0.903 m, passable
+      looked from x=2.05 m: 0.904 m, passable
 """
 
 from __future__ import annotations
@@ -95,8 +95,10 @@ class SkeletonRobot:
 
 
 async def main(clock: str) -> pacexec.MissionResult:
-    # The default world, four times faster, so that a wall-clock run takes about 12 s.
-    world = pacexec.World(x_star=2.5, x_gate=2.6, l_after=1.25, l_detour=7.5, vision_a=0.16)
+    # The default world, four times faster, so that a wall-clock run takes about 9 s. The robot
+    # starts 1 m before x*: from further back (already from halfway, as observing still takes
+    # 2 s) it would take the hallway at once, without looking (docs/model.md section 10).
+    world = pacexec.World(x0=1.5, x_star=2.5, x_gate=2.6, l_after=1.25, l_detour=7.5, vision_a=0.16)
     robot = SkeletonRobot(world, true_width=0.9, seed=0)
     planner = pacexec.AnytimePlanner(world, settings=pacexec.PlannerSettings(tau=0.0125))
     executive = pacexec.Executive(world, robot, planner, "parallel", call_timeout=2.0)

@@ -19,7 +19,7 @@ the server, which stops its robot whenever its client goes away, leaves the robo
 Run it::
 
     python examples/tcp_robot.py                 # a mission over TCP (exit 0)
-    python examples/tcp_robot.py --drop-after 8  # the server drops the link (exit 1)
+    python examples/tcp_robot.py --drop-after 9  # the server drops the link (exit 1)
 """
 
 from __future__ import annotations
@@ -38,8 +38,11 @@ import numpy as np
 
 import pacexec
 
-#: A fast world (the default one, twenty times smaller and four times faster): about a second.
+#: A fast world (the default one, twenty times smaller and four times faster): under a second.
+#: Like scenarios/default.yaml, the robot starts halfway to x*, where looking pays: from further
+#: back it would take the hallway at once, without looking (docs/model.md section 10).
 WORLD = pacexec.World(
+    x0=0.5,
     x_star=1.0,
     x_gate=1.05,
     l_after=0.5,
@@ -327,7 +330,7 @@ async def mission(drop_after: int | None) -> int:
         result = await executive.run()
     print(f"outcome {result.outcome}" + (f": {result.cause}" if result.cause else ""))
     print(
-        f"route {result.route}, {result.mission_time:.2f} s, {result.cycles} planning cycles, "
+        f"route {result.route}, {result.mission_time:.2f} s, {result.cycles} planning cycle(s), "
         f"{len(result.observations)} observation(s)"
     )
     return 0 if result.outcome == "normal" else 1

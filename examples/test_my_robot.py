@@ -59,8 +59,8 @@ class TestPatience:
 
         result = await pacexec.Executive(WORLD, robot(), planner, STRATEGY).run()
 
-        # An hour of planning, then 0.5 s to x*, 0.05 s observing, 0.275 s through the gate.
-        assert loop.time() == result.mission_time == pytest.approx(3600.825)
+        # An hour of planning, then 0.25 s to x*, 0.05 s observing, 0.275 s through the gate.
+        assert loop.time() == result.mission_time == pytest.approx(3600.575)
 
 
 class TestApplication:
@@ -72,18 +72,18 @@ class TestApplication:
 
         assert (report.result.outcome, report.result.route) == ("normal", "gate")
         assert asyncio.all_tasks() == {asyncio.current_task()}
-        assert report.samples[0] == (0.0, 0.0)
+        assert report.samples[0] == (0.0, WORLD.x0)
         assert report.samples[-1][1] == pytest.approx(report.result.position, abs=0.1)
 
     @pytest.mark.virtual_clock
     async def test_the_watchdog_cancels_an_overrunning_mission_and_the_robot_stops(self) -> None:
-        report = await application(budget=0.7, period=0.05)
+        report = await application(budget=0.5, period=0.05)
 
         assert report.result.outcome == "cancelled"
-        assert report.result.cause == "watchdog: the mission overran its budget of 0.7 s"
+        assert report.result.cause == "watchdog: the mission overran its budget of 0.5 s"
         assert [e["event"] for e in report.events[-2:]] == ["stop", "end"]
         assert report.events[-2]["reason"] == "cancelled"
-        assert report.result.mission_time == 0.7
+        assert report.result.mission_time == 0.5
 
     def test_it_runs_the_same_way_every_time(self, virtual_loop: pacexec.VirtualEventLoop) -> None:
         first = virtual_loop.run_until_complete(application(budget=10.0, period=0.05))

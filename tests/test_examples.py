@@ -47,9 +47,9 @@ class TestSkeletonRobot:
 
         assert (proc.returncode, proc.stderr) == (0, "")
         assert proc.stdout.splitlines() == [
-            "mission normal: route gate in 11.80 s (motion 7.70, observation 2.00, idle 2.10, "
+            "mission normal: route gate in 8.80 s (motion 4.70, observation 2.00, idle 2.10, "
             "waiting 0.00) on the virtual clock",
-            "  looked from x=2.12 m: 0.903 m, passable",
+            "  looked from x=2.05 m: 0.904 m, passable",
         ]
 
 
@@ -100,11 +100,11 @@ class TestTcpRobot:
         assert lines[-1].startswith("route gate, ")
 
     def test_a_dropped_connection_is_a_fault_and_the_server_stops_the_robot(self) -> None:
-        proc = run_example("examples/tcp_robot.py", "--drop-after", "8")
+        proc = run_example("examples/tcp_robot.py", "--drop-after", "9")
         lines = proc.stdout.splitlines()
 
         assert (proc.returncode, proc.stderr) == (1, "")
-        assert "server: dropping the connection at request 9" in lines
+        assert "server: dropping the connection at request 10" in lines
         assert any(line.startswith("server: client gone, robot stopped at x=") for line in lines)
         assert [line.split()[2] for line in lines if line.startswith("  ")][-2:] == [
             "stop-failed",
@@ -128,25 +128,25 @@ class TestRobotApp:
         assert lines[0] == "mission: normal"
         # On the wall clock the instants jitter by milliseconds; the decisions do not.
         assert re.fullmatch(
-            rf"  {clock} clock, 0\.8\d s, route gate, 3 cycles \(1, 1, 2-b\)",
+            rf"  {clock} clock, 0\.6\d s, route gate, 1 cycle \(2-b\)",
             lines[1],
         )
         assert lines[2].startswith("telemetry: ")
-        assert lines[3] == "trace: 14 events, the last two: arrival, end"
+        assert lines[3] == "trace: 11 events, the last two: arrival, end"
 
     def test_on_the_virtual_clock_the_output_is_the_same_every_run(self) -> None:
         first = run_example("examples/robot_app.py").stdout
         second = run_example("examples/robot_app.py").stdout
 
         assert first == second
-        assert "telemetry: 18 samples, x from 0.00 to 1.50 m" in first
+        assert "telemetry: 13 samples, x from 0.50 to 1.50 m" in first
 
     def test_the_watchdog_cancels_an_overrunning_mission(self) -> None:
-        proc = run_example("examples/robot_app.py", "--budget", "0.7")
+        proc = run_example("examples/robot_app.py", "--budget", "0.5")
 
         assert (proc.returncode, proc.stderr) == (2, "")
         assert proc.stdout.splitlines()[0] == (
-            "mission: cancelled (watchdog: the mission overran its budget of 0.7 s)"
+            "mission: cancelled (watchdog: the mission overran its budget of 0.5 s)"
         )
         assert proc.stdout.splitlines()[-1].endswith("the last two: stop (reason cancelled), end")
 

@@ -47,6 +47,7 @@ SUMMARY_KEYS = {
     "episodes",
     "observations",
     "route",
+    "route_reason",
 }
 
 

@@ -58,19 +58,24 @@ class TestSummary:
 
         assert status == 0
         assert lines[4] == (
-            "  mission    41.40 s = motion 31.00 + observation 2.00 + idle 8.40 + waiting 0.00"
+            "  mission    31.90 s = motion 21.00 + observation 2.00 + idle 8.40 + waiting 0.50"
         )
+        # The late second command is the drive through the gate, sent where the robot stands
+        # after its look: it waits for it.
         assert lines[6] == (
-            "  faults     3 injected (move_to #2 delay; observe #1, #2 raise) cost +0.00 s: "
-            "motion +0.00, observation +0.00, idle +0.00, waiting +0.00 (41.40 s without them)"
+            "  faults     3 injected (observe #1, #2 raise; move_to #2 delay) cost +0.50 s: "
+            "motion +0.00, observation +0.00, idle +0.00, waiting +0.50 (31.40 s without them)"
         )
 
     def test_faults_that_cost_time_show_where(
         self, capsys: pytest.CaptureFixture[str], tmp_path: Path
     ) -> None:
         scenario = tmp_path / "hang.yaml"
+        # The paper's forced look (detour_now false): in the default world from x0 = 0 the robot
+        # would take the hallway at once and never call observe().
         scenario.write_text(
-            "true_width: 0.9\nexecutive: {call_timeout: 5.0}\nfaults:\n  rules:\n"
+            "world: {detour_now: false}\ntrue_width: 0.9\nexecutive: {call_timeout: 5.0}\n"
+            "faults:\n  rules:\n"
             "    - {call: observe, nth: 1, effect: hang}\n"
             "    - {call: move_to, nth: 1, effect: delay, delay: 1.5}\n"
         )
@@ -112,17 +117,17 @@ class TestVerbose:
 
         assert status == 0
         assert out.startswith(f"{TINY}: strategy parallel")  # stdout is the summary alone
-        assert lines[0] == "[   0.00 s] x=  0.00  mission: strategy parallel, virtual clock"
+        assert lines[0] == "[   0.00 s] x=  0.50  mission: strategy parallel, virtual clock"
         assert lines[2] == (
-            "[   0.05 s] x=  0.00  cycle 0: FSS 0.7-0.8 (3 points), p* 0.75, C_FP* 3.57, "
-            "min C_new 3.54; case 1 -> head for 0.70"
+            "[   0.05 s] x=  0.50  cycle 0: FSS 0.5-0.8 (13 points), p* 0.65, C_FP* 2.74, "
+            "min C_new 2.71; case 2-b -> commit"
         )
-        assert "[   0.38 s] x=  0.33  commit (case 2-b): observe at 0.75" in lines
+        assert "[   0.05 s] x=  0.50  commit (case 2-b): observe at 0.75" in lines
         observed = (
-            "[   0.90 s] x=  0.75  observation: z=0.950 m -> passable (mu 0.924, sigma 0.060)"
+            "[   0.40 s] x=  0.75  observation: z=0.950 m -> passable (mu 0.924, sigma 0.060)"
         )
         assert observed in lines
-        assert lines[-1] == "[   1.70 s]           end: normal, route gate, mission 1.70 s"
+        assert lines[-1] == "[   1.20 s]           end: normal, route gate, mission 1.20 s"
 
     def test_on_the_wall_clock_each_line_comes_as_it_happens(self) -> None:
         """The lines reach a pipe one by one while the mission runs (about 2 s of real time)."""

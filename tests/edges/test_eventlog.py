@@ -12,7 +12,9 @@ from pacexec._edges.eventlog import LoggingSink, Tee, describe
 
 
 def mission(trace: pacexec.EventSink | None) -> pacexec.MissionResult:
-    world = pacexec.World()
+    # As scenarios/default.yaml, 5 m before x*: the robot looks and goes through the gate (from
+    # x0 = 0 it would take the hallway at once).
+    world = pacexec.World(x0=5.0)
 
     async def main() -> pacexec.MissionResult:
         robot = pacexec.SimulatedRobot(world, true_width=0.9, rng=np.random.default_rng(0))

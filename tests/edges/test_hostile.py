@@ -444,7 +444,7 @@ class TestTheTcpExample:
              "b'garbage\\n'"},
             {"id": None, "error": "not a JSON object: b'[1]\\n'"},
             {"id": 1, "error": "ValueError: expected a finite number as 'target', got nan"},
-            {"id": 2, "x": 0.0},
+            {"id": 2, "x": TCP.WORLD.x0},  # not moved: where it starts
         ]  # fmt: skip
         assert loop_errors == []
         assert "server: rejected a request: not a JSON object: b'[1]\\n'" in capsys.readouterr().out

@@ -203,7 +203,7 @@ class TestTheTcpExampleAgainstAHostilePeer:
         replies = asyncio.run(session())
         assert replies[0]["id"] is None
         assert replies[0]["error"].startswith("not JSON (nested too deeply)")
-        assert replies[1] == {"id": 2, "x": 0.0}
+        assert replies[1] == {"id": 2, "x": TCP.WORLD.x0}  # not moved: where it starts
 
     def test_a_reply_with_id_true_answers_no_request(self) -> None:
         def true_id(_request: dict[str, Any]) -> bytes:
