@@ -117,17 +117,17 @@ class TestVerbose:
 
         assert status == 0
         assert out.startswith(f"{TINY}: strategy parallel")  # stdout is the summary alone
-        assert lines[0] == "[   0.00 s] x=  0.50  mission: strategy parallel, virtual clock"
+        assert lines[0] == "[   0.00 s] x=  0.00  mission: strategy parallel, virtual clock"
         assert lines[2] == (
-            "[   0.05 s] x=  0.50  cycle 0: FSS 0.5-0.8 (13 points), p* 0.65, C_FP* 2.74, "
-            "min C_new 2.71; case 2-b -> commit"
+            "[   0.05 s] x=  0.00  cycle 0: FSS 0.7-0.8 (3 points), p* 0.75, C_FP* 3.57, "
+            "min C_new 3.54; case 1 -> head for 0.70"
         )
-        assert "[   0.05 s] x=  0.50  commit (case 2-b): observe at 0.75" in lines
+        assert "[   0.38 s] x=  0.33  commit (case 2-b): observe at 0.75" in lines
         observed = (
-            "[   0.40 s] x=  0.75  observation: z=0.950 m -> passable (mu 0.924, sigma 0.060)"
+            "[   0.90 s] x=  0.75  observation: z=0.950 m -> passable (mu 0.924, sigma 0.060)"
         )
         assert observed in lines
-        assert lines[-1] == "[   1.20 s]           end: normal, route gate, mission 1.20 s"
+        assert lines[-1] == "[   1.70 s]           end: normal, route gate, mission 1.70 s"
 
     def test_on_the_wall_clock_each_line_comes_as_it_happens(self) -> None:
         """The lines reach a pipe one by one while the mission runs (about 2 s of real time)."""
