@@ -99,8 +99,18 @@ class TestCandidates:
         assert forest.c_temp[-1] == pytest.approx(float(feasible_cost(w, 2.0, p)), rel=1e-14)
         assert forest.f_root == forest.c_temp[-1]
 
+    def test_with_the_hallway_an_open_node_costs_no_more_than_without(self) -> None:
+        # each bin goes on to x* or takes the hallway, whichever is cheaper (model section 10)
+        settings = PlannerSettings(n_bins=8)
+        allowed, forced = World(p_passable=0.4), World(p_passable=0.4, detour_now=False)
+        with_it = PlanForest(allowed, 0.0, allowed.prior, settings=settings)
+        without = PlanForest(forced, 0.0, forced.prior, settings=settings)
+        assert np.all(with_it.c_temp <= without.c_temp + 1e-12)
+        assert np.any(with_it.c_temp < without.c_temp - 1e-6)
+        assert with_it.c_temp[-1] == without.c_temp[-1]  # x*'s plan: one exact look
+
     def test_an_open_nodes_f_is_the_weighted_sum_of_its_bins_feasible_plans(self) -> None:
-        w = World(p_passable=0.4)
+        w = World(p_passable=0.4, detour_now=False)  # F is linear in p without the hallway
         forest = PlanForest(w, 0.0, w.prior, settings=PlannerSettings(n_bins=8))
         _, reach, dc_ub, _, p_bar = forest.frontier()
         oc = outcomes(w, w.prior.mu, w.prior.sigma, forest.cand_x[:-1])

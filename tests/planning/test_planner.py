@@ -227,7 +227,8 @@ class TestRobotMoved:
         assert not states[2.5].in_fss
 
     def test_costs_keep_counting_from_the_origin(self) -> None:
-        world = World(p_passable=0.4)
+        # the candidates' costs; the hallway's, from where the robot stands, rises as it moves
+        world = World(p_passable=0.4, detour_now=False)
         still, _, _ = reports_of(AnytimePlanner(world, GENEROUS))
         moved, _, _ = reports_of(AnytimePlanner(world, GENEROUS), moves=[1.0])
         assert moved[0] == still[0]

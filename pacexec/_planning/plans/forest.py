@@ -136,7 +136,7 @@ from .kernel import (
     Tables,
     dc_upper_bound,
     expansion_evaluations,
-    open_feasible,
+    node_feasible,
     safe_ratio,
     split_bins,
 )
@@ -251,7 +251,6 @@ class PlanForest:
         #: Times each candidate has been expanded.
         self.depth: IntArray = np.zeros(n_cand, dtype=np.intp)
         self._archive = archive
-
         # the root's feasible plan, and every candidate's first observation
         p_root = float(prob_passable(world, belief.mu, belief.sigma))
         #: F of the root: move to x*, observe exactly, act [s from origin].
@@ -271,10 +270,7 @@ class PlanForest:
         phi = ndtr(split.y_bar)
         spb = np.sum(split.mass * phi, axis=1)
         p_bar = safe_ratio(spb, split.p_unknown)
-        if t.hallway:  # each bin state may take the hallway instead of going on to x*
-            f_node, _ = open_feasible(t, noisy, split.mass, phi, split.p_unknown)
-        else:
-            f_node = t.child_base[noisy] + p_bar * t.dpd
+        f_node = node_feasible(t, noisy, split.mass, phi, split.p_unknown, p_bar=p_bar)
         c_temp = np.empty(n_cand)
         look = look_cost(world, self.origin, t.x[noisy], split.p_pass, split.p_imp)
         c_temp[:-1] = look + split.p_unknown * f_node

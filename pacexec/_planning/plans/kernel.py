@@ -27,6 +27,7 @@ __all__ = [
     "dc_upper_bound",
     "evaluate",
     "expansion_evaluations",
+    "node_feasible",
     "observe_from",
     "open_feasible",
     "safe_ratio",
@@ -248,6 +249,22 @@ def open_feasible(
     reach = p_unknown > 0.0
     f = np.where(reach, f_sum / np.where(reach, p_unknown, 1.0), f_bins.mean(axis=1))
     return np.asarray(f, dtype=np.float64), np.asarray(f_sum, dtype=np.float64)
+
+
+def node_feasible(
+    t: Tables,
+    xi: IntArray,
+    mass: FloatArray,
+    phi: FloatArray,
+    p_unknown: FloatArray,
+    *,
+    p_bar: FloatArray,
+) -> FloatArray:
+    """F of open nodes at grid indices ``xi``: through their bins with the hallway in them
+    (:func:`open_feasible`) where the world allows it, else F(x, p_bar) (linear in p)."""
+    if t.hallway:
+        return open_feasible(t, xi, mass, phi, p_unknown)[0]
+    return np.asarray(t.child_base[xi] + p_bar * t.dpd, dtype=np.float64)
 
 
 def dc_upper_bound(t: Tables, xi: IntArray, f: FloatArray, p_bar: FloatArray) -> FloatArray:
