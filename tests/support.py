@@ -11,6 +11,12 @@ import pytest
 from pacexec import CycleReport, MissionResult, SimulatedRobot, World
 from pacexec.testing import ScriptedPlanner, cycle_report
 
+one_core_each = pytest.mark.xdist_group("one-core-each")
+"""Run on one pytest-xdist worker, one after another: a test that times the wall clock, or one
+that starts a pool of processes (its own cores' worth of work). So no timing shares the machine
+with a pool started by the suite itself, and no two pools run at once; the other worker still
+runs the rest (``--dist loadgroup``)."""
+
 WORLD = World()
 """The default world (v_max 0.5 m/s, t_obs 2 s, x* 10, gate 10.5, l_after 5, l_detour 30)."""
 

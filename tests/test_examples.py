@@ -10,6 +10,8 @@ from pathlib import Path
 
 import pytest
 
+from tests.support import one_core_each
+
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = ROOT / "examples"
 
@@ -82,6 +84,7 @@ class TestFitVision:
         assert (tmp_path / "v.csv").read_bytes() == (EXAMPLES / "vision_errors.csv").read_bytes()
 
 
+@one_core_each
 class TestTcpRobot:
     """A user's robot class over a real TCP connection, on the wall clock."""
 
@@ -119,6 +122,7 @@ class TestTcpRobot:
 class TestRobotApp:
     """A mission next to telemetry and a watchdog, on either clock."""
 
+    @one_core_each
     @pytest.mark.parametrize("clock", ["virtual", "wall"])
     def test_the_mission_finishes_on_either_clock(self, clock: str) -> None:
         proc = run_example("examples/robot_app.py", "--clock", clock)
@@ -126,11 +130,16 @@ class TestRobotApp:
 
         assert (proc.returncode, proc.stderr) == (0, "")
         assert lines[0] == "mission: normal"
-        # On the wall clock the instants jitter by milliseconds; the decisions do not.
-        assert re.fullmatch(
-            rf"  {clock} clock, 0\.8\d s, route gate, 3 cycles \(1, 1, 2-b\)",
-            lines[1],
+        # On the wall clock the instants jitter; the decisions do not.
+        summary = re.fullmatch(
+            rf"  {clock} clock, (\d+\.\d\d) s, route gate, 3 cycles \(1, 1, 2-b\)", lines[1]
         )
+        assert summary is not None, lines[1]
+        # 0.8x s on the virtual clock. On the wall clock the planner's cycles may overrun their
+        # modelled cost on a busy machine (the virtual 0.88 s left 0.01 s to spare, so the old
+        # 0.8x failed under load): up to 0.25 s later, the slack of test_mission's wall test.
+        late = 0.0 if clock == "virtual" else 0.25
+        assert 0.8 <= float(summary.group(1)) < 0.9 + late
         assert lines[2].startswith("telemetry: ")
         assert lines[3] == "trace: 14 events, the last two: arrival, end"
 
@@ -155,8 +164,9 @@ class TestUserTests:
     """A user's pytest tests of their own code on the virtual clock pass."""
 
     def test_they_pass(self) -> None:
+        # -n 0: in one process, as a user's own run (the repository's addopts spread the suite).
         proc = run_example(
-            "-m", "pytest", "examples/test_my_robot.py", "-q", "-p", "no:cacheprovider"
+            "-m", "pytest", "examples/test_my_robot.py", "-q", "-p", "no:cacheprovider", "-n", "0"
         )
 
         assert proc.returncode == 0, proc.stdout + proc.stderr

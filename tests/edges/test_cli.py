@@ -21,7 +21,7 @@ from pacexec._executive import STRATEGIES
 from pacexec._model import World
 from pacexec._planning import Planner
 from pacexec.testing import ScriptedPlanner
-from tests.support import decisions, report
+from tests.support import decisions, one_core_each, report
 
 ROOT = Path(__file__).resolve().parents[2]
 DEFAULT = str(ROOT / "scenarios" / "default.yaml")
@@ -249,6 +249,7 @@ class TestExitStatus:
         assert err.endswith("pacexec: internal error (the traceback above)\n")
 
     @pytest.mark.skipif(sys.platform == "win32", reason="POSIX signals")
+    @one_core_each
     def test_ctrl_c_exits_130_with_a_summary_so_far(self, tmp_path: Path) -> None:
         trace = tmp_path / "t.jsonl"
         proc = subprocess.Popen(
@@ -329,6 +330,7 @@ class TestSubcommands:
         assert json.loads(proc.stdout)["title"] == "Scenario"
 
 
+@one_core_each
 class TestWallClock:
     """`--clock wall` makes the virtual clock's decisions, in the same order."""
 

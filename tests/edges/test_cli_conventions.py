@@ -10,6 +10,7 @@ from pathlib import Path
 import pytest
 
 from tests.edges.test_cli import ROOT, TINY, cli
+from tests.support import one_core_each
 
 FAULTS = str(ROOT / "scenarios" / "faults.yaml")
 
@@ -124,6 +125,7 @@ class TestVerbose:
         assert observed in lines
         assert lines[-1] == "[   1.70 s]           end: normal, route gate, mission 1.70 s"
 
+    @one_core_each
     def test_on_the_wall_clock_each_line_comes_as_it_happens(self) -> None:
         """The lines reach a pipe one by one while the mission runs (about 2 s of real time)."""
         proc = subprocess.Popen(

@@ -24,6 +24,7 @@ import pytest
 from pacexec import ScenarioError, parse_scenario
 from pacexec._edges.cli import main
 from pacexec._edges.outputs import AtomicOutput
+from tests.support import one_core_each
 
 ROOT = Path(__file__).resolve().parents[2]
 TINY = ROOT / "scenarios" / "tiny.yaml"
@@ -315,6 +316,7 @@ def _alive(pid: int) -> bool:
 
 
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
+@one_core_each
 class TestOrphanedWorkers:
     """12: after kill -9 of a sweep, its pool workers and the resource tracker exit."""
 

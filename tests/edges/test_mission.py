@@ -3,9 +3,10 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import ClassVar
 
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from pacexec._clock import run
@@ -15,7 +16,7 @@ from pacexec._edges.trace import MemorySink, Trace
 from pacexec._model import World
 from pacexec._planning import AnytimePlanner, Planner, PlannerSettings
 from pacexec.testing import ScriptedPlanner
-from tests.support import Flight, check_invariants, decisions, report
+from tests.support import Flight, check_invariants, decisions, one_core_each, report
 
 
 class TestPlannerFactory:
@@ -75,22 +76,44 @@ def fly_mission(scenario: Scenario, strategy: str, clock: str = "virtual") -> Fl
 class TestRealPlanner:
     """The executive with pacexec's anytime planner."""
 
-    @settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-    @given(
-        p=st.floats(0.05, 0.95),
-        tau=st.sampled_from([0.0, 0.005, 0.05, 0.2]),
-        v_max=st.sampled_from([0.25, 0.5, 2.0]),
-        seed=st.integers(0, 2**31),
-        strategy=st.sampled_from(["parallel", "sequential", "oracle"]),
-    )
-    def test_every_invariant_holds_over_scenarios_and_seeds(
-        self, p: float, tau: float, v_max: float, seed: int, strategy: str
-    ) -> None:
-        world = World(p_passable=p, v_max=v_max)
-        scenario = Scenario(world=world, planner=PlannerSettings(tau=tau), seed=seed)
-        flight = fly_mission(scenario, strategy)
+    # One test a strategy, so that parallel workers share them out. Together they reach every
+    # branch of pacexec that the 100 examples drawn over the three strategies reached before
+    # (measured with coverage --branch), with fewer missions of the oracle: it plans in no
+    # time whatever tau is, so each of its missions refines to exhaustion (about 1 s at the
+    # two slower speeds, against some 0.05 s for most missions of the others), and it takes
+    # fewer of the executive's branches (it commits at once or when exhausted). The explicit
+    # examples are the rare branch no draw is sure to meet: an episode opening next to the
+    # gate with an empty FSS (no p*, min C_new infinite) and committing at once.
+    EXAMPLES: ClassVar[dict[str, int]] = {"parallel": 25, "sequential": 25, "oracle": 10}
+    EMPTY_FSS: ClassVar[dict[str, tuple[float, float, float, int]]] = {
+        "parallel": (0.8654301183082771, 0.005, 2.0, 1890757087),
+        "sequential": (0.5052996349112613, 0.05, 2.0, 1250760152),
+    }
 
-        check_invariants(flight, world, strategy)
+    @pytest.mark.parametrize("strategy", ["parallel", "sequential", "oracle"])
+    def test_every_invariant_holds_over_scenarios_and_seeds(self, strategy: str) -> None:
+        def mission(p: float, tau: float, v_max: float, seed: int) -> None:
+            world = World(p_passable=p, v_max=v_max)
+            scenario = Scenario(world=world, planner=PlannerSettings(tau=tau), seed=seed)
+            flight = fly_mission(scenario, strategy)
+
+            check_invariants(flight, world, strategy)
+
+        if strategy in self.EMPTY_FSS:
+            mission = example(*self.EMPTY_FSS[strategy])(mission)
+        check = settings(
+            max_examples=self.EXAMPLES[strategy],
+            deadline=None,
+            suppress_health_check=[HealthCheck.too_slow],
+        )(
+            given(
+                p=st.floats(0.05, 0.95),
+                tau=st.sampled_from([0.0, 0.005, 0.05, 0.2]),
+                v_max=st.sampled_from([0.25, 0.5, 2.0]),
+                seed=st.integers(0, 2**31),
+            )(mission)
+        )
+        check()
 
     def test_the_same_inputs_give_the_same_trace(self) -> None:
         a = fly_mission(Scenario(seed=11), "parallel")
@@ -106,6 +129,7 @@ class TestRealPlanner:
         assert set(cases) <= {"commit-at-once", "exhausted"}
 
 
+@one_core_each
 class TestWallClock:
     """On the wall clock the same scenario makes the same decisions in the same order."""
 

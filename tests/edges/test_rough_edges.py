@@ -20,6 +20,7 @@ import pytest
 
 from pacexec._edges.cli import main
 from tests.edges.test_hostile import TCP, _with_fake_server
+from tests.support import one_core_each
 
 ROOT = Path(__file__).resolve().parents[2]
 TINY = ROOT / "scenarios" / "tiny.yaml"
@@ -62,6 +63,7 @@ def _alive(pid: int) -> bool:
 
 
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
+@one_core_each
 class TestTwoCtrlCsDuringAPoolSweep:
     """Two SIGINTs 50 ms apart to the process group (a terminal's) end a pool sweep at once."""
 

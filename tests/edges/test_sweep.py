@@ -24,6 +24,7 @@ from pacexec._edges.sweep import (
     MissionRow,
     Progress,
     ResultStore,
+    SweepRun,
     SweepSpec,
     SweepTask,
     TaskResult,
@@ -39,6 +40,7 @@ from pacexec._edges.sweep import (
 )
 from pacexec._errors import ScenarioError
 from pacexec._model.world import vision_sigma
+from tests.support import one_core_each
 
 ROOT = Path(__file__).resolve().parents[2]
 DEFAULT = ROOT / "scenarios" / "default.yaml"
@@ -259,12 +261,18 @@ def local_cluster(distributed: Any) -> Any:
     )
 
 
+@pytest.fixture(scope="module")
+def inline_sweep() -> SweepRun:
+    """The inline sweep of ``small_spec(samples=3)``: the reference of every runner's."""
+    return run_sweep(small_spec(samples=3), runner=run_inline, optimal=FAKE_OPTIMAL)
+
+
+@one_core_each
 class TestRunners:
     """A process pool and a Dask cluster give the inline results, bit for bit."""
 
-    def test_a_process_pool_of_two_gives_the_inline_results(self) -> None:
-        spec = small_spec(samples=3)
-        inline = run_sweep(spec, runner=run_inline, optimal=FAKE_OPTIMAL)
+    def test_a_process_pool_of_two_gives_the_inline_results(self, inline_sweep: SweepRun) -> None:
+        spec, inline = small_spec(samples=3), inline_sweep
 
         pooled = run_sweep(spec, runner=process_pool_runner(2, batch=2), optimal=FAKE_OPTIMAL)
 
@@ -272,11 +280,10 @@ class TestRunners:
         assert pooled.points == inline.points
 
     def test_a_dask_cluster_gives_the_local_results_through_client_and_address(
-        self, capsys: pytest.CaptureFixture[str]
+        self, capsys: pytest.CaptureFixture[str], inline_sweep: SweepRun
     ) -> None:
         distributed = pytest.importorskip("distributed")
-        spec = small_spec(samples=3)
-        inline = run_sweep(spec, runner=run_inline, optimal=FAKE_OPTIMAL)
+        spec, inline = small_spec(samples=3), inline_sweep
         # In-process workers (threads): a cluster up in about 2 s, no warnings to filter.
         cluster = local_cluster(distributed)
         with cluster, distributed.Client(cluster) as client:

@@ -18,6 +18,7 @@ from pacexec._planning.learning.learn import (
     learn_main,
     solve_scenario,
 )
+from tests.support import one_core_each
 
 #: An even smaller grid than QUICK_GRID, for the multi-process determinism check.
 TINY = replace(QUICK_GRID, p_passable=(0.25, 0.6), nodes_per_scenario=200)
@@ -63,6 +64,7 @@ class TestLearn:
         pred = KnnPredictor(back).predict(back.dc_ub[:50], back.sigma2[:50], back.p[:50])
         assert np.all((pred >= 0.0) & (pred <= back.dc_ub[:50]))
 
+    @one_core_each
     def test_the_nodes_do_not_depend_on_the_number_of_workers(self) -> None:
         one = collect(TINY, workers=1)
         two = collect(TINY, workers=2)

@@ -13,6 +13,7 @@ from pacexec._clock import run
 from pacexec._errors import ObservationError
 from pacexec._model import World, detour_destination, gate_destination
 from pacexec._robot import Robot, SimulatedRobot
+from tests.support import one_core_each
 
 WORLD = World()
 T = TypeVar("T")
@@ -194,6 +195,7 @@ class TestObserve:
 class TestWallClock:
     """The same robot runs on the wall clock."""
 
+    @one_core_each
     def test_it_moves_in_real_time(self) -> None:
         async def main() -> tuple[float, float]:
             r = robot()
