@@ -76,6 +76,7 @@ def table(label: str, results: dict[float, OptimalResult], margin: float) -> Non
     print("|---|---|---|---|---|---|---|")
     for p, r in results.items():
         first = "hallway" if r.hallway_first else f"look at {r.first_observation:g} m"
+        assert r.forced_look_cost is not None  # solve() asks for it
         print(
             f"| {p:g} | {r.hallway_cost:.3f} | {r.forced_look_cost:.3f} | {r.optimal_cost:.3f} "
             f"| {first} | {r.forced_look_cost / r.optimal_cost:.4f} "

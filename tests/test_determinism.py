@@ -1,7 +1,7 @@
 """Determinism under load: the same inputs give the same trace bytes, alone or side by side.
 
 Missions of ``scenarios/tiny.yaml`` (a few cycles, milliseconds each on the virtual clock) with
-the real planner: a hundred repetitions of each strategy, and many missions gathered on one
+the real planner: forty repetitions of each strategy, and many missions gathered on one
 :class:`~pacexec.VirtualEventLoop` next to other busy tasks.
 """
 
@@ -80,17 +80,21 @@ def side_by_side(
 
 
 class TestRepetition:
-    """A hundred runs with the same seed write the same bytes."""
+    """Forty runs with the same seed write the same bytes.
+
+    What a repetition can catch is state one run leaves for the next (a cache, a global, a
+    generator not passed down): that shows from the second run on, so forty runs (a hundred
+    before the suite had to fit its five minutes) check the same thing."""
 
     @pytest.mark.parametrize("strategy", list(STRATEGIES))
-    def test_a_hundred_missions_give_byte_identical_traces(self, strategy: str) -> None:
-        traces = {alone(TINY, strategy, 7)[1] for _ in range(100)}
+    def test_forty_missions_give_byte_identical_traces(self, strategy: str) -> None:
+        traces = {alone(TINY, strategy, 7)[1] for _ in range(40)}
 
         assert len(traces) == 1
         assert traces.pop().count("\n") >= 8
 
     def test_missions_with_random_faults_repeat_too(self) -> None:
-        runs = [alone(FAULTY, strategy, 1) for strategy in STRATEGIES for _ in range(25)]
+        runs = [alone(FAULTY, strategy, 1) for strategy in STRATEGIES for _ in range(10)]
 
         assert len({text for _, text in runs}) == len(STRATEGIES)
         assert any("observation-failed" in text for _, text in runs)

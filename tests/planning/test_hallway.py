@@ -73,7 +73,8 @@ class TestThePlanner:
 
     def test_the_forced_look_never_reports_it(self) -> None:
         world = World(p_passable=0.1, detour_now=False)
-        reports, ep = run_to_exhaustion(AnytimePlanner(world, settings=FREE), 0.0, world.prior)
+        coarse = PlannerSettings(timing="none", n_grid=11)  # the 21-point exhaustion: 4 s
+        reports, ep = run_to_exhaustion(AnytimePlanner(world, settings=coarse), 0.0, world.prior)
         assert not any(r.fp_star_hallway for r in reports)
         assert isinstance(ep.incumbent().root, PlanObservation)
 
@@ -97,7 +98,9 @@ class TestThePlanner:
     def test_exhausted_it_comes_within_half_a_percent_of_the_optimum(self, p: float) -> None:
         world = World(p_passable=p, x0=5.0)  # scenarios/default.yaml's world
         reports, _ = run_to_exhaustion(AnytimePlanner(world, settings=FREE), 5.0, world.prior)
-        optimum = optimal_plan(world, settings=FREE, estimate_error=False).optimal_cost
+        optimum = optimal_plan(
+            world, settings=FREE, estimate_error=False, forced_look=False
+        ).optimal_cost
         assert reports[-1].c_fp_star <= optimum * 1.005
         assert reports[-1].c_fp_star >= optimum * (1.0 - 1e-4)
 

@@ -601,6 +601,7 @@ class TestTheHallwayWithoutLooking:
         result = optimal_plan(make_world(p_passable=0.6, detour_now=True), estimate_error=False)
         assert not result.hallway_first
         assert result.optimal_cost == result.looking_cost
+        assert result.forced_look_cost is not None
         assert result.optimal_cost < min(result.hallway_cost, result.forced_look_cost) - 0.05
         assert result.forced_look_cost == FORCED_LOOK_BEFORE[0.6][0]
 
@@ -624,6 +625,7 @@ class TestTheHallwayWithoutLooking:
         result = optimal_plan(world)
         assert result.hallway_first is False
         assert result.optimal_cost == result.looking_cost < result.hallway_cost
+        assert result.forced_look_cost is not None
         assert result.optimal_cost <= result.forced_look_cost
         assert solve_optimal(world).first_index() == result.first_index >= 0
 
@@ -682,6 +684,7 @@ class TestTheHallwayWithoutLooking:
         assert result.optimal_cost == pytest.approx(expected, rel=1e-4)
         # The hallway after unknown outcomes is worth over 5 % here (the forced look's oracle).
         assert oracle_cost(world, grid, n_panels=6, n_points=6, max_looks=2) > 1.05 * expected
+        assert result.forced_look_cost is not None
         assert result.forced_look_cost > 1.05 * expected
 
     def test_the_summary_reports_the_hallway_the_forced_look_and_the_switch(self) -> None:

@@ -59,14 +59,17 @@ class SweepPoint:
 
 
 def optimal_costs(scenario: Scenario, p_values: Iterable[float]) -> dict[float, float]:
-    """The optimal reference at each p on the scenario's candidate grid (0.1-0.3 s each; twice
-    that with ``detour_now``, which solves the forced look too), under the world's
-    ``detour_now`` (``with_p_passable`` keeps every other world field)."""
+    """The optimal reference at each p on the scenario's candidate grid (0.1-0.3 s each),
+    under the world's ``detour_now`` (``with_p_passable`` keeps every other world field); the
+    forced look is not solved beside it (a sweep divides by the optimum alone)."""
     from ..._planning.optimal import optimal_plan  # noqa: PLC0415
 
     return {
         p: optimal_plan(
-            scenario.with_p_passable(p).world, settings=scenario.planner, estimate_error=False
+            scenario.with_p_passable(p).world,
+            settings=scenario.planner,
+            estimate_error=False,
+            forced_look=False,
         ).optimal_cost
         for p in p_values
     }

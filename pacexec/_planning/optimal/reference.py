@@ -45,11 +45,11 @@ class OptimalResult:
     looking_cost: float
     """The least of ``candidate_costs``: the best plan that looks first [s] (the hallway
     still allowed after an unknown outcome with ``detour_now``)."""
-    forced_look_cost: float
+    forced_look_cost: float | None
     """The optimum with ``detour_now`` false [s]: every plan observes first and never takes
     the hallway without a decisive look (the paper's reference; ``optimal_cost`` itself when
     the world has the switch off). forced_look_cost / optimal_cost is what the hallway
-    action saves."""
+    action saves. None when not computed (``optimal_plan(..., forced_look=False)``)."""
     position: float
     """Robot position [m] from which the costs count."""
     belief: Belief
@@ -107,16 +107,18 @@ def optimal_plan(
     position: float | None = None,
     resolution: Resolution | None = None,
     estimate_error: bool = True,
+    forced_look: bool = True,
     reobserve: bool = True,
     settings: PlannerSettings | None = None,
 ) -> OptimalResult:
     """The optimal plan with zero planning time, from ``position`` (default x0) and ``belief``.
 
     ``belief`` defaults to the prior; ``settings`` gives the candidate grid (default
-    :class:`~pacexec.PlannerSettings`'s). The optimum follows ``world.detour_now``; with it on,
-    the programme is solved a second time with it off to fill ``forced_look_cost`` (double the
-    work). With ``estimate_error`` the programme is solved again at half the resolution
-    (about 1/8 of the work) to fill ``coarse_cost`` and ``error_estimate``.
+    :class:`~pacexec.PlannerSettings`'s). The optimum follows ``world.detour_now``; with it on
+    and ``forced_look``, the programme is solved a second time with it off to fill
+    ``forced_look_cost`` (double the work; None without ``forced_look``). With
+    ``estimate_error`` the programme is solved again at half the resolution (about 1/8 of the
+    work) to fill ``coarse_cost`` and ``error_estimate``.
     """
     root = world.prior if belief is None else belief
     origin = world.x0 if position is None else float(position)
@@ -127,8 +129,8 @@ def optimal_plan(
     looking = float(costs[best])
     hallway = float(detour_cost(world, origin))
     cost = policy.root_value(origin)
-    forced = looking
-    if world.detour_now:
+    forced: float | None = looking if not world.detour_now else None
+    if world.detour_now and forced_look:
         forced_world = world.model_copy(update={"detour_now": False})
         forced_policy = OptimalPolicy(
             forced_world, root, res, reobserve=reobserve, settings=settings
