@@ -96,15 +96,28 @@ _Loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _mapping
 # differs between the two are refused rather than read one way: a leading zero (017: octal 15
 # in 1.1, 17 in 1.2), base 60 (1:30: 90 in 1.1, a string in 1.2) and 0b1 (1 in 1.1, a string
 # in 1.2). 1.2's own forms read as 1.2 says: 0o17 (15), 0x1f, +.5, 1e-4 (an exponent without
-# a dot, a string in 1.1). Digit groups (1_000) stay numbers, as in 1.1. Booleans are 1.1's
-# (yes, no, on, off too): no field takes a boolean, so every one is refused as a wrong type.
+# a dot, a string in 1.1). Digit groups (1_000) stay numbers, as in 1.1. Booleans likewise:
+# true and false (any case 1.2 allows) are booleans; yes, no, on and off (booleans in 1.1,
+# strings in 1.2) are refused, so that `detour_now: no` cannot be read either way.
 _INT_TAG = "tag:yaml.org,2002:int"
 _FLOAT_TAG = "tag:yaml.org,2002:float"
+_BOOL_TAG = "tag:yaml.org,2002:bool"
 _AMBIGUOUS_TAG = "tag:pacexec,2026:ambiguous-number"
+_AMBIGUOUS_BOOL_TAG = "tag:pacexec,2026:ambiguous-boolean"
 _Loader.yaml_implicit_resolvers = {
-    first: [(tag, regexp) for tag, regexp in resolvers if tag not in (_INT_TAG, _FLOAT_TAG)]
+    first: [
+        (tag, regexp) for tag, regexp in resolvers if tag not in (_INT_TAG, _FLOAT_TAG, _BOOL_TAG)
+    ]
     for first, resolvers in yaml.SafeLoader.yaml_implicit_resolvers.items()
 }
+_Loader.add_implicit_resolver(
+    _BOOL_TAG, re.compile(r"^(?:true|True|TRUE|false|False|FALSE)$"), list("tTfF")
+)
+_Loader.add_implicit_resolver(
+    _AMBIGUOUS_BOOL_TAG,
+    re.compile(r"^(?:yes|Yes|YES|no|No|NO|on|On|ON|off|Off|OFF)$"),
+    list("yYnNoO"),
+)
 _NUMBER_START = list("-+0123456789.")
 _Loader.add_implicit_resolver(
     _AMBIGUOUS_TAG,
@@ -152,7 +165,18 @@ def _octal_int(loader: _Loader, node: yaml.ScalarNode) -> int:
     return int(loader.construct_yaml_int(node))
 
 
+def _ambiguous_boolean(loader: _Loader, node: yaml.ScalarNode) -> NoReturn:
+    value = loader.construct_scalar(node)
+    raise yaml.constructor.ConstructorError(
+        None, None,
+        f"{value!r} is a boolean in YAML 1.1 and a string in YAML 1.2, which scenarios follow; "
+        "write true or false, or quote a string",
+        node.start_mark,
+    )  # fmt: skip
+
+
 _Loader.add_constructor(_AMBIGUOUS_TAG, _ambiguous_number)
+_Loader.add_constructor(_AMBIGUOUS_BOOL_TAG, _ambiguous_boolean)
 _Loader.add_constructor(_INT_TAG, _octal_int)
 
 

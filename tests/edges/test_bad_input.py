@@ -67,8 +67,13 @@ CASES = [
     # wrong types
     pytest.param("world: {v_max: fast}\n", "world.v_max: Input should be a valid number, got "
                  "'fast'", id="string-for-a-speed"),
-    pytest.param("world: {v_max: yes}\n", "world.v_max: Input should be a valid number, got "
+    pytest.param("world: {v_max: true}\n", "world.v_max: Input should be a valid number, got "
                  "True", id="boolean-for-a-speed"),
+    pytest.param("world: {detour_now: no}\n", "line 1, column 21: 'no' is a boolean in YAML "
+                 "1.1 and a string in YAML 1.2, which scenarios follow; write true or false, or "
+                 "quote a string", id="yaml-1.1-boolean"),
+    pytest.param("world: {detour_now: 'no'}\n", "world.detour_now: Input should be a valid "
+                 "boolean, got 'no'", id="string-for-a-switch"),
     pytest.param("seed: '3'\n", "seed: Input should be a valid integer, got '3'",
                  id="string-for-a-seed"),
     pytest.param("seed: 2.5\n", "seed: Input should be a valid integer, got 2.5",
