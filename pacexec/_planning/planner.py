@@ -216,7 +216,11 @@ class AnytimeEpisode:
     @property
     def fp_star_hallway(self) -> bool:
         """Whether FP* is the hallway now (after cycle 0)."""
-        return self._forest is not None and self._incumbent == self._forest.n_candidates
+        return self._is_hallway(self._incumbent)
+
+    def _is_hallway(self, plan: int) -> bool:
+        """Whether index ``plan`` of :meth:`_plan_costs` is the hallway (after cycle 0)."""
+        return self._forest is not None and plan == self._forest.n_candidates
 
     def candidates(self) -> tuple[CandidateState, ...]:
         """Every candidate of the episode (dropped ones too), ascending in x; after cycle 0."""

@@ -293,7 +293,7 @@ class SlicedEpisode(AnytimeEpisode):
         kept_before = self._fss[:nearest] & self._evaluated[:nearest] & self._alive[:nearest]
         close = forest.cand_x[nearest] - self._position <= reach + POSITION_TOLERANCE
         inc = self._best_evaluated()
-        hallway = inc == forest.n_candidates  # FP* holds the robot: no nearest to free it
+        hallway = self._is_hallway(inc)  # FP* holds the robot: no nearest to free it
         if close and not hallway and not bool(np.any(kept_before)):
             return nearest
         if hallway:  # can a look still beat it? bracket the best look evaluated
@@ -349,8 +349,8 @@ class SlicedEpisode(AnytimeEpisode):
         rest = settings.tau * (settings.n_bins * pending + self._leftover)
         # With the hallway as FP* the question is whether a look can still beat it: the best
         # look evaluated must be bracketed (a local minimum of C_temp), as FP* would be.
-        hallway = inc == forest.n_candidates
-        bracketed = self._bracketed(self._best_look_evaluated() if hallway else inc)
+        looks = self._best_look_evaluated() if self._is_hallway(inc) else inc
+        bracketed = self._bracketed(looks)
         return self._mid_report(
             inc, self._evaluated, charged, pending=pending, rest=rest, bracketed=bracketed
         )

@@ -87,6 +87,11 @@ class _Model:
             + (1.0 - p) * self.detour(xs)
         )
 
+    def takes_hallway(self, x: float, mu: float, sigma: float) -> bool:
+        """Whether a state at x with belief N(mu, sigma^2) that makes no further noisy look
+        takes the hallway rather than going on to x* (strictly cheaper, where allowed)."""
+        return self.w.detour_now and self.detour(x) < self.feasible(x, self.p_of(mu, sigma))
+
     def p_of(self, mu: float, sigma: float) -> float:
         return _cdf((mu - self.w.robot_width) / sigma)
 
@@ -125,7 +130,10 @@ class _Model:
         taking the hallway instead, where the world allows it and that is cheaper)."""
         if self.w.detour_now:
             costs = [
-                min(self.feasible(x, self.p_of(m, ob.s_post)), self.detour(x)) for m in ob.means
+                self.detour(x)
+                if self.takes_hallway(x, m, ob.s_post)
+                else self.feasible(x, self.p_of(m, ob.s_post))
+                for m in ob.means
             ]
             if ob.p_unknown <= 0.0:
                 return sum(costs) / len(costs)
@@ -395,7 +403,7 @@ def simulate_plan(
             return
         x = node.x
         if isinstance(node, PlanHallway):  # no look: the hallway from x
-            total[idx] += (x - x_from) / v + (x - world.x0 + world.l_detour) / v
+            total[idx] += (x - x_from) / v + model.detour(x)
             return
         total[idx] += (x - x_from) / v + world.t_obs
         dist = world.x_star - x
@@ -403,7 +411,6 @@ def simulate_plan(
         if s == 0.0 or node.unknown is None:
             exact(idx)
             return
-        mu_before, sigma_before = node.belief.mu, node.belief.sigma
         z = w_true[idx] + s * rng.standard_normal(idx.size)
         var1 = 1.0 / (1.0 / var[idx] + 1.0 / s**2)
         mu1 = var1 * (mu[idx] / var[idx] + z / s**2)
@@ -418,13 +425,10 @@ def simulate_plan(
         j = np.floor((z_rest - un.z_lo) / (un.z_hi - un.z_lo) * kb).astype(np.intp)
         np.clip(j, 0, kb - 1, out=j)
         if un.bins is None:  # open: each bin goes on to x*, or takes the hallway if cheaper
-            ob = model.observe(x, mu_before, sigma_before)
-            hallway = [
-                world.detour_now and model.detour(x) < model.feasible(x, model.p_of(m, ob.s_post))
-                for m in ob.means
-            ]
+            ob = model.observe(x, node.belief.mu, node.belief.sigma)
+            hallway = [model.takes_hallway(x, m, ob.s_post) for m in ob.means]
             turn = np.asarray(hallway, dtype=bool)[j]
-            total[rest[turn]] += (x - world.x0 + world.l_detour) / v
+            total[rest[turn]] += model.detour(x)
             on = rest[~turn]
             total[on] += (world.x_star - x) / v + world.t_obs
             exact(on)
