@@ -17,7 +17,11 @@ CORRIDOR_NAMES = {
 #: The modules that must work for any world.
 WORLD_FREE = sorted(
     [*ROOT.glob("_executive/*.py"), ROOT / "_model/space.py", ROOT / "_robot/protocol.py",
-     ROOT / "_planning/report.py", ROOT / "_model/classification.py"]
+     ROOT / "_planning/report.py", ROOT / "_model/classification.py",
+     ROOT / "_model/candidates.py",
+     # the plan trees and their kernel; plans/reference.py is the corridor's own pure-Python
+     # reference of them (an independent check, written from the corridor's formulas)
+     *(p for p in ROOT.glob("_planning/plans/*.py") if p.name != "reference.py")]
 )  # fmt: skip
 
 

@@ -12,7 +12,7 @@ from typing import Literal, Protocol
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .world import Belief
+from .belief import Belief
 
 __all__ = ["Classification", "classify", "classify_arrays"]
 

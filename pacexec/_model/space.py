@@ -8,7 +8,7 @@ against :class:`WorldModel` only; :class:`~pacexec.World` (the corridor) is its 
 implementation, and a test world on a graph its second (``tests/integration``).
 
 The kernels of belief (the posterior after a look, and the classification of a belief) are the
-same in every world, so they are written once, here and in :mod:`.classification`; a world
+same in every world, so they are written once, in :mod:`.belief` and :mod:`.classification`; a world
 supplies only the noise of a look at a point and the classification's W and k.
 """
 
@@ -19,7 +19,7 @@ from typing import Literal, Protocol, runtime_checkable
 
 from typing_extensions import TypeVar
 
-from .world import Belief, posterior
+from .belief import Belief, posterior
 
 __all__ = ["Point", "Route", "WorldModel", "at_or_past", "updated_belief"]
 

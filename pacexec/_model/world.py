@@ -25,6 +25,7 @@ Choices this module makes where docs/model.md leaves room:
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -35,17 +36,21 @@ from numpy.typing import ArrayLike, NDArray
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 from scipy.special import ndtr, ndtri
 
+from .belief import Belief, check_belief, posterior, posterior_variance, prob_passable
+from .candidates import CandidateTables, IntArray, read_only
 from .limits import MAX_MAGNITUDE, finite_number
 
 __all__ = [
     "MAX_SECONDS",
     "POSITION_TOLERANCE",
     "Belief",
+    "CorridorSpace",
     "Outcomes",
     "World",
     "check_belief",
     "check_on_corridor",
     "check_vision_on_grid",
+    "corridor_space",
     "detour_cost",
     "detour_destination",
     "feasible_cost",
@@ -216,6 +221,11 @@ class World(BaseModel):
         x* included, in ascending order."""
         return np.linspace(self.x0, self.x_star, count)
 
+    def candidate_space(self, count: int) -> CorridorSpace:
+        """The planner's candidates: the grid of ``count`` points on [x0, x*]
+        (:class:`CorridorSpace`)."""
+        return corridor_space(self, count)
+
     def consistent_target(
         self,
         position: float,
@@ -232,14 +242,6 @@ class World(BaseModel):
             return position
         ahead = [p for p in points if not self.passed(position, p)]
         return max(min(ahead), position) if ahead else position
-
-
-@dataclass(frozen=True, slots=True)
-class Belief:
-    """A Gaussian belief N(mu, sigma^2) about the gate width [m]."""
-
-    mu: float
-    sigma: float
 
 
 def check_vision_on_grid(world: World, n_grid: int | None) -> None:
@@ -271,52 +273,12 @@ def check_on_corridor(world: World, x: float, name: str = "position") -> None:
         raise ValueError(f"{name} must lie on [x0, x*] = [{world.x0}, {world.x_star}]; got {x}")
 
 
-def check_belief(belief: Belief) -> None:
-    """Raise ValueError unless ``belief`` has a finite mean and a finite positive sigma."""
-    if not (math.isfinite(belief.mu) and math.isfinite(belief.sigma) and belief.sigma > 0.0):
-        raise ValueError(f"the belief needs a finite mu and a positive sigma; got {belief}")
-
-
 def vision_sigma(world: World, x: ArrayLike) -> FloatArray:
     """Standard deviation s(x) = a * (x* - x)^n of one observation at ``x`` (0 at and past x*)."""
     distance = np.maximum(world.x_star - np.asarray(x, dtype=np.float64), 0.0)
     s = world.vision_a * distance**world.vision_n
     # 0**0 == 1 would make an n = 0 camera noisy at x*; the page says x* measures exactly.
     return np.where(distance > 0.0, s, 0.0)
-
-
-def _posterior_variance(
-    sigma: FloatArray, s: FloatArray
-) -> tuple[NDArray[np.bool_], FloatArray, FloatArray]:
-    """(exact, safe s, s1^2) of a look with noise ``s`` from beliefs of sd ``sigma``: the one
-    place the variance update 1/s1^2 = 1/sigma^2 + 1/s^2 is written (0 where s = 0, exact;
-    ``safe s`` is s with 1 where exact, so that callers may divide by it)."""
-    exact = s == 0.0
-    safe_s = np.where(exact, 1.0, s)
-    var1 = np.where(exact, 0.0, 1.0 / (1.0 / sigma**2 + 1.0 / safe_s**2))
-    return exact, safe_s, var1
-
-
-def posterior(
-    mu: ArrayLike, sigma: ArrayLike, z: ArrayLike, s: ArrayLike
-) -> tuple[FloatArray, FloatArray]:
-    """Posterior (mu1, s1) after measuring ``z`` with noise ``s``; ``s == 0`` is exact."""
-    mu_a, sigma_a, z_a, s_a = np.broadcast_arrays(
-        *(np.asarray(v, dtype=np.float64) for v in (mu, sigma, z, s))
-    )
-    exact, safe_s, var1 = _posterior_variance(sigma_a, s_a)
-    mu1 = np.where(exact, z_a, var1 * (mu_a / sigma_a**2 + z_a / safe_s**2))
-    return mu1, np.sqrt(var1)
-
-
-def prob_passable(world: World, mu: ArrayLike, sigma: ArrayLike) -> FloatArray:
-    """p(b) = P(w > W | b) for a Gaussian belief (a point mass where sigma == 0)."""
-    mu_a = np.asarray(mu, dtype=np.float64)
-    sigma_a = np.asarray(sigma, dtype=np.float64)
-    margin = mu_a - world.robot_width
-    with np.errstate(divide="ignore", invalid="ignore"):
-        smooth = ndtr(margin / np.where(sigma_a > 0.0, sigma_a, 1.0))
-    return np.asarray(np.where(sigma_a > 0.0, smooth, (margin > 0.0) * 1.0), dtype=np.float64)
 
 
 @dataclass(frozen=True, slots=True)
@@ -349,7 +311,7 @@ def outcomes(world: World, mu: ArrayLike, sigma: ArrayLike, x: ArrayLike) -> Out
         np.asarray(mu, dtype=np.float64), np.asarray(sigma, dtype=np.float64), s
     )
     width = world.robot_width
-    exact, safe_s, var1 = _posterior_variance(sigma_a, s_a)
+    exact, safe_s, var1 = posterior_variance(sigma_a, s_a)
     s1 = np.sqrt(var1)
     safe_var1 = np.where(exact, 1.0, var1)
     z_hi = np.where(
@@ -418,3 +380,92 @@ def gate_destination(world: World) -> float:
 def detour_destination(world: World) -> float:
     """Line coordinate of the destination reached through the hallway [m]."""
     return world.x0 - world.l_detour
+
+
+# -- the planner's candidates ------------------------------------------------------------
+# The corridor's candidates for the plan forest: its grid on [x0, x*] (docs/model.md, section 2).
+#
+# The grid is ``count`` evenly spaced points from x0 to x* (x* last). A node at grid point x may
+# look next at every grid point from x itself (a look again in place) up to the one before x*:
+# points behind it never pay on a line, since every route from them leads back through x. On a
+# line the travel to the next point folds into the pass term, (x' - x)/v_max + pass(x') = pass(x),
+# so the table of passing via x' holds pass(x): the kernel then runs the very arithmetic it ran
+# before the world seam (traces bit for bit).
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class CorridorSpace:
+    """The corridor's :class:`~pacexec._model.candidates.CandidateSpace` (the comment above)."""
+
+    world: World
+    tables: CandidateTables
+
+    @property
+    def time_unit(self) -> float:
+        """(x* - x0) / v_max."""
+        return (self.world.x_star - self.world.x0) / self.world.v_max
+
+    def point(self, index: int) -> float:
+        """The grid point ``index`` [m]."""
+        return float(self.tables.points[index])
+
+    def first_looks(self, origin: float) -> IntArray:
+        """The grid points at or ahead of ``origin`` (within the tolerance), x* at least."""
+        x = self.tables.points
+        first = int(np.searchsorted(x, origin - POSITION_TOLERANCE, side="left"))
+        first = min(first, x.size - 1)
+        return np.arange(first, x.size, dtype=np.intp)
+
+    def distances_from(self, origin: float, indices: IntArray) -> FloatArray:
+        """x - origin: the grid points of ``indices`` lie ahead of it."""
+        return np.asarray(self.tables.points[indices] - origin, dtype=np.float64)
+
+    def exact_distance_from(self, origin: float) -> float:
+        """x* - origin."""
+        return float(self.tables.points[-1] - origin)
+
+    def origin_point(self, origin: object, name: str) -> float:
+        """``origin`` must be a line coordinate on [x0, x*]."""
+        point = finite_number(origin, MAX_MAGNITUDE)
+        if point is None:
+            raise ValueError(f"{name} must be a finite number; got {origin!r}")
+        check_on_corridor(self.world, point, name)
+        return point
+
+
+@functools.lru_cache(maxsize=64)
+def corridor_space(world: World, count: int) -> CorridorSpace:
+    """The corridor's candidates on a grid of ``count`` points (built once per world and
+    count: every episode of a mission shares them)."""
+    check_vision_on_grid(world, count)
+    x = world.candidate_points(count)
+    n = x.size
+    counts = np.maximum(n - 1 - np.arange(n), 0)
+    start = np.zeros(n + 1, dtype=np.intp)
+    np.cumsum(counts, out=start[1:])
+    owner = np.repeat(np.arange(n, dtype=np.intp), counts)
+    action = np.arange(int(start[-1]), dtype=np.intp) - start[owner] + owner
+    pass_ = pass_cost(world, x)
+    tables = CandidateTables(
+        points=x,
+        noise=vision_sigma(world, x),
+        pass_=pass_,
+        detour=detour_cost(world, x),
+        to_exact=world.x_star - x,
+        action_start=start,
+        action=action,
+        action_distance=x[action] - x[owner],
+        action_pass=pass_[owner],
+    )
+    read_only(
+        tables.points,
+        tables.noise,
+        tables.pass_,
+        tables.detour,
+        tables.to_exact,
+        tables.action_start,
+        tables.action,
+        tables.action_distance,
+        tables.action_pass,
+    )
+    return CorridorSpace(world, tables)

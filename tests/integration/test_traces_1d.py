@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import functools
 import json
+import math
 from pathlib import Path
 from typing import Any
 
@@ -21,13 +22,50 @@ def recorded(path: Path) -> list[dict[str, Any]]:
     return [json.loads(line) for line in text.splitlines() if line]
 
 
+#: How far a recorded float may move [relative]. numpy picks its vector kernels by the CPU
+#: (AVX-512 or AVX2), and they may round the last bit of an exp, a log or a sum differently:
+#: the traces of one machine, re-run on another, differ by a few ulp (seen: 15 of 315
+#: missions, each by 1 ulp in c_fp_star and min_c_new). Every event, every decision and every
+#: other value must still be the recorded one, and a float may move by no more than this.
+FLOAT_TOLERANCE = 1e-12
+
+
+def same_value(old: Any, new: Any) -> bool:
+    """``old`` and ``new`` are one recorded value: equal, floats within the tolerance."""
+    if isinstance(old, float) and isinstance(new, float):
+        return old == new or math.isclose(old, new, rel_tol=FLOAT_TOLERANCE, abs_tol=1e-300)
+    if isinstance(old, list) and isinstance(new, list):
+        return len(old) == len(new) and all(map(same_value, old, new))
+    if isinstance(old, dict) and isinstance(new, dict):
+        return old.keys() == new.keys() and all(same_value(old[k], new[k]) for k in old)
+    return type(old) is type(new) and bool(old == new)
+
+
 def changed_fields(old: dict[str, Any], new: dict[str, Any]) -> dict[str, Any]:
     """The recorded fields whose value differs now (a field may be added, none may change)."""
-    return {k: (v, new.get(k, "<missing>")) for k, v in old.items() if new.get(k, object()) != v}
+    missing = object()
+    return {
+        k: (v, new.get(k, "<missing>"))
+        for k, v in old.items()
+        if new.get(k, missing) is missing or not same_value(v, new[k])
+    }
+
+
+class TestTheComparison:
+    def test_a_float_may_move_by_an_ulp_but_not_by_more_and_nothing_else_may_move(self) -> None:
+        x = 46.376573604358065
+        assert changed_fields({"c": x, "fss": [x, 1.0]}, {"c": 46.37657360435807, "fss": [x, 1]})
+        assert changed_fields({"c": x}, {"c": 46.37657360435807}) == {}
+        assert changed_fields({"c": x}, {"c": x * (1 + 1e-9)}) != {}
+        assert changed_fields({"n": 3, "s": "a"}, {"n": 3, "s": "a", "new": 1}) == {}
+        assert changed_fields({"n": 3}, {"n": 4}) != {}
+        assert changed_fields({"n": 3}, {}) != {}
+        assert changed_fields({"b": True}, {"b": 1}) != {}
 
 
 class TestTheCorridorsTraces:
-    """Every shipped scenario x strategy x seeds 0-4 gives the recorded trace, bit for bit.
+    """Every shipped scenario x strategy x seeds 0-4 gives the recorded trace: every event and
+    value, floats within :data:`FLOAT_TOLERANCE` (bit for bit on the machine that recorded it).
 
     One test a mission (scenario x strategy x seed), so that parallel workers share them out;
     together they compare every recorded mission, as one test a scenario did.

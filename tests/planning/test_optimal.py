@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import json
 import math
-from typing import ClassVar
+from typing import Any, ClassVar
 
 import numpy as np
 import pytest
@@ -48,13 +48,20 @@ STRICTLY_AHEAD_FIRST_OBSERVATIONS = {0.1: 4.0, 0.25: 6.5, 0.4: 7.0, 0.8: 8.5}
 #: The forced-look optimum at the default resolution (``estimate_error=False``), its first
 #: observation, and the mean of 2,000 missions of its policy with ``default_rng(5)``, recorded
 #: at commit 4ca6938, before the hallway action existed: ``detour_now=False`` must give them
-#: bit for bit.
+#: bit for bit on the machine that recorded them, and within :func:`recorded` on another (numpy
+#: picks its vector kernels by the CPU, which may round a last bit differently: seen, 3e-14 s).
 FORCED_LOOK_BEFORE = {
     0.1: (82.70328784870534, 3.5, 82.995),
     0.4: (70.59430605582246, 7.0, 70.434),
     0.6: (58.689921330429826, 8.0, 57.5835),
     0.8: (46.07287142258638, 8.5, 45.48),
 }
+
+
+def recorded(value: float) -> Any:
+    """``value`` as a recorded figure is compared: to 1e-12 relative (see above)."""
+    return pytest.approx(value, rel=1e-12, abs=0.0)
+
 
 #: The planner's default candidate grid (21 points), on which the reference costs hold.
 GRID = PlannerSettings()
@@ -572,13 +579,13 @@ class TestTheHallwayWithoutLooking:
         assert world.detour_now is False
         cost, first, mission_mean = FORCED_LOOK_BEFORE[p]
         result = optimal_plan(world, estimate_error=False)
-        assert result.optimal_cost == cost
+        assert result.optimal_cost == recorded(cost)
         assert result.first_observation == first
-        assert result.forced_look_cost == cost == result.looking_cost
+        assert result.forced_look_cost == result.looking_cost == result.optimal_cost
         assert result.detour_now is False
         assert result.hallway_first is False
         flown = simulate_missions(solve_optimal(world), np.random.default_rng(5), 2_000)
-        assert float(flown.costs.mean()) == mission_mean
+        assert float(flown.costs.mean()) == recorded(mission_mean)
         assert not flown.hallway.any()
 
     @pytest.mark.parametrize("p", [0.3, 0.6, 0.9])
@@ -603,7 +610,7 @@ class TestTheHallwayWithoutLooking:
         assert result.optimal_cost == result.looking_cost
         assert result.forced_look_cost is not None
         assert result.optimal_cost < min(result.hallway_cost, result.forced_look_cost) - 0.05
-        assert result.forced_look_cost == FORCED_LOOK_BEFORE[0.6][0]
+        assert result.forced_look_cost == recorded(FORCED_LOOK_BEFORE[0.6][0])
 
     def test_at_p_0_1_the_default_world_takes_the_hallway_at_once(self) -> None:
         world = World(p_passable=0.1)
@@ -612,7 +619,7 @@ class TestTheHallwayWithoutLooking:
         assert result.hallway_first is True
         assert result.optimal_cost == result.hallway_cost == 60.0
         assert result.looking_cost > 60.0
-        assert result.forced_look_cost == FORCED_LOOK_BEFORE[0.1][0]
+        assert result.forced_look_cost == recorded(FORCED_LOOK_BEFORE[0.1][0])
         policy = solve_optimal(world)
         assert policy.first_index() == HALLWAY
         flown = simulate_missions(policy, np.random.default_rng(1), 1_000)
@@ -692,6 +699,6 @@ class TestTheHallwayWithoutLooking:
         assert summary["detour_now"] is True
         assert summary["hallway_first"] is True
         assert summary["optimal_cost"] == summary["hallway_cost"] == 60.0
-        assert summary["forced_look_cost"] == FORCED_LOOK_BEFORE[0.4][0]
+        assert summary["forced_look_cost"] == recorded(FORCED_LOOK_BEFORE[0.4][0])
         assert summary["looking_cost"] == min(summary["candidate_costs"]) > 60.0
         assert summary["candidates"][summary["first_index"]] == summary["first_observation"]

@@ -20,7 +20,7 @@ from pacexec._model import (
     prob_passable,
 )
 from pacexec._planning import PlanForest, PlannerSettings
-from pacexec._planning.plans.forest import PlanHallway, PlanObservation, expansion_evaluations
+from pacexec._planning.plans.forest import PlanHallway, PlanObservation
 from pacexec._planning.plans.reference import (
     reference_candidate_costs,
     reference_plan_cost,
@@ -228,7 +228,7 @@ class TestExpansion:
         forest = PlanForest(w, 0.0, w.prior, settings=s)
         xi = forest.cand_index[:-1]
         expected = 8 * sum(21 - int(i) for i in xi)  # x itself (a look in place) to x*
-        assert forest.evaluations() == expected == expansion_evaluations(s, xi)
+        assert forest.evaluations() == expected
         assert forest.expand().evaluations == expected
 
     def test_a_node_next_to_x_star_can_look_again_in_place_or_go_to_x_star(self) -> None:

@@ -170,7 +170,7 @@ class TestSplitAndEvaluate:
         self, k_bins: int
     ) -> None:
         rng = np.random.default_rng(k_bins)
-        tables = Tables.of(World(), PlannerSettings(n_bins=k_bins))
+        tables = Tables.of(World(), World().candidate_space(41).tables, k_bins)
         # margins of every size and sign, noise ratios from tiny to huge: empty far bins too
         d = np.concatenate([rng.normal(0, 3, 500), rng.normal(0, 60, 500), [0.0, -0.0, 1e-300]])
         r = np.concatenate([np.exp(rng.normal(0, 3, 1000)), [1.0, 1e-9, 1e9]])
@@ -191,12 +191,12 @@ class TestSplitAndEvaluate:
         self, monkeypatch: pytest.MonkeyPatch
     ) -> None:
         world = World(p_passable=0.25)
-        tables = Tables.of(world, PlannerSettings())
+        tables = Tables.of(world, world.candidate_space(PlannerSettings().n_grid).tables, 8)
         rng = np.random.default_rng(0)
         xi = rng.integers(0, tables.n - 1, 40)
         s_post = rng.uniform(0.05, 0.2, 40)
         y = rng.normal(0, 1.5, (40, tables.k_bins))
-        f_star = tables.feasible(tables.x[xi][:, None], ndtr(y))
+        f_star = tables.feasible_at(xi[:, None], ndtr(y))
         want = evaluate(tables, xi, s_post, y, f_star)
         for chunk in (9, 100, 1 << 20):
             monkeypatch.setattr(plan_kernel, "CHUNK_ELEMENTS", chunk)

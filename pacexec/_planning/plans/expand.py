@@ -90,7 +90,7 @@ def expand_chunk(
     weight = split.mass / np.where(split.p_unknown > 0.0, split.p_unknown, 1.0)[:, None]
     weight[split.p_unknown <= 0.0] = 1.0 / k_bins
     y = split.y_bar  # (N, K) states' standardised margins
-    f_look = t.feasible(t.x[xi][:, None], ndtr(y))  # cost of going to x*
+    f_look = t.feasible_at(xi[:, None], ndtr(y))  # cost of going to x*
     # a state's fallback: F, or the hallway where it stands (docs/model.md section 10); the
     # node's F is their weighted sum (kernel.open_feasible), so expansion never makes it worse
     f_star = t.without_looking(xi[:, None], f_look)

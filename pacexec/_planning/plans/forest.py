@@ -114,32 +114,19 @@ from __future__ import annotations
 
 import itertools
 from dataclasses import dataclass
+from typing import Generic
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.special import ndtr
 
-from ..._model.world import (
-    POSITION_TOLERANCE,
-    Belief,
-    World,
-    check_belief,
-    check_on_corridor,
-    look_cost,
-    prob_passable,
-)
+from ..._model.candidates import PlanningWorld
+from ..._model.space import Point
+from ..._model.world import Belief, World, check_belief, prob_passable
 from ..predictor import ImprovementPredictor, UpperBoundPredictor
 from ..settings import PlannerSettings
 from .backup import backup_trees
 from .expand import expand_chunk, prediction_bound
-from .kernel import (
-    Tables,
-    dc_upper_bound,
-    expansion_evaluations,
-    node_feasible,
-    safe_ratio,
-    split_bins,
-)
+from .kernel import Tables, dc_upper_bound, root_nodes
 from .rows import AltRows, NodeRows, StateRows, empty_rows
 from .tree import Plan, PlanBin, PlanHallway, PlanObservation, PlanUnknown, export_plan
 
@@ -153,7 +140,6 @@ __all__ = [
     "PlanHallway",
     "PlanObservation",
     "PlanUnknown",
-    "expansion_evaluations",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -165,9 +151,9 @@ BoolArray = NDArray[np.bool_]
 DEFAULT_MIN_GAIN = 1e-6
 #: Evaluations per chunk of one expansion step (bounds its temporary arrays).
 _EXPAND_EVALUATIONS = 1 << 20
-#: Corridor travel time (x* - x0) / v_max of the default world [s]: the time unit of the
-#: learning grid, in which the forest queries the predictor.
-_REFERENCE_CORRIDOR = (World().x_star - World().x0) / World().v_max
+#: The default corridor's time unit (x* - x0) / v_max [s]: the unit of the learning grid, in
+#: which the forest queries the predictor (the shipped data set was learned on corridors).
+_REFERENCE_TIME_UNIT = World().candidate_space(PlannerSettings().n_grid).time_unit
 #: Default of ``max_nodes``: a forest that holds this many nodes expands no more.
 DEFAULT_MAX_NODES = 400_000
 
@@ -192,13 +178,15 @@ class ExpansionRecord:
     """(bin x action) evaluations the step performed."""
 
 
-class PlanForest:
+class PlanForest(Generic[Point]):
     """The plan trees of every candidate first observation point of one episode.
 
-    Candidates are the grid points at or ahead of ``origin`` (within :data:`POSITION_TOLERANCE`);
-    candidate ``c`` observes first at ``x[c]``. The last candidate is always x*, whose plan is
-    the root's feasible plan (no open node). :attr:`c_temp` holds every candidate's current
-    C_temp counted from ``origin``; :meth:`expand` refines the chosen candidates by one step.
+    Candidates are the world's candidate points an episode from ``origin`` may look at first
+    (:meth:`~pacexec._model.candidates.CandidateSpace.first_looks`: on the corridor the grid
+    points at or ahead of it); candidate ``c`` observes first at ``cand_x[c]``. The last
+    candidate is always x*, whose plan is the root's feasible plan (no open node).
+    :attr:`c_temp` holds every candidate's current C_temp counted from ``origin``;
+    :meth:`expand` refines the chosen candidates by one step.
 
     ``predictor`` predicts the one-step improvement of open nodes; it decides which
     alternatives of a bin state are kept and refined, together with ``min_gain`` (a fraction of
@@ -211,8 +199,8 @@ class PlanForest:
 
     def __init__(
         self,
-        world: World,
-        origin: float,
+        world: PlanningWorld[Point],
+        origin: Point,
         belief: Belief,
         *,
         settings: PlannerSettings | None = None,
@@ -223,11 +211,11 @@ class PlanForest:
     ) -> None:
         settings = PlannerSettings() if settings is None else settings
         check_belief(belief)
-        check_on_corridor(world, origin, "origin")
-        settings.check(world)
+        space = world.candidate_space(settings.n_grid)
+        point = space.origin_point(origin, "origin")
         self.world = world
         self.settings = settings
-        self.origin = float(origin)
+        self.origin: Point = point
         self.belief = belief
         self.min_reach = settings.min_reach
         #: An alternative is refined only while reach x its predicted gain exceeds this
@@ -239,14 +227,13 @@ class PlanForest:
         self.predictor: ImprovementPredictor = (
             UpperBoundPredictor(0.0) if predictor is None else predictor
         )
-        self._t = Tables.of(world, settings)
+        self._space = space
+        self._t = Tables.of(world, space.tables, settings.n_bins)
         t = self._t
-        first = int(np.searchsorted(t.x, self.origin - POSITION_TOLERANCE, side="left"))
-        first = min(first, t.n - 1)
-        #: Grid index of each candidate's first observation point.
-        self.cand_index: IntArray = np.arange(first, t.n, dtype=np.intp)
-        #: Each candidate's first observation point [m].
-        self.cand_x: FloatArray = t.x[self.cand_index]
+        #: Candidate index (of the world's candidates) of each first observation point.
+        self.cand_index: IntArray = space.first_looks(point)
+        #: Each candidate's first observation point.
+        self.cand_x: FloatArray = t.points[self.cand_index]
         n_cand = self.cand_index.size
         #: Times each candidate has been expanded.
         self.depth: IntArray = np.zeros(n_cand, dtype=np.intp)
@@ -254,25 +241,21 @@ class PlanForest:
         # the root's feasible plan, and every candidate's first observation
         p_root = float(prob_passable(world, belief.mu, belief.sigma))
         #: F of the root: move to x*, observe exactly, act [s from origin].
-        self.f_root = float(t.feasible(self.origin, np.asarray(p_root)))
+        self.f_root = float(t.feasible_from(space.exact_distance_from(point), np.asarray(p_root)))
         self._gain_floor = self.min_gain * self.f_root
         #: Time unit of this world against the default world's (corridor travel times): the
         #: forest queries the predictor in the default world's seconds.
-        self._time_scale = ((world.x_star - world.x0) / world.v_max) / _REFERENCE_CORRIDOR
+        self._time_scale = space.time_unit / _REFERENCE_TIME_UNIT
         noisy = self.cand_index[:-1]
-        sig = np.full(noisy.size, belief.sigma)
-        mu = np.full(noisy.size, belief.mu)
-        s_new = t.noise[noisy]
-        r = s_new / sig
-        s_post = sig * s_new / np.sqrt(sig * sig + s_new * s_new)
-        d = (mu - t.width) / s_post
-        split = split_bins(t, d, r)
-        phi = ndtr(split.y_bar)
-        spb = np.sum(split.mass * phi, axis=1)
-        p_bar = safe_ratio(spb, split.p_unknown)
-        f_node = node_feasible(t, noisy, split.mass, phi, split.p_unknown, p_bar=p_bar)
+        sig, mu, r, s_post, d, split, p_bar, f_node = root_nodes(t, belief, noisy)
         c_temp = np.empty(n_cand)
-        look = look_cost(world, self.origin, t.x[noisy], split.p_pass, split.p_imp)
+        # drive to the first point, observe, act on a classified outcome (look_cost)
+        look = (
+            space.distances_from(point, noisy) / world.v_max
+            + world.t_obs
+            + split.p_pass * t.pass_[noisy]
+            + split.p_imp * t.detour[noisy]
+        )
         c_temp[:-1] = look + split.p_unknown * f_node
         c_temp[-1] = self.f_root
         #: C_temp of each candidate [s from origin].
@@ -336,7 +319,7 @@ class PlanForest:
     def evaluations(self, candidates: BoolArray | None = None) -> int:
         """(bin x action) evaluations the next :meth:`expand` of ``candidates`` will perform."""
         xi = self._nodes.xi[self._mask(candidates)]
-        return int(self._t.k_bins * np.sum(self._t.n - xi))
+        return self._t.evaluations(xi)
 
     def frontier(
         self, candidates: BoolArray | None = None
@@ -406,7 +389,7 @@ class PlanForest:
         nodes = self._nodes
         xi_all = nodes.xi[sel]
         # nodes in chunks of about _EXPAND_EVALUATIONS evaluations each (bounded memory)
-        work = np.cumsum(k_bins * (t.n - xi_all))
+        work = np.cumsum(k_bins * (t.action_count[xi_all] + 1))
         cuts = [0]
         while cuts[-1] < sel.size:
             done = int(work[cuts[-1] - 1]) if cuts[-1] else 0
@@ -444,7 +427,7 @@ class PlanForest:
             sigma2=s_post_all**2,
             p=nodes.p_bar[sel],
             improvement=improvement,
-            evaluations=int(k_bins * np.sum(t.n - xi_all)),
+            evaluations=t.evaluations(xi_all),
         )
         self._backup(None if candidates is None else np.asarray(candidates, dtype=bool))
         return record
@@ -473,7 +456,7 @@ class PlanForest:
 
     # -- export --------------------------------------------------------------------------
 
-    def plan(self, candidate: int) -> Plan:
+    def plan(self, candidate: int) -> Plan[Point]:
         """The plan tree of ``candidate`` as it stands: every bin state follows its chosen
         next point; open nodes follow the feasible plan."""
         if not self._archive:
@@ -489,6 +472,7 @@ class PlanForest:
             candidate=candidate,
             xi=int(self.cand_index[candidate]),
             origin=self.origin,
+            point=self._space.point,
             belief=self.belief,
             cost=float(self.c_temp[candidate]),
         )

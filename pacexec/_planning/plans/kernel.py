@@ -9,13 +9,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 from scipy.special import ndtr
 
-from ..._model.world import World, detour_cost, pass_cost, vision_sigma
-from ..settings import PlannerSettings
+from ..._model.belief import Belief
+from ..._model.candidates import CandidateTables, PlanningWorld
 
 __all__ = [
     "CHUNK_ELEMENTS",
@@ -26,10 +27,10 @@ __all__ = [
     "candidate_rows",
     "dc_upper_bound",
     "evaluate",
-    "expansion_evaluations",
     "node_feasible",
     "observe_from",
     "open_feasible",
+    "root_nodes",
     "safe_ratio",
     "split_bins",
 ]
@@ -50,13 +51,20 @@ CHUNK_ELEMENTS = 1 << 15
 
 @dataclass(frozen=True, slots=True)
 class Tables:
-    """Per-grid-index constants of one world, so the kernel only gathers."""
+    """The world's candidates (:class:`~pacexec._model.candidates.CandidateTables`) with the
+    constants of the K-bin split, so the kernel only gathers."""
 
-    x: FloatArray
+    points: FloatArray  # (n,) or (n, 2): the candidates, the exact point last
     noise: FloatArray  # s(x); 0 at x*
     pass_: FloatArray
     detour: FloatArray
+    to_exact: FloatArray  # d(x, x*) [m]
     child_base: FloatArray  # F(x, p) = child_base + p * dpd
+    action_start: IntArray  # (n + 1,): the next points of x are action[start[x]:start[x + 1]]
+    action: IntArray
+    action_distance: FloatArray  # d(x, x') [m]
+    action_pass: FloatArray  # d(x, x') / v_max + pass(x') [s]
+    action_count: IntArray  # (n,)
     dpd: float  # pass(x*) - detour(x*)
     y_edges: FloatArray  # K+1 edges of [-k, k]
     y_mid: FloatArray  # K midpoints
@@ -70,24 +78,29 @@ class Tables:
     """A state may take the hallway where it stands (``World.detour_now``)."""
 
     @classmethod
-    def of(cls, world: World, settings: PlannerSettings) -> Tables:
-        x = settings.grid(world)
-        k_bins = settings.n_bins
+    def of(cls, world: PlanningWorld[Any], space: CandidateTables, n_bins: int) -> Tables:
+        k_bins = n_bins
         edges = np.linspace(-world.k, world.k, k_bins + 1)
-        pass_star = float(pass_cost(world, world.x_star))
-        det_star = float(detour_cost(world, world.x_star))
-        base = (world.x_star - x) / world.v_max + world.t_obs + det_star
+        pass_star = float(space.pass_[-1])
+        det_star = float(space.detour[-1])
+        base = space.to_exact / world.v_max + world.t_obs + det_star
         return cls(
-            x=x,
-            noise=vision_sigma(world, x),
-            pass_=pass_cost(world, x),
-            detour=detour_cost(world, x),
+            points=space.points,
+            noise=space.noise,
+            pass_=space.pass_,
+            detour=space.detour,
+            to_exact=space.to_exact,
             child_base=base,
+            action_start=space.action_start,
+            action=space.action,
+            action_distance=space.action_distance,
+            action_pass=space.action_pass,
+            action_count=space.action_count,
             dpd=pass_star - det_star,
             y_edges=edges,
             y_mid=0.5 * (edges[1:] + edges[:-1]),
             half_dy=world.k / k_bins,
-            n=settings.n_grid,
+            n=space.n,
             k_bins=k_bins,
             inv_v=1.0 / world.v_max,
             t_obs=world.t_obs,
@@ -95,11 +108,14 @@ class Tables:
             hallway=world.detour_now,
         )
 
-    def feasible(self, position: FloatArray | float, p: FloatArray) -> FloatArray:
-        """F(position, p) for positions anywhere on [x0, x*]."""
-        x_star = float(self.x[-1])
+    def feasible_at(self, xi: IntArray | int, p: FloatArray) -> FloatArray:
+        """F(x, p) of candidates at indices ``xi`` (broadcast against ``p``)."""
+        return self.feasible_from(self.to_exact[xi], p)
+
+    def feasible_from(self, to_exact: FloatArray | float, p: FloatArray) -> FloatArray:
+        """F(position, p) of positions ``to_exact`` metres from x*."""
         return np.asarray(
-            (x_star - np.asarray(position)) * self.inv_v + self.child_base[-1] + p * self.dpd,
+            np.asarray(to_exact) * self.inv_v + self.child_base[-1] + p * self.dpd,
             dtype=np.float64,
         )
 
@@ -116,10 +132,10 @@ class Tables:
         the hallway rather than F (strictly cheaper: a tie keeps the look at x*)."""
         return self.hallway and float(self.detour[xi]) < f_look
 
-
-def expansion_evaluations(settings: PlannerSettings, index: IntArray) -> int:
-    """(bin x action) evaluations of expanding open nodes at grid indices ``index``."""
-    return int(settings.n_bins * np.sum(settings.n_grid - np.asarray(index, dtype=np.intp)))
+    def evaluations(self, xi: IntArray) -> int:
+        """(bin x action) evaluations of expanding open nodes at candidate indices ``xi``: K
+        for each next point and for x*."""
+        return int(self.k_bins * np.sum(self.action_count[xi] + 1))
 
 
 # -- the kernel ----------------------------------------------------------------------------
@@ -297,26 +313,26 @@ class Evaluated:
 def evaluate(
     t: Tables, xi: IntArray, s_post: FloatArray, y: FloatArray, f_star: FloatArray
 ) -> Evaluated:
-    """Every state's one-step cost of each next observation point in [x, x*).
+    """Every state's one-step cost of each of its node's next points.
 
-    A state of a node at grid index i evaluates the points i, i + 1, ..., n - 2 (i itself
-    is a look in place: no travel, the same noise s(x), a new independent measurement);
-    x* is ``f_star``. The child's unknown outcome is charged its F. Ties keep x*, then the
-    nearest point.
+    A state of a node at candidate i evaluates the next points of i (:attr:`Tables.action`;
+    on the corridor the grid points i, i + 1, ..., n - 2, i itself a look in place: no
+    travel, the same noise s(x), a new independent measurement); x* is ``f_star``. The
+    child's unknown outcome is charged its F. Ties keep x*, then the first next point (the
+    nearest).
     """
     k_bins = y.shape[1]
     pair_xi = np.repeat(xi, k_bins)
     pair_s = np.repeat(s_post, k_bins)
     pair_y = y.ravel()
-    pair_pass_here = t.pass_[pair_xi]
-    pair_x = t.x[pair_xi]
-    n_act = t.n - 1 - pair_xi  # noisy actions from x (included) to x* (excluded)
+    n_act = t.action_count[pair_xi]  # noisy next points (x* excluded)
     total = int(n_act.sum())
     best = f_star.ravel().copy()
     first = np.full(best.size, -1, dtype=np.intp)
     starts = np.cumsum(n_act) - n_act
     pair_of = np.repeat(np.arange(best.size, dtype=np.intp), n_act)
-    action = np.arange(total, dtype=np.intp) - starts[pair_of] + pair_xi[pair_of]
+    slot = np.arange(total, dtype=np.intp) - starts[pair_of] + t.action_start[pair_xi][pair_of]
+    action = t.action[slot]
     cost = np.empty(total)
     punk = np.empty(total)
     spb = np.empty(total)
@@ -327,19 +343,21 @@ def evaluate(
         hi = min(total, lo + step)
         pair = pair_of[lo:hi]
         act = action[lo:hi]
+        at = slot[lo:hi]
         d, r, _ = observe_from(t, pair_y[pair], pair_s[pair], act)
         split = split_bins(t, d, r, work)
         phi = ndtr(split.y_bar, out=work.phi[: hi - lo])
         s = np.einsum("ij,ij->i", split.mass, phi)
         punk[lo:hi] = split.p_unknown
         spb[lo:hi] = s
-        # (x' - x)/v + pass(x') = pass(x): the travel folds into the pass term
+        # passing is d(x, x')/v + pass(x') (Tables.action_pass) and the travel is paid on
+        # every other outcome: together the travel always, plus p_pass pass(x')
         if t.hallway:
             f_child[lo:hi], f_sum = open_feasible(t, act, split.mass, phi, split.p_unknown)
             cost[lo:hi] = (
                 t.t_obs
-                + split.p_pass * pair_pass_here[pair]
-                + (1.0 - split.p_pass) * (t.x[act] - pair_x[pair]) * t.inv_v
+                + split.p_pass * t.action_pass[at]
+                + (1.0 - split.p_pass) * t.action_distance[at] * t.inv_v
                 + split.p_imp * t.detour[act]
                 + f_sum
             )
@@ -347,8 +365,8 @@ def evaluate(
             f_child[lo:hi] = t.child_base[act] + safe_ratio(s, split.p_unknown) * t.dpd
             cost[lo:hi] = (
                 t.t_obs
-                + split.p_pass * pair_pass_here[pair]
-                + (1.0 - split.p_pass) * (t.x[act] - pair_x[pair]) * t.inv_v
+                + split.p_pass * t.action_pass[at]
+                + (1.0 - split.p_pass) * t.action_distance[at] * t.inv_v
                 + split.p_imp * t.detour[act]
                 + split.p_unknown * t.child_base[act]
                 + s * t.dpd
@@ -395,3 +413,24 @@ def candidate_rows(
         out.append(lo + np.flatnonzero(maybe))
     rows: IntArray = np.sort(np.concatenate(out))
     return rows
+
+
+def root_nodes(
+    t: Tables, belief: Belief, noisy: IntArray
+) -> tuple[
+    FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, Split, FloatArray, FloatArray
+]:
+    """The root nodes of first looks at ``noisy`` from ``belief``: (sigma, mu, r, s_post, d,
+    their split, p_bar, F)."""
+    sig = np.full(noisy.size, belief.sigma)
+    mu = np.full(noisy.size, belief.mu)
+    s_new = t.noise[noisy]
+    r = s_new / sig
+    s_post = sig * s_new / np.sqrt(sig * sig + s_new * s_new)
+    d = (mu - t.width) / s_post
+    split = split_bins(t, d, r)
+    phi = ndtr(split.y_bar)
+    spb = np.sum(split.mass * phi, axis=1)
+    p_bar = safe_ratio(spb, split.p_unknown)
+    f_node = node_feasible(t, noisy, split.mass, phi, split.p_unknown, p_bar=p_bar)
+    return sig, mu, r, s_post, d, split, p_bar, f_node
