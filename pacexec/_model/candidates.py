@@ -103,6 +103,15 @@ class CandidateSpace(Protocol, Generic[PointOut]):
         """The distance from ``origin`` to each candidate of ``indices`` [m]."""
         ...
 
+    def unpassed(self, position: PointOut, indices: IntArray) -> NDArray[np.bool_]:
+        """Which candidates of ``indices`` a robot at ``position`` has not passed (on a map,
+        where "behind" has no meaning, every one)."""
+        ...
+
+    def hallway_time(self, position: PointOut) -> float:
+        """The time from ``position`` by the hallway to the destination [s]."""
+        ...
+
     def exact_distance_from(self, origin: PointOut) -> float:
         """The distance from ``origin`` to the exact point [m]."""
         ...

@@ -420,6 +420,14 @@ class CorridorSpace:
         """x - origin: the grid points of ``indices`` lie ahead of it."""
         return np.asarray(self.tables.points[indices] - origin, dtype=np.float64)
 
+    def unpassed(self, position: float, indices: IntArray) -> NDArray[np.bool_]:
+        """The grid points at or ahead of ``position`` (:meth:`World.ahead`)."""
+        return self.world.ahead(position, self.tables.points[indices])
+
+    def hallway_time(self, position: float) -> float:
+        """detour(position)."""
+        return float(detour_cost(self.world, position))
+
     def exact_distance_from(self, origin: float) -> float:
         """x* - origin."""
         return float(self.tables.points[-1] - origin)

@@ -51,13 +51,15 @@ from __future__ import annotations
 import math
 from collections.abc import AsyncIterator, Callable
 from dataclasses import dataclass
-from typing import ClassVar, Literal, TypeVar
+from typing import ClassVar, Generic, Literal, TypeVar
 
 import numpy as np
 from numpy.typing import NDArray
 
 from .._clock import run
-from .._model.world import Belief, World, check_on_corridor, detour_cost
+from .._model.candidates import PlanningWorld
+from .._model.space import Point
+from .._model.world import Belief
 from .incumbent import keep_incumbent
 from .learning.shipped import default_predictor
 from .plans.forest import Plan, PlanForest, PlanHallway
@@ -75,11 +77,11 @@ IntArray = NDArray[np.intp]
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
-class CandidateState:
+class CandidateState(Generic[Point]):
     """One candidate of an episode at the end of the last cycle (for inspection and tests)."""
 
-    x: float
-    """First observation point [m]."""
+    x: Point
+    """First observation point (a line coordinate [m] on the corridor)."""
     c_temp: float
     """C_temp [s from the origin]."""
     dc: float
@@ -94,7 +96,7 @@ class CandidateState:
     """Whether the candidate is in the FSS."""
 
 
-class AnytimePlanner:
+class AnytimePlanner(Generic[Point]):
     """The anytime refinement planner (docs/model.md, section 3).
 
     ``predictor`` defaults to the shipped learned one (:func:`~pacexec._planning.predictor.
@@ -108,13 +110,14 @@ class AnytimePlanner:
 
     def __init__(
         self,
-        world: World,
+        world: PlanningWorld[Point],
         predictor: ImprovementPredictor | None = None,
         *,
         settings: PlannerSettings | None = None,
     ) -> None:
         settings = PlannerSettings() if settings is None else settings
-        settings.check(world)
+        #: The world's candidates (building them checks that the settings fit the world).
+        self.space = world.candidate_space(settings.n_grid)
         self.world = world
         self.settings = settings
         self.predictor: ImprovementPredictor = (
@@ -125,9 +128,9 @@ class AnytimePlanner:
     def timing(self) -> Timing:
         return self.settings.timing
 
-    def episode(self, position: float, belief: Belief, *, number: int = 1) -> AnytimeEpisode:
+    def episode(self, position: Point, belief: Belief, *, number: int = 1) -> AnytimeEpisode[Point]:
         """Start an episode for a robot at ``position`` holding ``belief`` about the gate."""
-        return AnytimeEpisode(self, float(position), belief, number)
+        return AnytimeEpisode(self, position, belief, number)
 
     def __repr__(self) -> str:
         return (
@@ -135,23 +138,24 @@ class AnytimePlanner:
         )
 
 
-class AnytimeEpisode:
+class AnytimeEpisode(Generic[Point]):
     """One planning episode of :class:`AnytimePlanner`: an async iterator of cycle reports.
 
     Call :meth:`robot_moved` whenever the robot has moved; :meth:`incumbent` gives FP*'s plan
     tree between cycles.
     """
 
-    def __init__(self, planner: AnytimePlanner, origin: float, belief: Belief, number: int):
-        world = planner.world
-        check_on_corridor(world, origin)
+    def __init__(
+        self, planner: AnytimePlanner[Point], origin: Point, belief: Belief, number: int
+    ) -> None:
         self._planner = planner
-        self._world = world
-        self.origin = origin
+        self._world = planner.world
+        self._space = planner.space
+        self.origin: Point = self._space.origin_point(origin, "position")
         self.belief = belief
         self.number = number
-        self._position = origin
-        self._forest: PlanForest | None = None
+        self._position: Point = self.origin
+        self._forest: PlanForest[Point] | None = None
         #: Modelled charges booked back to back (a sliced episode's), else each on its own.
         self._schedule: Schedule | None = None
         self._cycle = 0
@@ -164,17 +168,16 @@ class AnytimeEpisode:
 
     # -- the protocol ----------------------------------------------------------------------
 
-    def __aiter__(self) -> AsyncIterator[CycleReport[float]]:
+    def __aiter__(self) -> AsyncIterator[CycleReport[Point]]:
         return self
 
-    async def __anext__(self) -> CycleReport[float]:
+    async def __anext__(self) -> CycleReport[Point]:
         if self._done:
             raise StopAsyncIteration
         settings = self._planner.settings
         if self._forest is None:
-            grid = settings.grid(self._world)
-            n_candidates = int(np.count_nonzero(self._world.ahead(self.origin, grid)))
-            evaluations = settings.n_bins * max(n_candidates, 1)
+            n_candidates = self._space.first_looks(self.origin).size
+            evaluations = settings.n_bins * n_candidates
             work: Callable[[], None] = self._initial
         else:
             expand = self._fss & self._alive
@@ -190,11 +193,14 @@ class AnytimeEpisode:
             self._done = True
         return report
 
-    def robot_moved(self, position: float) -> None:
+    def robot_moved(self, position: Point) -> None:
         """The robot is now at ``position``; candidates behind it are never offered again."""
-        self._position = float(position)
+        point = self._world.as_point(position)
+        if point is None:
+            raise ValueError(f"position must be a point of the world; got {position!r}")
+        self._position = point
         if self._forest is not None:
-            self._alive &= self._world.ahead(self._position, self._forest.cand_x)
+            self._alive &= self._space.unpassed(point, self._forest.cand_index)
 
     async def aclose(self) -> None:
         """Abandon the episode: iteration stops."""
@@ -202,7 +208,7 @@ class AnytimeEpisode:
 
     # -- results between cycles --------------------------------------------------------------
 
-    def incumbent(self) -> Plan:
+    def incumbent(self) -> Plan[Point]:
         """FP*'s full plan tree and its cost (C_FP*, from the origin); after cycle 0. When FP*
         is the hallway now, its root is a :class:`~pacexec._planning.plans.tree.PlanHallway`."""
         if self._forest is None:
@@ -222,7 +228,7 @@ class AnytimeEpisode:
         """Whether index ``plan`` of :meth:`_plan_costs` is the hallway (after cycle 0)."""
         return self._forest is not None and plan == self._forest.n_candidates
 
-    def candidates(self) -> tuple[CandidateState, ...]:
+    def candidates(self) -> tuple[CandidateState[Point], ...]:
         """Every candidate of the episode (dropped ones too), ascending in x; after cycle 0."""
         forest = self._forest
         if forest is None:
@@ -230,7 +236,7 @@ class AnytimeEpisode:
         counts = forest.open_counts()
         return tuple(
             CandidateState(
-                x=float(forest.cand_x[c]),
+                x=self._point(c),
                 c_temp=float(forest.c_temp[c]),
                 dc=float(self._dc[c]) if self._fss[c] else 0.0,
                 c_new=float(forest.c_temp[c] - self._dc[c]) if self._fss[c] else math.inf,
@@ -242,7 +248,7 @@ class AnytimeEpisode:
         )
 
     @property
-    def forest(self) -> PlanForest | None:
+    def forest(self) -> PlanForest[Point] | None:
         """The candidates' plan trees (None before cycle 0); read it between cycles only."""
         return self._forest
 
@@ -265,7 +271,12 @@ class AnytimeEpisode:
         if not world.detour_now:
             return math.inf
         travelled = world.distance(self.origin, self._position) / world.v_max
-        return travelled + float(detour_cost(world, self._position))
+        return travelled + self._space.hallway_time(self._position)
+
+    def _point(self, candidate: int) -> Point:
+        """Candidate ``candidate``'s first observation point."""
+        assert self._forest is not None
+        return self._space.point(int(self._forest.cand_index[candidate]))
 
     # -- the cycle -----------------------------------------------------------------------
 
@@ -285,7 +296,7 @@ class AnytimeEpisode:
             predictor=planner.predictor,
         )
         n = forest.n_candidates
-        self._alive = self._world.ahead(self._position, forest.cand_x)
+        self._alive = self._space.unpassed(self._position, forest.cand_index)
         self._fss = np.ones(n, dtype=bool)
         self._incumbent = n - 1  # x*: the root's feasible plan
         self._c_fp = float(forest.c_temp[-1])
@@ -297,15 +308,15 @@ class AnytimeEpisode:
         self._forest.expand(expand)
         self._dc = self._predict(self._forest, expand)
 
-    def _predict(self, forest: PlanForest, chosen: BoolArray) -> FloatArray:
+    def _predict(self, forest: PlanForest[Point], chosen: BoolArray) -> FloatArray:
         # the forest backs the predictions (made with the planner's predictor) up
         # its trees, so dC also counts what revisable choices below the root may gain
         return forest.predicted_improvement(chosen)
 
-    def _finish(self, charged: float) -> CycleReport[float]:
+    def _finish(self, charged: float) -> CycleReport[Point]:
         forest = self._forest
         assert forest is not None
-        self._alive &= self._world.ahead(self._position, forest.cand_x)
+        self._alive &= self._space.unpassed(self._position, forest.cand_index)
         alive = self._alive
         costs = self._plan_costs()
         self._incumbent = keep_incumbent(costs, self._live(alive), self._incumbent)
@@ -333,14 +344,14 @@ class AnytimeEpisode:
         exhausted: bool,
         pending: int = 0,
         fp_star_bracketed: bool = True,
-    ) -> CycleReport[float]:
+    ) -> CycleReport[Point]:
         """The report of the state now: the FSS, FP* and C_FP* as they stand; p* and min C_new
         over the ``scored`` FSS members (a sliced cycle 0 scores only the evaluated ones)."""
         forest = self._forest
         assert forest is not None
         if scored.size:
             star = int(scored[np.argmin(c_new[scored])])
-            p_star: float | None = float(forest.cand_x[star])
+            p_star: Point | None = self._point(star)
             min_c_new = float(c_new[star])
         else:
             p_star, min_c_new = None, math.inf
@@ -348,12 +359,12 @@ class AnytimeEpisode:
             episode=self.number,
             cycle=self._cycle,
             origin=self.origin,
-            fss=tuple(float(x) for x in forest.cand_x[self._fss]),
+            fss=tuple(self._point(int(c)) for c in np.flatnonzero(self._fss)),
             p_star=p_star,
             min_c_new=min_c_new,
             c_fp_star=self._c_fp,
             fp_star_first=(
-                self._position if self.fp_star_hallway else float(forest.cand_x[self._incumbent])
+                self._position if self.fp_star_hallway else self._point(self._incumbent)
             ),
             c_exp_next=c_exp_next,
             cycle_time=cycle_time,
@@ -371,15 +382,15 @@ class AnytimeEpisode:
 
 
 def run_to_exhaustion(
-    planner: AnytimePlanner,
-    position: float,
+    planner: AnytimePlanner[Point],
+    position: Point,
     belief: Belief,
     *,
     clock: Literal["virtual", "wall"] = "virtual",
-) -> tuple[list[CycleReport[float]], AnytimeEpisode]:
+) -> tuple[list[CycleReport[Point]], AnytimeEpisode[Point]]:
     """Run one episode's cycles until exhausted (no commitment, the robot standing still)."""
 
-    async def main() -> tuple[list[CycleReport[float]], AnytimeEpisode]:
+    async def main() -> tuple[list[CycleReport[Point]], AnytimeEpisode[Point]]:
         ep = planner.episode(position, belief)
         return [r async for r in ep], ep
 

@@ -8,19 +8,23 @@ the 1-D forest to the bit, expansion after expansion, with the hallway allowed o
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass
 from functools import cache
 from pathlib import Path
+from typing import cast
 
 import numpy as np
 import pytest
 import yaml
 
-from pacexec._model.candidates import CandidateSpace
+from pacexec._model.candidates import CandidateSpace, PlanningWorld
 from pacexec._model.map2d import Map2D, load_map2d
 from pacexec._model.map2d.candidates import MapSpace, map_space
 from pacexec._model.world import Belief, World
+from pacexec._planning.planner import AnytimeEpisode, AnytimePlanner, run_to_exhaustion
 from pacexec._planning.plans.forest import PlanForest, PlanObservation
+from pacexec._planning.report import CycleReport
 from pacexec._planning.settings import PlannerSettings
 
 MAPS = Path(__file__).resolve().parents[2] / "scenarios" / "maps"
@@ -47,16 +51,19 @@ class OnTheMap:
     def candidate_space(self, count: int) -> CandidateSpace[XY]:
         return self.space
 
+    def distance(self, a: XY, b: XY) -> float:
+        return self.space.map.distance(a, b)
+
     def as_point(self, value: object) -> XY | None:
         if not isinstance(value, tuple) or len(value) != 2:
             return None
         return (float(value[0]), float(value[1]))
 
 
-def forest_on(name: str, *, detour_now: bool, n_grid: int = 21) -> PlanForest[XY]:
+def on_the_map(name: str, *, detour_now: bool) -> OnTheMap:
     world2d = built(name)
     spec = world2d.spec
-    world = OnTheMap(
+    return OnTheMap(
         map_space(world2d),
         detour_now,
         v_max=spec.v_max,
@@ -64,9 +71,19 @@ def forest_on(name: str, *, detour_now: bool, n_grid: int = 21) -> PlanForest[XY
         robot_width=spec.robot_width,
         k=spec.k,
     )
-    start = (float(world2d.start[0]), float(world2d.start[1]))
+
+
+def start_of(name: str) -> XY:
+    x, y = built(name).start
+    return (float(x), float(y))
+
+
+def forest_on(name: str, *, detour_now: bool, n_grid: int = 21) -> PlanForest[XY]:
+    world2d = built(name)
+    world = on_the_map(name, detour_now=detour_now)
+    start = start_of(name)
     return PlanForest(
-        world,  # type: ignore[arg-type]
+        cast("PlanningWorld[XY]", world),
         start,
         Belief(*world2d.prior(0)),
         settings=PlannerSettings(n_grid=n_grid),
@@ -126,3 +143,45 @@ class TestTheOfficeMap:
         assert (x, y) == tuple(forest.cand_x[best])
         # the best plan that must look beats the feasible plan (go to the entry, look)
         assert plan.cost < forest.f_root
+
+
+def planner_on(name: str, *, detour_now: bool) -> AnytimePlanner[XY]:
+    world = cast("PlanningWorld[XY]", on_the_map(name, detour_now=detour_now))
+    return AnytimePlanner(world, settings=PlannerSettings(timing="none"))
+
+
+def exhausted_on(
+    name: str, *, detour_now: bool
+) -> tuple[list[CycleReport[XY]], AnytimeEpisode[XY]]:
+    prior = Belief(*built(name).prior(0))
+    return run_to_exhaustion(planner_on(name, detour_now=detour_now), start_of(name), prior)
+
+
+class TestTheAnytimePlannerOnAMap:
+    def test_forced_to_look_it_refines_to_a_plan_that_beats_the_feasible_one(self) -> None:
+        reports, episode = exhausted_on("office", detour_now=False)
+        assert reports[-1].exhausted
+        assert len(reports) > 2  # it refined over several cycles
+        costs = [r.c_fp_star for r in reports]
+        assert all(b <= a + 1e-9 for a, b in itertools.pairwise(costs))
+        last = reports[-1]
+        assert not last.fp_star_hallway
+        first = last.fp_star_first
+        assert isinstance(first, tuple)
+        assert first != start_of("office")
+        plan = episode.incumbent()
+        assert isinstance(plan.root, PlanObservation)
+        assert plan.root.x == first
+        assert episode.forest is not None
+        assert plan.cost == last.c_fp_star < episode.forest.f_root
+
+    def test_with_the_hallway_allowed_it_takes_it_when_no_look_pays(self) -> None:
+        # The office's camera is the default one (a = 0.01): looks barely pay, and the
+        # hallway at once is cheaper than the best plan that looks (measured: 43.07 s
+        # against 46.99 s).
+        last = exhausted_on("office", detour_now=True)[0][-1]
+        assert last.fp_star_hallway
+        hallway = float(built("office").detour_cost(start_of("office"))[0])
+        assert last.c_fp_star == hallway
+        looked = exhausted_on("office", detour_now=False)[0][-1]
+        assert hallway < looked.c_fp_star

@@ -21,6 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import shapely
+from numpy.typing import NDArray
 
 from ..candidates import CandidateTables, FloatArray, IntArray, read_only
 from ..limits import finite_number
@@ -60,6 +61,14 @@ class MapSpace:
     def distances_from(self, origin: XY, indices: IntArray) -> FloatArray:
         """d(origin, candidate) [m] for each of ``indices``."""
         return np.asarray(self.map.distances(origin, self.tables.points[indices])[0])
+
+    def unpassed(self, position: XY, indices: IntArray) -> NDArray[np.bool_]:
+        """Every one: nothing is behind the robot on a map."""
+        return np.ones(len(indices), dtype=bool)
+
+    def hallway_time(self, position: XY) -> float:
+        """d(position, goal) / v_max with every gate closed."""
+        return float(self.map.detour_cost(position)[0])
 
     def exact_distance_from(self, origin: XY) -> float:
         """d(origin, entry) [m]."""

@@ -24,10 +24,22 @@ from ..._model.world import (
 from ..incumbent import keep_incumbent
 from ..settings import PlannerSettings
 
-__all__ = ["coarse_costs", "coarse_evaluations", "coarse_incumbent"]
+__all__ = ["coarse_costs", "coarse_evaluations", "coarse_incumbent", "corridor_of"]
 
 T = TypeVar("T")
 FloatArray = NDArray[np.float64]
+
+
+def corridor_of(world: object) -> World:
+    """``world`` as the corridor: the hiding machinery (the coarse pass, the sliced first
+    cycle's brackets by grid index, the preparation) is written for the corridor's line so far;
+    on a map, plan with :class:`~pacexec.AnytimePlanner` (strategies that need no slices)."""
+    if not isinstance(world, World):
+        raise TypeError(
+            f"planning while acting (sliced cycles, preparation) runs on the corridor only so "
+            f"far; got a {type(world).__name__}: use AnytimePlanner and a strategy without slices"
+        )
+    return world
 
 
 def coarse_costs(

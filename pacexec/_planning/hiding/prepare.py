@@ -38,10 +38,10 @@ from typing import TYPE_CHECKING
 import numpy as np
 from scipy.special import ndtr
 
-from ..._model.world import Belief, vision_sigma
+from ..._model.world import Belief
 from ..plans.forest import Plan, PlanHallway
 from ..timing import Schedule, charge
-from .coarse import coarse_evaluations, coarse_incumbent
+from .coarse import coarse_evaluations, coarse_incumbent, corridor_of
 
 if TYPE_CHECKING:
     from ..planner import AnytimePlanner
@@ -104,7 +104,7 @@ class Preparation:
                 )  # fmt: skip
         else:
             mu, sig = root.belief.mu, root.belief.sigma
-            s = float(vision_sigma(world, root.x))
+            s = world.noise(root.x)
             pred = math.sqrt(sig * sig + s * s)
             s1 = sig * s / pred
             u = (edges - mu) / pred
@@ -128,9 +128,8 @@ class Preparation:
     async def run(self) -> None:
         """Prepare the bins, most probable first, charging the clock for each coarse pass."""
         planner = self.planner
-        world, settings = planner.world, planner.settings
-        grid = settings.grid(world)
-        noisy = int(np.count_nonzero(world.ahead(self.x, grid))) - 1
+        world, settings = corridor_of(planner.world), planner.settings
+        noisy = planner.space.first_looks(self.x).size - 1
         order = sorted(range(len(self.bins)), key=lambda j: (-self.bins[j].probability, j))
         schedule = Schedule()
         for j in order:

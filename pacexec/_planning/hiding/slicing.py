@@ -79,7 +79,7 @@ from ..predictor import ImprovementPredictor
 from ..report import CycleReport
 from ..settings import PlannerSettings
 from ..timing import Schedule
-from .coarse import coarse_evaluations, coarse_incumbent
+from .coarse import coarse_evaluations, coarse_incumbent, corridor_of
 from .refining import RefinementCycle
 
 if TYPE_CHECKING:
@@ -192,9 +192,8 @@ class SlicedEpisode(AnytimeEpisode):
         """For each finished sliced refinement cycle, its candidates in the order refined."""
 
     async def __anext__(self) -> CycleReport[float]:
-        world, settings = self._world, self._planner.settings
-        grid = settings.grid(world)
-        n_candidates = int(np.count_nonzero(self._world.ahead(self.origin, grid)))
+        world, settings = corridor_of(self._world), self._planner.settings
+        n_candidates = self._space.first_looks(self.origin).size
         if not self._done and self._cycle > 0 and self._sliced_planner.refine == "sliced":
             return await self._refinement_slice()
         if self._done or self._cycle > 0 or n_candidates <= 1:  # whole refinement, or at x*
@@ -204,7 +203,7 @@ class SlicedEpisode(AnytimeEpisode):
         k = settings.n_bins
         first = self._forest is None
         if self._forest is not None:
-            self._alive &= self._world.ahead(self._position, self._forest.cand_x)
+            self._alive &= self._space.unpassed(self._position, self._forest.cand_index)
         remaining = n_candidates - 1 if first else int(np.count_nonzero(~self._evaluated))
         # the coarse pass runs in the slice that needs the guess: the second one
         coarse = self.slices == 1 and self.hint is None and self._sliced_planner.guess == "coarse"
@@ -343,7 +342,7 @@ class SlicedEpisode(AnytimeEpisode):
         forest = self._forest
         assert forest is not None
         settings = self._planner.settings
-        self._alive &= self._world.ahead(self._position, forest.cand_x)
+        self._alive &= self._space.unpassed(self._position, forest.cand_index)
         inc = self._best_evaluated()
         pending = int(np.count_nonzero(~self._evaluated))
         rest = settings.tau * (settings.n_bins * pending + self._leftover)
@@ -360,7 +359,7 @@ class SlicedEpisode(AnytimeEpisode):
         forest = self._forest
         assert forest is not None
         settings = self._planner.settings
-        self._alive &= self._world.ahead(self._position, forest.cand_x)
+        self._alive &= self._space.unpassed(self._position, forest.cand_index)
         cycle = self._refining
         if cycle is None:
             cycle = self._refining = RefinementCycle.start(self._fss, self._alive, self._incumbent)
@@ -382,7 +381,7 @@ class SlicedEpisode(AnytimeEpisode):
         self._dc[c] = forest.predicted_improvement(one)[c]
         self.slices += 1
         if cycle.todo:
-            self._alive &= self._world.ahead(self._position, forest.cand_x)
+            self._alive &= self._space.unpassed(self._position, forest.cand_index)
             rest = settings.tau * cycle.rest_evaluations(forest)
             report = self._mid_report(
                 cycle.fp_star(self._plan_costs(), self._live(self._alive)), cycle.refined, charged,
