@@ -16,7 +16,15 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.special import ndtr
 
-__all__ = ["Belief", "check_belief", "posterior", "posterior_variance", "prob_passable"]
+__all__ = [
+    "Belief",
+    "Outcomes",
+    "check_belief",
+    "look_outcomes",
+    "posterior",
+    "posterior_variance",
+    "prob_passable",
+]
 
 FloatArray = NDArray[np.float64]
 
@@ -72,3 +80,51 @@ def prob_passable(world: _Robot, mu: ArrayLike, sigma: ArrayLike) -> FloatArray:
     with np.errstate(divide="ignore", invalid="ignore"):
         smooth = ndtr(margin / np.where(sigma_a > 0.0, sigma_a, 1.0))
     return np.asarray(np.where(sigma_a > 0.0, smooth, (margin > 0.0) * 1.0), dtype=np.float64)
+
+
+@dataclass(frozen=True, slots=True)
+class Outcomes:
+    """The three outcomes of observing at x from belief N(mu, sigma^2), before observing.
+
+    All fields broadcast to the same shape. ``z_lo``/``z_hi`` bound the measurements that leave
+    the state unknown; ``pred_sd`` is the standard deviation of the predictive z ~ N(mu, sigma^2
+    + s^2); ``s1`` the posterior standard deviation (the same for every z).
+    """
+
+    p_pass: FloatArray
+    p_imp: FloatArray
+    p_unknown: FloatArray
+    z_lo: FloatArray
+    z_hi: FloatArray
+    pred_sd: FloatArray
+    s1: FloatArray
+
+
+def look_outcomes(
+    width: float, k: float, mu: ArrayLike, sigma: ArrayLike, s: ArrayLike
+) -> Outcomes:
+    """Closed-form outcome probabilities and unknown z-interval of a look with noise ``s``
+    (0: exact) from belief N(mu, sigma^2), for a robot of width ``width`` and the
+    classification's ``k``.
+
+    The posterior mean is linear in z, mu1 = s1^2 (mu/sigma^2 + z/s^2), so "passable"
+    (mu1 - k s1 > W) is z > z_hi and "impassable" (mu1 + k s1 < W) is z < z_lo with
+    z_hi = s^2 ((W + k s1)/s1^2 - mu/sigma^2) and z_lo likewise with -k.
+    """
+    mu_a, sigma_a, s_a = np.broadcast_arrays(
+        np.asarray(mu, dtype=np.float64),
+        np.asarray(sigma, dtype=np.float64),
+        np.asarray(s, dtype=np.float64),
+    )
+    exact, safe_s, var1 = posterior_variance(sigma_a, s_a)
+    s1 = np.sqrt(var1)
+    safe_var1 = np.where(exact, 1.0, var1)
+    z_hi = np.where(exact, width, safe_s**2 * ((width + k * s1) / safe_var1 - mu_a / sigma_a**2))
+    z_lo = np.where(exact, width, safe_s**2 * ((width - k * s1) / safe_var1 - mu_a / sigma_a**2))
+    pred_sd = np.sqrt(sigma_a**2 + s_a**2)
+    cdf_hi = ndtr((z_hi - mu_a) / pred_sd)
+    cdf_lo = ndtr((z_lo - mu_a) / pred_sd)
+    p_pass = 1.0 - cdf_hi
+    p_imp = cdf_lo
+    p_unknown = np.maximum(cdf_hi - cdf_lo, 0.0)
+    return Outcomes(p_pass, p_imp, p_unknown, z_lo, z_hi, pred_sd, s1)

@@ -100,12 +100,25 @@ class CandidateSpace(Protocol, Generic[PointOut]):
         ...
 
     def distances_from(self, origin: PointOut, indices: IntArray) -> FloatArray:
-        """The distance from ``origin`` to each candidate of ``indices`` [m]."""
+        """The distance from ``origin`` to each candidate of ``indices`` [m] (on the corridor
+        signed: negative for a point behind ``origin``)."""
         ...
 
     def unpassed(self, position: PointOut, indices: IntArray) -> NDArray[np.bool_]:
         """Which candidates of ``indices`` a robot at ``position`` has not passed (on a map,
         where "behind" has no meaning, every one)."""
+        ...
+
+    def unpassed_after(
+        self, position: PointOut, indices: IntArray, drive: float
+    ) -> NDArray[np.bool_]:
+        """Which candidates of ``indices`` a robot at ``position`` would still not have passed
+        after driving on ``drive`` metres (on a map, every one)."""
+        ...
+
+    def neighbours(self, index: int) -> IntArray:
+        """The candidates next to candidate ``index`` (its grid or lattice neighbours),
+        ascending: where a sliced cycle looks to confirm that a candidate is a local minimum."""
         ...
 
     def hallway_time(self, position: PointOut) -> float:

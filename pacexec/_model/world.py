@@ -34,9 +34,16 @@ from typing import Any, Literal, Self
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from pydantic import BaseModel, ConfigDict, Field, model_validator
-from scipy.special import ndtr, ndtri
+from scipy.special import ndtri
 
-from .belief import Belief, check_belief, posterior, posterior_variance, prob_passable
+from .belief import (
+    Belief,
+    Outcomes,
+    check_belief,
+    look_outcomes,
+    posterior,
+    prob_passable,
+)
 from .candidates import CandidateTables, IntArray, read_only
 from .limits import MAX_MAGNITUDE, finite_number
 
@@ -281,52 +288,10 @@ def vision_sigma(world: World, x: ArrayLike) -> FloatArray:
     return np.where(distance > 0.0, s, 0.0)
 
 
-@dataclass(frozen=True, slots=True)
-class Outcomes:
-    """The three outcomes of observing at x from belief N(mu, sigma^2), before observing.
-
-    All fields broadcast to the same shape. ``z_lo``/``z_hi`` bound the measurements that leave
-    the state unknown; ``pred_sd`` is the standard deviation of the predictive z ~ N(mu, sigma^2
-    + s^2); ``s1`` the posterior standard deviation (the same for every z).
-    """
-
-    p_pass: FloatArray
-    p_imp: FloatArray
-    p_unknown: FloatArray
-    z_lo: FloatArray
-    z_hi: FloatArray
-    pred_sd: FloatArray
-    s1: FloatArray
-
-
 def outcomes(world: World, mu: ArrayLike, sigma: ArrayLike, x: ArrayLike) -> Outcomes:
-    """Closed-form outcome probabilities and unknown z-interval of observing at ``x``.
-
-    The posterior mean is linear in z, mu1 = s1^2 (mu/sigma^2 + z/s^2), so "passable"
-    (mu1 - k s1 > W) is z > z_hi and "impassable" (mu1 + k s1 < W) is z < z_lo with
-    z_hi = s^2 ((W + k s1)/s1^2 - mu/sigma^2) and z_lo likewise with -k.
-    """
-    s = vision_sigma(world, x)
-    mu_a, sigma_a, s_a = np.broadcast_arrays(
-        np.asarray(mu, dtype=np.float64), np.asarray(sigma, dtype=np.float64), s
-    )
-    width = world.robot_width
-    exact, safe_s, var1 = posterior_variance(sigma_a, s_a)
-    s1 = np.sqrt(var1)
-    safe_var1 = np.where(exact, 1.0, var1)
-    z_hi = np.where(
-        exact, width, safe_s**2 * ((width + world.k * s1) / safe_var1 - mu_a / sigma_a**2)
-    )
-    z_lo = np.where(
-        exact, width, safe_s**2 * ((width - world.k * s1) / safe_var1 - mu_a / sigma_a**2)
-    )
-    pred_sd = np.sqrt(sigma_a**2 + s_a**2)
-    cdf_hi = ndtr((z_hi - mu_a) / pred_sd)
-    cdf_lo = ndtr((z_lo - mu_a) / pred_sd)
-    p_pass = 1.0 - cdf_hi
-    p_imp = cdf_lo
-    p_unknown = np.maximum(cdf_hi - cdf_lo, 0.0)
-    return Outcomes(p_pass, p_imp, p_unknown, z_lo, z_hi, pred_sd, s1)
+    """Closed-form outcome probabilities and unknown z-interval of observing at ``x``
+    (:func:`~pacexec._model.belief.look_outcomes` with the noise s(x))."""
+    return look_outcomes(world.robot_width, world.k, mu, sigma, vision_sigma(world, x))
 
 
 def pass_cost(world: World, x: ArrayLike) -> FloatArray:
@@ -423,6 +388,16 @@ class CorridorSpace:
     def unpassed(self, position: float, indices: IntArray) -> NDArray[np.bool_]:
         """The grid points at or ahead of ``position`` (:meth:`World.ahead`)."""
         return self.world.ahead(position, self.tables.points[indices])
+
+    def unpassed_after(self, position: float, indices: IntArray, drive: float) -> NDArray[np.bool_]:
+        """The grid points at least ``drive`` ahead of ``position`` (within the tolerance)."""
+        return np.asarray(
+            self.tables.points[indices] - position >= drive - POSITION_TOLERANCE, dtype=bool
+        )
+
+    def neighbours(self, index: int) -> IntArray:
+        """The grid points before and after ``index``."""
+        return np.asarray([j for j in (index - 1, index + 1) if 0 <= j < self.tables.n], np.intp)
 
     def hallway_time(self, position: float) -> float:
         """detour(position)."""

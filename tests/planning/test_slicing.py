@@ -112,7 +112,9 @@ class TestSlicedFirstCycle:
             first, _, _, _ = whole_cycle(world, origin, belief)
             exact = first.fp_star_first
             step = float(GRID[1] - GRID[0])
-            off.append(round(abs(coarse_incumbent(world, origin, belief, SETTINGS) - exact) / step))
+            space = world.candidate_space(SETTINGS.n_grid)
+            guess = space.point(coarse_incumbent(world, space, origin, belief))
+            off.append(round(abs(guess - exact) / step))
         assert max(off) <= 1
         assert np.mean(np.array(off) == 0) >= 0.9
 

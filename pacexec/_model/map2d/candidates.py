@@ -66,6 +66,18 @@ class MapSpace:
         """Every one: nothing is behind the robot on a map."""
         return np.ones(len(indices), dtype=bool)
 
+    def unpassed_after(self, position: XY, indices: IntArray, drive: float) -> NDArray[np.bool_]:
+        """Every one: nothing is behind the robot on a map, however far it drives."""
+        return np.ones(len(indices), dtype=bool)
+
+    def neighbours(self, index: int) -> IntArray:
+        """The candidates within 1.5 lattice spacings of candidate ``index`` (its lattice
+        neighbours, diagonals included; the entry's nearest lattice points)."""
+        points = self.tables.points
+        near = np.hypot(*(points - points[index]).T) <= 1.5 * self.map.spacing
+        near[index] = False
+        return np.flatnonzero(near).astype(np.intp)
+
     def hallway_time(self, position: XY) -> float:
         """d(position, goal) / v_max with every gate closed."""
         return float(self.map.detour_cost(position)[0])

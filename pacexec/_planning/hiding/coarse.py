@@ -13,69 +13,61 @@ from typing import TypeVar
 import numpy as np
 from numpy.typing import NDArray
 
-from ..._model.world import (
-    Belief,
-    World,
-    feasible_cost,
-    look_cost,
-    outcomes,
-    prob_passable,
-)
+from ..._model.belief import Belief, look_outcomes, prob_passable
+from ..._model.candidates import CandidateSpace, PlanningWorld
+from ..._model.space import Point
 from ..incumbent import keep_incumbent
 from ..settings import PlannerSettings
 
-__all__ = ["coarse_costs", "coarse_evaluations", "coarse_incumbent", "corridor_of"]
+__all__ = ["coarse_costs", "coarse_evaluations", "coarse_incumbent"]
 
 T = TypeVar("T")
 FloatArray = NDArray[np.float64]
-
-
-def corridor_of(world: object) -> World:
-    """``world`` as the corridor: the hiding machinery (the coarse pass, the sliced first
-    cycle's brackets by grid index, the preparation) is written for the corridor's line so far;
-    on a map, plan with :class:`~pacexec.AnytimePlanner` (strategies that need no slices)."""
-    if not isinstance(world, World):
-        raise TypeError(
-            f"planning while acting (sliced cycles, preparation) runs on the corridor only so "
-            f"far; got a {type(world).__name__}: use AnytimePlanner and a strategy without slices"
-        )
-    return world
+IntArray = NDArray[np.intp]
 
 
 def coarse_costs(
-    world: World, origin: float, belief: Belief, settings: PlannerSettings
-) -> tuple[FloatArray, FloatArray]:
-    """(candidate points, coarse C_temp) for the grid points at or ahead of ``origin``.
+    world: PlanningWorld[Point], space: CandidateSpace[Point], origin: Point, belief: Belief
+) -> tuple[IntArray, FloatArray]:
+    """(candidates, coarse C_temp) of the candidates an episode from ``origin`` looks at first.
 
     The unknown outcome of observing at x is priced as one bin: F(x, q) with
     q = clip((p(b) - P(passable at x)) / P(unknown at x), 0, 1) (classifications taken as
     right). x* (last) gets its exact feasible plan. Costs count from ``origin``; the outcome
-    probabilities and costs are the model's own (:func:`~pacexec._model.world.outcomes`,
-    :func:`~pacexec._model.world.look_cost`, :func:`~pacexec._model.world.feasible_cost`).
+    probabilities and costs are the model's own (:func:`~pacexec._model.belief.look_outcomes`;
+    a look's cost as :func:`~pacexec._model.world.look_cost` and
+    :func:`~pacexec._model.world.feasible_cost` price it on the corridor).
     """
-    grid = settings.grid(world)
-    xs = grid[world.ahead(origin, grid)]
-    if xs.size == 0:
-        xs = grid[-1:]
-    noisy = xs[:-1]
+    t = space.tables
+    first = space.first_looks(origin)
+    noisy = first[:-1]
+    v_max, t_obs = world.v_max, world.t_obs
     p = float(prob_passable(world, belief.mu, belief.sigma))
-    f_root = float(feasible_cost(world, origin, p))
-    if noisy.size == 0:
-        return xs, np.array([f_root])
-    out = outcomes(world, belief.mu, belief.sigma, noisy)
-    q = np.clip((p - out.p_pass) / np.maximum(out.p_unknown, 1e-300), 0.0, 1.0)
-    cost = look_cost(world, origin, noisy, out.p_pass, out.p_imp) + out.p_unknown * (
-        feasible_cost(world, noisy, q)
+    pass_star, detour_star = t.pass_[-1], t.detour[-1]
+    f_root = float(
+        space.exact_distance_from(origin) / v_max + t_obs + p * pass_star + (1.0 - p) * detour_star
     )
-    return xs, np.append(cost, f_root)
+    if noisy.size == 0:
+        return first, np.array([f_root])
+    out = look_outcomes(world.robot_width, world.k, belief.mu, belief.sigma, t.noise[noisy])
+    q = np.clip((p - out.p_pass) / np.maximum(out.p_unknown, 1e-300), 0.0, 1.0)
+    look = (
+        space.distances_from(origin, noisy) / v_max
+        + t_obs
+        + out.p_pass * t.pass_[noisy]
+        + out.p_imp * t.detour[noisy]
+    )
+    feasible = t.to_exact[noisy] / v_max + t_obs + q * pass_star + (1.0 - q) * detour_star
+    return first, np.append(look + out.p_unknown * feasible, f_root)
 
 
 def coarse_incumbent(
-    world: World, origin: float, belief: Belief, settings: PlannerSettings
-) -> float:
-    """The coarse pass's FP*: its cheapest noisy candidate if cheaper than x*, else x*."""
-    xs, cost = coarse_costs(world, origin, belief, settings)
-    return float(xs[keep_incumbent(cost, np.ones(xs.size, dtype=bool), xs.size - 1)])
+    world: PlanningWorld[Point], space: CandidateSpace[Point], origin: Point, belief: Belief
+) -> int:
+    """The coarse pass's FP*, a candidate of ``space``: its cheapest noisy candidate if cheaper
+    than x*, else x*."""
+    first, cost = coarse_costs(world, space, origin, belief)
+    return int(first[keep_incumbent(cost, np.ones(first.size, dtype=bool), first.size - 1)])
 
 
 def coarse_evaluations(settings: PlannerSettings, candidates: int) -> int:

@@ -33,15 +33,16 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Generic
 
 import numpy as np
 from scipy.special import ndtr
 
-from ..._model.world import Belief
+from ..._model.belief import Belief
+from ..._model.space import Point
 from ..plans.forest import Plan, PlanHallway
 from ..timing import Schedule, charge
-from .coarse import coarse_evaluations, coarse_incumbent, corridor_of
+from .coarse import coarse_evaluations, coarse_incumbent
 
 if TYPE_CHECKING:
     from ..planner import AnytimePlanner
@@ -52,7 +53,7 @@ _INV_SQRT_2PI = 1.0 / math.sqrt(2.0 * math.pi)
 
 
 @dataclass(frozen=True, slots=True)
-class PreparedBin:
+class PreparedBin(Generic[Point]):
     """One bin of FP*'s unknown outcome: its z-range, state and likely next incumbent."""
 
     z_lo: float
@@ -61,19 +62,19 @@ class PreparedBin:
     """Probability of the bin given the unknown outcome."""
     belief: Belief
     """The bin's state (posterior at its conditional mean of z)."""
-    guess: float | None
+    guess: Point | None
     """Likely first observation point of the next episode's FP* (None: not prepared yet)."""
 
 
 @dataclass(slots=True)
-class Preparation:
+class Preparation(Generic[Point]):
     """Work for the episode that follows an "unknown" outcome at ``x`` (module docstring)."""
 
-    planner: AnytimePlanner
+    planner: AnytimePlanner[Point]
     """The planner whose settings and world the preparation uses (a sliced one)."""
-    x: float
-    """Where FP* observes first [m]."""
-    bins: list[PreparedBin]
+    x: Point
+    """Where FP* observes first."""
+    bins: list[PreparedBin[Point]]
     """The bins in ascending z; ``guess`` filled in as the preparation runs."""
     evaluations: int = 0
     """Evaluations charged so far."""
@@ -83,7 +84,7 @@ class Preparation:
     """Bins in the order they are prepared (most probable first)."""
 
     @classmethod
-    def of(cls, planner: AnytimePlanner, plan: Plan) -> Preparation | None:
+    def of(cls, planner: AnytimePlanner[Point], plan: Plan[Point]) -> Preparation[Point] | None:
         """The preparation for FP*'s plan ``plan``; None when FP* observes at x* (exact) or
         takes the hallway (no outcome is left unknown)."""
         root = plan.root
@@ -95,7 +96,7 @@ class Preparation:
         world = planner.world
         k = planner.settings.n_bins
         edges = np.linspace(unknown.z_lo, unknown.z_hi, k + 1)
-        bins: list[PreparedBin] = []
+        bins: list[PreparedBin[Point]] = []
         if unknown.bins is not None:
             for j, b in enumerate(unknown.bins):
                 bins.append(
@@ -123,12 +124,12 @@ class Preparation:
                 bins.append(
                     PreparedBin(float(edges[j]), float(edges[j + 1]), prob, Belief(mu1, s1), None)
                 )
-        return cls(planner, float(root.x), bins)
+        return cls(planner, root.x, bins)
 
     async def run(self) -> None:
         """Prepare the bins, most probable first, charging the clock for each coarse pass."""
         planner = self.planner
-        world, settings = corridor_of(planner.world), planner.settings
+        world, space, settings = planner.world, planner.space, planner.settings
         noisy = planner.space.first_looks(self.x).size - 1
         order = sorted(range(len(self.bins)), key=lambda j: (-self.bins[j].probability, j))
         schedule = Schedule()
@@ -138,8 +139,8 @@ class Preparation:
                 evaluations = coarse_evaluations(settings, noisy)
                 cost = settings.tau * evaluations
 
-                def work(belief: Belief = b.belief) -> float:
-                    return coarse_incumbent(world, self.x, belief, settings)
+                def work(belief: Belief = b.belief) -> Point:
+                    return space.point(coarse_incumbent(world, space, self.x, belief))
 
                 guess, cost = await charge(settings, work, cost, schedule)
                 self.bins[j] = PreparedBin(b.z_lo, b.z_hi, b.probability, b.belief, guess)
@@ -147,7 +148,7 @@ class Preparation:
                 self.charged += cost
             self.order.append(j)
 
-    def hint(self, x: float, z: float) -> float | None:
+    def hint(self, x: Point, z: float) -> Point | None:
         """The prepared likely incumbent for reading ``z`` observed at ``x`` (None if none)."""
         if not self.planner.world.same_point(x, self.x) or not self.bins:
             return None

@@ -41,11 +41,13 @@ modelled cost of the rest of the cycle), and ``min_c_new`` / ``p_star`` over eve
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any, Generic
 
 import numpy as np
 from numpy.typing import NDArray
 
-from ..._model.world import POSITION_TOLERANCE
+from ..._model.candidates import CandidateSpace
+from ..._model.space import Point
 from ..incumbent import keep_incumbent
 from ..plans.forest import PlanForest
 
@@ -56,7 +58,7 @@ BoolArray = NDArray[np.bool_]
 
 
 @dataclass(slots=True)
-class RefinementCycle:
+class RefinementCycle(Generic[Point]):
     """The state of one refinement cycle run in slices (module docstring)."""
 
     expand: BoolArray
@@ -65,11 +67,11 @@ class RefinementCycle:
     """FP* at the cycle's start: the end-of-cycle rule starts from it."""
     todo: list[int]
     """Candidates not refined yet."""
-    order: list[float] = field(default_factory=list)
+    order: list[Point] = field(default_factory=list)
     """First observation points in the order the cycle refined them."""
 
     @classmethod
-    def start(cls, fss: BoolArray, alive: BoolArray, incumbent: int) -> RefinementCycle:
+    def start(cls, fss: BoolArray, alive: BoolArray, incumbent: int) -> RefinementCycle[Any]:
         expand = fss & alive
         todo = [int(c) for c in np.flatnonzero(expand)]
         return cls(expand=expand, incumbent=incumbent, todo=todo)
@@ -81,11 +83,12 @@ class RefinementCycle:
 
     def next(
         self,
-        forest: PlanForest,
+        forest: PlanForest[Point],
+        space: CandidateSpace[Point],
         dc: FloatArray,
         alive: BoolArray,
         *,
-        position: float,
+        position: Point,
         v_max: float,
         tau: float,
     ) -> int:
@@ -96,8 +99,9 @@ class RefinementCycle:
             c
             for c in self.todo
             if alive[c]
-            and forest.cand_x[c] - position
-            >= v_max * tau * forest.evaluations(self.mask(c)) - POSITION_TOLERANCE
+            and space.unpassed_after(
+                position, forest.cand_index[[c]], v_max * tau * forest.evaluations(self.mask(c))
+            )[0]
         ]
         if ahead:
             c_new = forest.c_temp[ahead] - dc[ahead]
@@ -105,8 +109,10 @@ class RefinementCycle:
         if len(self.order) == 0:
             c_new = forest.c_temp[self.todo] - dc[self.todo]
             return self.todo[int(np.argmin(c_new))]  # p*; ties to the smaller x
-        live = [c for c in self.todo if alive[c]]
-        return min(live) if live else self.todo[0]
+        live = np.asarray([c for c in self.todo if alive[c]], dtype=np.intp)
+        if live.size == 0:
+            return self.todo[0]
+        return int(live[np.argmin(space.distances_from(position, forest.cand_index[live]))])
 
     def mask(self, *candidates: int) -> BoolArray:
         """The boolean mask of ``candidates`` over every candidate of the episode."""
@@ -114,11 +120,12 @@ class RefinementCycle:
         chosen[list(candidates)] = True
         return chosen
 
-    def done(self, forest: PlanForest, c: int) -> None:
+    def done(self, point: Point, c: int) -> None:
+        """Candidate ``c``, at ``point``, has been refined."""
         self.todo.remove(c)
-        self.order.append(float(forest.cand_x[c]))
+        self.order.append(point)
 
-    def rest_evaluations(self, forest: PlanForest) -> int:
+    def rest_evaluations(self, forest: PlanForest[Any]) -> int:
         """Evaluations of the slices still to run (each candidate's open nodes)."""
         return forest.evaluations(self.mask(*self.todo)) if self.todo else 0
 

@@ -71,7 +71,10 @@ from typing import TYPE_CHECKING, ClassVar, Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from ..._model.world import POSITION_TOLERANCE, Belief, World
+from ..._model.belief import Belief
+from ..._model.candidates import PlanningWorld
+from ..._model.space import Point
+from ..._model.world import POSITION_TOLERANCE
 from ..incumbent import keep_incumbent
 from ..planner import AnytimeEpisode, AnytimePlanner
 from ..plans.forest import Plan
@@ -79,7 +82,7 @@ from ..predictor import ImprovementPredictor
 from ..report import CycleReport
 from ..settings import PlannerSettings
 from ..timing import Schedule
-from .coarse import coarse_evaluations, coarse_incumbent, corridor_of
+from .coarse import coarse_evaluations, coarse_incumbent
 from .refining import RefinementCycle
 
 if TYPE_CHECKING:
@@ -89,6 +92,7 @@ __all__ = ["Confirm", "Guess", "Refine", "SlicedEpisode", "SlicedPlanner"]
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
+IntArray = NDArray[np.intp]
 
 Guess = Literal["coarse", "nearest"]
 """How a sliced cycle 0 finds its likely incumbent without a hint."""
@@ -101,7 +105,7 @@ Refine = Literal["sliced", "whole"]
 # -- the planner -----------------------------------------------------------------------------
 
 
-class SlicedPlanner(AnytimePlanner):
+class SlicedPlanner(AnytimePlanner[Point]):
     """An :class:`AnytimePlanner` whose cycle 0 runs in slices (see the module docstring).
 
     ``guess`` says how an episode without a hint finds its likely incumbent: ``"coarse"``
@@ -121,7 +125,7 @@ class SlicedPlanner(AnytimePlanner):
 
     def __init__(
         self,
-        world: World,
+        world: PlanningWorld[Point],
         predictor: ImprovementPredictor | None = None,
         *,
         settings: PlannerSettings | None = None,
@@ -141,12 +145,12 @@ class SlicedPlanner(AnytimePlanner):
         self.refine: Refine = refine
 
     def episode(
-        self, position: float, belief: Belief, *, number: int = 1, hint: float | None = None
-    ) -> SlicedEpisode:
+        self, position: Point, belief: Belief, *, number: int = 1, hint: Point | None = None
+    ) -> SlicedEpisode[Point]:
         """Start an episode; ``hint`` is a likely first observation point of FP* (or None)."""
-        return SlicedEpisode(self, float(position), belief, number, hint)
+        return SlicedEpisode(self, position, belief, number, hint)
 
-    def preparation(self, episode: object) -> Preparation | None:
+    def preparation(self, episode: object) -> Preparation[Point] | None:
         """What to prepare while the robot executes ``episode``'s FP* (planning while acting).
 
         None unless ``episode`` is one of this planner's with a cycle run.
@@ -164,35 +168,35 @@ class SlicedPlanner(AnytimePlanner):
         )
 
 
-class SlicedEpisode(AnytimeEpisode):
+class SlicedEpisode(AnytimeEpisode[Point]):
     """An episode whose cycle 0 is a sequence of one-candidate slices (module docstring)."""
 
     def __init__(
         self,
-        planner: SlicedPlanner,
-        origin: float,
+        planner: SlicedPlanner[Point],
+        origin: Point,
         belief: Belief,
         number: int,
-        hint: float | None = None,
+        hint: Point | None = None,
     ) -> None:
         super().__init__(planner, origin, belief, number)
         self._sliced_planner = planner
-        self.hint = None if hint is None else float(hint)
+        self.hint: Point | None = None if hint is None else self._world.as_point(hint)
         self.slices = 0
         """Slices of cycle 0 run so far."""
-        self.order: list[float] = []
+        self.order: list[Point] = []
         """First observation points in the order cycle 0 evaluated them."""
         self._evaluated: BoolArray = np.empty(0, dtype=bool)
         self._guess: int | None = None
         self._leftover = 0  # evaluations of x*'s budget still to charge (with the last slice)
-        self._fp_plan: Plan | None = None
+        self._fp_plan: Plan[Point] | None = None
         self._schedule = Schedule()
-        self._refining: RefinementCycle | None = None
-        self.refinement_order: list[tuple[float, ...]] = []
+        self._refining: RefinementCycle[Point] | None = None
+        self.refinement_order: list[tuple[Point, ...]] = []
         """For each finished sliced refinement cycle, its candidates in the order refined."""
 
-    async def __anext__(self) -> CycleReport[float]:
-        world, settings = corridor_of(self._world), self._planner.settings
+    async def __anext__(self) -> CycleReport[Point]:
+        settings = self._planner.settings
         n_candidates = self._space.first_looks(self.origin).size
         if not self._done and self._cycle > 0 and self._sliced_planner.refine == "sliced":
             return await self._refinement_slice()
@@ -230,13 +234,13 @@ class SlicedEpisode(AnytimeEpisode):
                 self._evaluated = np.zeros(forest.n_candidates, dtype=bool)
                 self._evaluated[-1] = True  # x*: the root's feasible plan, closed form
                 if self.hint is not None:
-                    self._guess = int(np.argmin(np.abs(forest.cand_x - self.hint)))
+                    self._guess = self._nearest_to(self.hint)
                 found.append(self._next(True))
             elif coarse:
                 forest = self._forest
                 assert forest is not None
-                guess_x = coarse_incumbent(world, self.origin, self.belief, settings)
-                found.append(int(np.argmin(np.abs(forest.cand_x - guess_x))))
+                guess = coarse_incumbent(self._world, self._space, self.origin, self.belief)
+                found.append(self._forest_index(guess))
 
         charged = await self._charge(work, settings.tau * evaluations)
         if first:
@@ -261,7 +265,7 @@ class SlicedEpisode(AnytimeEpisode):
         return report
 
     @property
-    def fp_star_plan(self) -> Plan | None:
+    def fp_star_plan(self) -> Plan[Point] | None:
         """FP*'s plan tree as of the last report (None before it).
 
         Taken when the report is made: between reports the forest may already hold the next
@@ -279,26 +283,28 @@ class SlicedEpisode(AnytimeEpisode):
         todo = np.flatnonzero(~self._evaluated)
         alive_todo = todo[self._alive[todo]]
         pool = alive_todo if alive_todo.size else todo  # passed ones (inconsistent robots) last
-        nearest = int(pool[0])
+        nearest = int(pool[np.argmin(self._distances(pool))])
         g = self._guess
         if first or g is None:
             return nearest
         if not self._evaluated[g] and self._alive[g]:
             return g
-        world, settings = self._world, self._planner.settings
+        settings = self._planner.settings
         # Keep ahead of the robot: the nearest first if the robot could reach it within three
         # slices (the position is the one of the last report read, up to a slice old).
-        reach = 3.0 * world.v_max * settings.tau * settings.n_bins
-        kept_before = self._fss[:nearest] & self._evaluated[:nearest] & self._alive[:nearest]
-        close = forest.cand_x[nearest] - self._position <= reach + POSITION_TOLERANCE
+        reach = 3.0 * self._world.v_max * settings.tau * settings.n_bins
+        distances = self._distances(np.arange(forest.n_candidates, dtype=np.intp))
+        nearer = distances < distances[nearest]
+        kept_before = bool(np.any(self._fss & self._evaluated & self._alive & nearer))
+        close = distances[nearest] <= reach + POSITION_TOLERANCE
         inc = self._best_evaluated()
         hallway = self._is_hallway(inc)  # FP* holds the robot: no nearest to free it
-        if close and not hallway and not bool(np.any(kept_before)):
+        if close and not hallway and not kept_before:
             return nearest
         if hallway:  # can a look still beat it? bracket the best look evaluated
             inc = self._best_look_evaluated()
-        for j in (inc - 1, inc + 1):
-            if 0 <= j < len(self._evaluated) and not self._evaluated[j] and self._alive[j]:
+        for j in self._neighbours(inc):
+            if not self._evaluated[j] and self._alive[j]:
                 return j
         return nearest
 
@@ -306,7 +312,7 @@ class SlicedEpisode(AnytimeEpisode):
         forest = self._forest
         assert forest is not None
         self._evaluated[c] = True
-        self.order.append(float(forest.cand_x[c]))
+        self.order.append(self._point(c))
 
     def _best_evaluated(self) -> int:
         """FP* among the evaluated live candidates and the hallway, by the whole cycle's rule."""
@@ -331,13 +337,40 @@ class SlicedEpisode(AnytimeEpisode):
     def _bracketed(self, inc: int) -> bool:
         if self._sliced_planner.confirm == "likely" and self._guess == inc:
             return bool(self._evaluated[inc])
-        n = len(self._evaluated)
-        for j in (inc - 1, inc + 1):
-            if 0 <= j < n and self._alive[j] and not self._evaluated[j]:
-                return False
-        return True
+        return all(not (self._alive[j] and not self._evaluated[j]) for j in self._neighbours(inc))
 
-    def _partial(self, charged: float) -> CycleReport[float]:
+    # -- the world's geometry, by candidate of the episode --------------------------------------
+
+    def _forest_index(self, candidate: int) -> int:
+        """The episode's index of the world's candidate ``candidate`` (one it may look at)."""
+        forest = self._forest
+        assert forest is not None
+        return int(np.searchsorted(forest.cand_index, candidate))
+
+    def _neighbours(self, c: int) -> list[int]:
+        """The episode's candidates next to its candidate ``c``, ascending."""
+        forest = self._forest
+        assert forest is not None
+        near = self._space.neighbours(int(forest.cand_index[c]))
+        at = np.searchsorted(forest.cand_index, near)
+        held = at < forest.n_candidates
+        held[held] = forest.cand_index[at[held]] == near[held]
+        return [int(j) for j in at[held]]
+
+    def _distances(self, candidates: IntArray) -> FloatArray:
+        """The distance from the robot to each of the episode's ``candidates`` (on the corridor
+        signed, negative behind it)."""
+        forest = self._forest
+        assert forest is not None
+        return self._space.distances_from(self._position, forest.cand_index[candidates])
+
+    def _nearest_to(self, point: Point) -> int:
+        """The episode's candidate nearest ``point``."""
+        forest = self._forest
+        assert forest is not None
+        return int(np.argmin(np.abs(self._space.distances_from(point, forest.cand_index))))
+
+    def _partial(self, charged: float) -> CycleReport[Point]:
         """A report after a slice of cycle 0 (the rules of the module docstring)."""
         forest = self._forest
         assert forest is not None
@@ -354,7 +387,7 @@ class SlicedEpisode(AnytimeEpisode):
             inc, self._evaluated, charged, pending=pending, rest=rest, bracketed=bracketed
         )
 
-    async def _refinement_slice(self) -> CycleReport[float]:
+    async def _refinement_slice(self) -> CycleReport[Point]:
         """One slice of a refinement cycle: one candidate's open nodes (:mod:`.refining`)."""
         forest = self._forest
         assert forest is not None
@@ -365,6 +398,7 @@ class SlicedEpisode(AnytimeEpisode):
             cycle = self._refining = RefinementCycle.start(self._fss, self._alive, self._incumbent)
         c = cycle.next(
             forest,
+            self._space,
             self._dc,
             self._alive,
             position=self._position,
@@ -377,7 +411,7 @@ class SlicedEpisode(AnytimeEpisode):
             forest.expand(one)
 
         charged = await self._charge(work, settings.tau * forest.evaluations(one))
-        cycle.done(forest, c)
+        cycle.done(self._point(c), c)
         self._dc[c] = forest.predicted_improvement(one)[c]
         self.slices += 1
         if cycle.todo:
@@ -410,7 +444,7 @@ class SlicedEpisode(AnytimeEpisode):
         pending: int,
         rest: float,
         bracketed: bool,
-    ) -> CycleReport[float]:
+    ) -> CycleReport[Point]:
         """A report in the middle of a sliced cycle: FP* is ``inc``; a ``known`` candidate
         (evaluated in cycle 0, refined in a refinement cycle) leaves the FSS for good when
         C_new >= C_FP*; ``rest`` is the modelled cost of the cycle's remaining slices."""
