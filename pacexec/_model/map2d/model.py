@@ -178,22 +178,38 @@ class Map2D:
 
     # -- distances and paths --------------------------------------------------------------
 
-    def key_distances(self, points: ArrayLike) -> FloatArray:
-        """(N, K): d(p, key point k) for each point p; rows of the table for key points."""
+    def key_distances(self, points: ArrayLike, columns: ArrayLike | None = None) -> FloatArray:
+        """(N, K): d(p, key point k) for each point p; rows of the table for key points.
+
+        ``columns`` (indices into ``points``) limits the answer to those key points, (N, C):
+        a point that is no key point then costs sight tests against the graph's vertices and
+        those C key points only (the consistency criterion asks about a few FSS points from
+        many places along a path)."""
         pts = _as_points(points)
-        out = np.empty((len(pts), len(self.points)))
+        cols = (
+            np.arange(len(self.points), dtype=np.intp)
+            if columns is None
+            else np.asarray(columns, dtype=np.intp).reshape(-1)
+        )
+        out = np.empty((len(pts), len(cols)))
         unknown: list[int] = []
         for i, p in enumerate(pts):
             row = self._key_index.get((float(p[0]), float(p[1])))
             if row is None:
                 unknown.append(i)
             else:
-                out[i] = self.table[row]
+                out[i] = self.table[row, cols]
         if unknown:
             others = pts[unknown]
-            via, _ = min_plus(self.graph.sight_weights(others), self._to_vertices.T)
-            out[unknown] = np.minimum(via, self.graph.direct(others, self.points))
+            via, _ = min_plus(self.graph.sight_weights(others), self._to_vertices[cols].T)
+            out[unknown] = np.minimum(via, self.graph.direct(others, self.points[cols]))
         return out
+
+    def key_index(self, point: ArrayLike) -> int | None:
+        """The row of ``point`` in ``points`` and ``table`` (its exact coordinates), or None
+        when it is no key point."""
+        x, y = _as_points(point)[0]
+        return self._key_index.get((float(x), float(y)))
 
     def distances(self, sources: ArrayLike, targets: ArrayLike) -> FloatArray:
         """(N, M): d(p, q) in free space with every gate closed, inf where no path joins them.
