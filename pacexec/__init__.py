@@ -12,14 +12,17 @@ Clock (``pacexec._clock``; the low-level names also in :mod:`pacexec.lowlevel`)
     :func:`run`, :class:`VirtualEventLoop`, :func:`compute`, :func:`charge`, :func:`hold`,
     :class:`Hold`, :func:`is_virtual`
 Model (``pacexec._model``)
-    :class:`World`, :class:`Belief`, :data:`Classification`
+    :class:`World`, :class:`Belief`, :data:`Classification`; the 2-D map (docs/model.md,
+    section 8): :func:`load_map2d`, :class:`Map2D`, :class:`MapWorld` (the executive's world
+    on a map, for one gate) and :class:`ThroughGate` (the goal reached through the gate)
 Planning (``pacexec._planning``)
     :class:`AnytimePlanner`, :class:`SlicedPlanner` (a sliced first cycle, planning while
     acting), :class:`PlannerSettings`, :class:`KnnPredictor`,
     :class:`DataSet`, :func:`default_predictor`, :func:`optimal_plan`, :class:`OptimalResult`;
     the protocols :class:`Planner`, :class:`PlanningEpisode` and their :class:`CycleReport`
 Robot (``pacexec._robot``)
-    the protocol :class:`Robot`, :class:`SimulatedRobot`, :class:`FaultyRobot`,
+    the protocol :class:`Robot`, :class:`SimulatedRobot`, :class:`MapRobot` (on a 2-D map),
+    :class:`FaultyRobot`,
     :class:`FaultPlan`, :class:`FaultRule`
 Executive (``pacexec._executive``)
     :class:`Executive`, :class:`Strategy`, :data:`STRATEGIES`, :func:`get_strategy`; the
@@ -124,6 +127,12 @@ from ._model import Belief as Belief
 from ._model import Classification as Classification
 from ._model import World as World
 
+# Model: the 2-D map (issue 18)
+from ._model.map2d import Map2D as Map2D
+from ._model.map2d import MapWorld as MapWorld
+from ._model.map2d import ThroughGate as ThroughGate
+from ._model.map2d import load_map2d as load_map2d
+
 # Planning
 from ._planning import AnytimePlanner as AnytimePlanner
 from ._planning import CycleReport as CycleReport
@@ -141,6 +150,7 @@ from ._planning.optimal import optimal_plan as optimal_plan
 from ._robot import FaultPlan as FaultPlan
 from ._robot import FaultRule as FaultRule
 from ._robot import FaultyRobot as FaultyRobot
+from ._robot import MapRobot as MapRobot
 from ._robot import Robot as Robot
 from ._robot import SimulatedRobot as SimulatedRobot
 
@@ -172,6 +182,9 @@ __all__ = [
     "KnnPredictor",
     "LivelockError",
     "LoggingSink",
+    "Map2D",
+    "MapRobot",
+    "MapWorld",
     "MemorySink",
     "Mission",
     "MissionError",
@@ -192,6 +205,7 @@ __all__ = [
     "SlicedPlanner",
     "Strategy",
     "Tee",
+    "ThroughGate",
     "Trace",
     "TraceSink",
     "UnsupportedOnVirtualClock",
@@ -208,6 +222,7 @@ __all__ = [
     "hiding_commitment",
     "hold",
     "is_virtual",
+    "load_map2d",
     "load_scenario",
     "optimal_plan",
     "paper_commitment",

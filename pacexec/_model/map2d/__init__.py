@@ -9,6 +9,9 @@ Pure numpy/scipy/shapely, no asyncio, no pydantic. A world over a 2-D map is bui
   in seconds (``pass_cost``, ``detour_cost``, ``route_cost`` with a set of gates open), routes
   with their polylines (``route``, ``route_to``, ``pass_route``), vision (``visible``,
   ``noise``), and holds the candidates, the observations and the distance table.
+- :class:`MapWorld` is the executive's world on a map (a ``WorldModel[tuple[float, float]]``
+  for one of its gates, with section 8's strict consistency criterion); its gate's route ends
+  at a :class:`ThroughGate`.
 """
 
 from .build import build_map2d as build_map2d
@@ -24,3 +27,6 @@ from .spec import GateSpec as GateSpec
 from .spec import MapSpec as MapSpec
 from .spec import VisionSpec as VisionSpec
 from .spec import map_spec_from_dict as map_spec_from_dict
+from .world import XY as XY
+from .world import MapWorld as MapWorld
+from .world import ThroughGate as ThroughGate
