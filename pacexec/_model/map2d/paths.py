@@ -28,6 +28,7 @@ from shapely.geometry.base import BaseGeometry
 
 __all__ = [
     "SIGHT_TOLERANCE",
+    "TANGENT_TOLERANCE",
     "VisibilityGraph",
     "min_plus",
     "reflex_vertices",
@@ -41,6 +42,10 @@ BoolArray = NDArray[np.bool_]
 #: How far [m] a segment may stray outside the free space and still count as inside it: a
 #: segment that grazes a vertex, or runs along an edge, must not be lost to rounding.
 SIGHT_TOLERANCE = 1e-9
+
+#: The sine of the angle below which a point counts as on the line of an edge at a vertex
+#: (the tangent test of a visibility-graph vertex; see ``_on_line_is_zero``).
+TANGENT_TOLERANCE = 1e-9
 
 #: Pairs tested per shapely call, to bound memory on big tables.
 _CHUNK = 200_000
@@ -104,9 +109,19 @@ def _tangent_at(
     """Whether the line from ``other`` through ``vertex`` leaves both ring neighbours of the
     vertex on one side (or on the line): only then can a shortest path bend at the vertex."""
     direction = vertex - other
-    side_before = _cross(direction, before - vertex)
-    side_after = _cross(direction, after - vertex)
+    side_before = _on_line_is_zero(direction, before - vertex)
+    side_after = _on_line_is_zero(direction, after - vertex)
     return np.asarray(side_before * side_after >= 0.0, dtype=bool)
+
+
+def _on_line_is_zero(direction: FloatArray, edge: FloatArray) -> FloatArray:
+    """The side of ``edge`` from the line along ``direction``: a cross product, 0 within
+    :data:`TANGENT_TOLERANCE` of the line. A point on the line of a boundary edge (a robot
+    driving along a grown corner's chords) would otherwise lose the vertex to the cross
+    product's rounding, see no vertex at all and be infinitely far from everything."""
+    side = _cross(direction, edge)
+    scale = np.hypot(direction[..., 0], direction[..., 1]) * np.hypot(edge[..., 0], edge[..., 1])
+    return np.asarray(np.where(np.abs(side) <= TANGENT_TOLERANCE * scale, 0.0, side))
 
 
 def min_plus(left: FloatArray, right: FloatArray) -> tuple[FloatArray, IntArray]:
