@@ -257,3 +257,21 @@ class TestAGateFoundTooNarrowAtItsEntry:
         )
         assert result.distance == pytest.approx(by_the_entry, rel=1e-12)
         assert outside_free_space(world, done.samples, through_gate=False) == []
+
+
+class TestALookThatFailsEveryTry:
+    @pytest.mark.xfail(
+        strict=True,
+        raises=TypeError,
+        reason="pacexec/_executive/looking.py formats the robot's position with :g, which a "
+        "pair refuses; the feasible plan's fallback then never runs in 2-D",
+    )
+    def test_falls_back_to_the_exact_look_at_the_entry(self) -> None:
+        world = shipped_world("corner")
+        r = world.start_point()  # the gate is out of sight here: every look fails
+        scripts = [[report(world, 1, 0, (), r)]]
+
+        result = mission("corner", "parallel", 0.95, scripts).result
+
+        assert (result.outcome, result.route) == ("normal", "gate")
+        assert [o.position for o in result.observations] == [world.exact_point()]
