@@ -206,6 +206,7 @@ class TestTheStrictCriterion:
         near, far = (4.0, 0.0), (8.0, 0.0)
 
         assert world.consistent_target((1.0, 0.0), [far, near], far) is near
+        assert world.consistent_target((1.0, 0.0), [far], far) is far
 
 
 class TestTheCorridorDrawnIn2D:

@@ -220,7 +220,7 @@ class Map2D:
         src, dst = _as_points(sources), _as_points(targets)
         rows = [self._key_index.get((float(x), float(y))) for x, y in dst]
         if all(row is not None for row in rows):
-            return self.key_distances(src)[:, [row for row in rows if row is not None]]
+            return self.key_distances(src, [row for row in rows if row is not None])
         graph = self.graph
         via_src, _ = min_plus(graph.sight_weights(src), graph.distances)
         via, _ = min_plus(via_src, graph.sight_weights(dst).T)

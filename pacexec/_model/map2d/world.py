@@ -244,7 +244,9 @@ class MapWorld:
         last = len(breaks) - 1 if len(failing) == 0 else int(failing[0]) - 1
         if last <= 0 or arcs[last] <= POSITION_TOLERANCE:
             return position  # r itself (the first break point) is always consistent
-        return breaks[last][1]
+        target = breaks[last][1]
+        # a point of S is returned as given (the executive compares it with the FSS's points)
+        return next((c for c in given if self.same_point(c, target)), target)
 
 
 def _break_points(
