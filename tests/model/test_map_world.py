@@ -188,6 +188,25 @@ class TestTheStrictCriterion:
 
         assert world.consistent_target(r, members, members[0]) == r
 
+    def test_an_fss_in_two_clusters_leaves_only_where_the_robot_is_one_cluster_lets_it_go(
+        self,
+    ) -> None:
+        """two_gates: one cluster of candidates in front of each gap, opposite ways from the
+        start (section 8: "nothing but r may be consistent")."""
+        two = shipped_map("two_gates")
+        world = MapWorld(two)
+        looks = two.observations
+        south = sorted(set(looks.point[looks.gate == 0]) - set(looks.point[looks.gate == 1]))
+        north = sorted(set(looks.point[looks.gate == 1]) - set(looks.point[looks.gate == 0]))
+        points = candidate_points(world)
+        cluster_s, cluster_n = [points[i] for i in south[::9]], [points[i] for i in north[::9]]
+        r = world.start_point()
+        both = [*cluster_s, *cluster_n]
+
+        assert world.consistent_target(r, both, both[0]) == r
+        one = world.consistent_target(r, cluster_s[:1], cluster_s[0])
+        assert one == cluster_s[0]
+
     def test_the_hallway_heads_away_from_the_candidates_so_the_robot_stands(self) -> None:
         world = shipped_world("corner")
         r, members = world.start_point(), candidate_points(world)
