@@ -127,7 +127,7 @@ from ._model import Belief as Belief
 from ._model import Classification as Classification
 from ._model import World as World
 
-# Model: the 2-D map (issue 18)
+# Model: the 2-D map
 from ._model.map2d import Map2D as Map2D
 from ._model.map2d import MapWorld as MapWorld
 from ._model.map2d import ThroughGate as ThroughGate
