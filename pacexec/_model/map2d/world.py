@@ -74,7 +74,7 @@ class MapWorld:
     __slots__ = ("_entry", "_gate", "_goal", "_map")
 
     def __init__(self, map2d: Map2D, gate: GateRef | Collection[GateRef] = 0) -> None:
-        if not isinstance(gate, int | str):
+        if isinstance(gate, Collection) and not isinstance(gate, str):
             gates = list(gate)
             if len(gates) != 1:
                 raise NotImplementedError(
