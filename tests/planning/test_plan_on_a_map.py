@@ -9,85 +9,45 @@ the 1-D forest to the bit, expansion after expansion, with the hallway allowed o
 from __future__ import annotations
 
 import itertools
-from dataclasses import dataclass
-from functools import cache
-from pathlib import Path
-from typing import cast
 
 import numpy as np
 import pytest
-import yaml
 
-from pacexec._model.candidates import CandidateSpace, PlanningWorld
-from pacexec._model.map2d import Map2D, load_map2d
-from pacexec._model.map2d.candidates import MapSpace, map_space
-from pacexec._model.world import Belief, World
+from pacexec._model.map2d import Map2D, MapWorld
+from pacexec._model.map2d.candidates import map_space
+from pacexec._model.world import World
 from pacexec._planning.planner import AnytimeEpisode, AnytimePlanner, run_to_exhaustion
 from pacexec._planning.plans.forest import PlanForest, PlanObservation
 from pacexec._planning.report import CycleReport
 from pacexec._planning.settings import PlannerSettings
+from tests.maps import shipped_map
 
-MAPS = Path(__file__).resolve().parents[2] / "scenarios" / "maps"
 XY = tuple[float, float]
 
 
-@cache
 def built(name: str) -> Map2D:
-    document = yaml.safe_load((MAPS / f"{name}.yaml").read_text(encoding="utf-8"))
-    return load_map2d(document["world2d"])
-
-
-@dataclass(frozen=True)
-class OnTheMap:
-    """Just what the forest asks of a world (``PlanningWorld``), over a map's candidates."""
-
-    space: MapSpace
-    detour_now: bool
-    v_max: float = 0.5
-    t_obs: float = 2.0
-    robot_width: float = 0.7
-    k: float = 2.0
-
-    def candidate_space(self, count: int) -> CandidateSpace[XY]:
-        return self.space
-
-    def distance(self, a: XY, b: XY) -> float:
-        return self.space.map.distance(a, b)
-
-    def as_point(self, value: object) -> XY | None:
-        if not isinstance(value, tuple) or len(value) != 2:
-            return None
-        return (float(value[0]), float(value[1]))
-
-
-def on_the_map(name: str, *, detour_now: bool) -> OnTheMap:
-    world2d = built(name)
-    spec = world2d.spec
-    return OnTheMap(
-        map_space(world2d),
-        detour_now,
-        v_max=spec.v_max,
-        t_obs=spec.t_obs,
-        robot_width=spec.robot_width,
-        k=spec.k,
-    )
+    return shipped_map(name)
 
 
 def start_of(name: str) -> XY:
-    x, y = built(name).start
-    return (float(x), float(y))
+    return MapWorld(built(name)).start_point()
 
 
-def forest_on(name: str, *, detour_now: bool, n_grid: int = 21) -> PlanForest[XY]:
-    world2d = built(name)
-    world = on_the_map(name, detour_now=detour_now)
-    start = start_of(name)
-    return PlanForest(
-        cast("PlanningWorld[XY]", world),
-        start,
-        Belief(*world2d.prior(0)),
-        settings=PlannerSettings(n_grid=n_grid),
-    )
+def forest_on(name: str, *, detour_now: bool) -> PlanForest[XY]:
+    world = MapWorld(built(name), detour_now=detour_now)
+    return PlanForest(world, start_of(name), world.prior, settings=PlannerSettings(n_grid=21))
+
+
+def planner_on(name: str, *, detour_now: bool) -> AnytimePlanner[XY]:
+    world = MapWorld(built(name), detour_now=detour_now)
+    return AnytimePlanner(world, settings=PlannerSettings(timing="none"))
+
+
+def exhausted_on(
+    name: str, *, detour_now: bool
+) -> tuple[list[CycleReport[XY]], AnytimeEpisode[XY]]:
+    planner = planner_on(name, detour_now=detour_now)
+    return run_to_exhaustion(planner, start_of(name), planner.world.prior)
 
 
 class TestTheCorridorDrawnIn2D:
@@ -143,18 +103,6 @@ class TestTheOfficeMap:
         assert (x, y) == tuple(forest.cand_x[best])
         # the best plan that must look beats the feasible plan (go to the entry, look)
         assert plan.cost < forest.f_root
-
-
-def planner_on(name: str, *, detour_now: bool) -> AnytimePlanner[XY]:
-    world = cast("PlanningWorld[XY]", on_the_map(name, detour_now=detour_now))
-    return AnytimePlanner(world, settings=PlannerSettings(timing="none"))
-
-
-def exhausted_on(
-    name: str, *, detour_now: bool
-) -> tuple[list[CycleReport[XY]], AnytimeEpisode[XY]]:
-    prior = Belief(*built(name).prior(0))
-    return run_to_exhaustion(planner_on(name, detour_now=detour_now), start_of(name), prior)
 
 
 class TestTheAnytimePlannerOnAMap:

@@ -41,6 +41,7 @@ from numpy.typing import ArrayLike, NDArray
 from ..limits import finite_number
 from ..space import Route
 from ..world import Belief
+from .candidates import MapSpace, map_space
 from .model import POSITION_TOLERANCE, GateRef, Map2D
 
 __all__ = ["CONSISTENCY_EPS", "XY", "MapWorld", "ThroughGate", "walk"]
@@ -71,9 +72,11 @@ class MapWorld:
     """A :class:`~pacexec._model.space.WorldModel` over ``map2d`` for the gate ``gate`` (index
     or name; the first by default). See the module's docstring for its conventions."""
 
-    __slots__ = ("_entry", "_gate", "_goal", "_map")
+    __slots__ = ("_detour_now", "_entry", "_gate", "_goal", "_map", "_space")
 
-    def __init__(self, map2d: Map2D, gate: GateRef | Collection[GateRef] = 0) -> None:
+    def __init__(
+        self, map2d: Map2D, gate: GateRef | Collection[GateRef] = 0, *, detour_now: bool = True
+    ) -> None:
         if isinstance(gate, Collection) and not isinstance(gate, str):
             gates = list(gate)
             if len(gates) != 1:
@@ -87,6 +90,8 @@ class MapWorld:
         self._gate = map2d.gate_index(gate)
         self._goal = _pair(map2d.goal)
         self._entry = _pair(map2d.gates[self._gate].entry)
+        self._detour_now = bool(detour_now)
+        self._space: MapSpace | None = None
 
     @property
     def map2d(self) -> Map2D:
@@ -102,6 +107,18 @@ class MapWorld:
         return f"MapWorld({self.map2d!r}, gate={self.map2d.gates[self.gate].name!r})"
 
     # -- the world's constants -------------------------------------------------------------
+
+    @property
+    def detour_now(self) -> bool:
+        """A plan may take the hallway where the robot stands (docs/model.md, section 10)."""
+        return self._detour_now
+
+    def candidate_space(self, count: int) -> MapSpace:
+        """The planner's candidates: the looks at this world's gate (the map's lattice, so
+        ``count``, the corridor's grid size, plays no part; :mod:`.candidates`)."""
+        if self._space is None:
+            self._space = map_space(self._map, self._gate)
+        return self._space
 
     @property
     def v_max(self) -> float:
