@@ -14,7 +14,16 @@ from .._model.world import Belief
 from .motion import Motion
 from .results import Observation
 
-__all__ = ["observe_here"]
+__all__ = ["observe_here", "place"]
+
+
+def place(point: object) -> str:
+    """A point for a message: ``x=4`` on a line, ``(1.5, 4.5)`` on a map."""
+    if isinstance(point, float | int):
+        return f"x={point:g}"
+    if isinstance(point, tuple):
+        return "(" + ", ".join(f"{v:g}" for v in point) + ")"
+    return str(point)
 
 
 async def observe_here(
@@ -35,7 +44,7 @@ async def observe_here(
                 "observation-failed", x=x, attempt=attempt, tries=tries, error=str(exc)
             )
             if attempt >= tries:
-                raise ObservationError(f"{exc} ({tries} tries at x={x:g})") from exc
+                raise ObservationError(f"{exc} ({tries} tries at {place(x)})") from exc
         finally:
             books.observed(t_start, now())
     s = world.noise(x)

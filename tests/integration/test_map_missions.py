@@ -260,12 +260,6 @@ class TestAGateFoundTooNarrowAtItsEntry:
 
 
 class TestALookThatFailsEveryTry:
-    @pytest.mark.xfail(
-        strict=True,
-        raises=TypeError,
-        reason="pacexec/_executive/looking.py formats the robot's position with :g, which a "
-        "pair refuses; the feasible plan's fallback then never runs in 2-D",
-    )
     def test_falls_back_to_the_exact_look_at_the_entry(self) -> None:
         world = shipped_world("corner")
         r = world.start_point()  # the gate is out of sight here: every look fails
