@@ -170,11 +170,17 @@ def _run(argv: Sequence[str], out: TextIO) -> int:
     _report(results, args, scenario, out, faults)
     if args.plot:
         from .plot import plot_missions  # noqa: PLC0415
+        from .plot_map import plot_map_missions  # noqa: PLC0415
 
-        p = scenario.world.p_passable
+        p = scenario.world.p_passable if scenario.map_world is None else None
         title = f"{Path(args.scenario).name}" + (f" (p_passable {p:g})" if p is not None else "")
         try:
-            chart = plot_missions(results, scenario.world, args.plot, title=title)
+            on_map = scenario.map_world
+            chart = (
+                plot_missions(results, scenario.world, args.plot, title=title)
+                if on_map is None
+                else plot_map_missions(results, on_map, args.plot, title=title)  # type: ignore[arg-type]
+            )
         except OSError as exc:
             failed = True
             print(f"{PROG}: --plot: {_failed_write(args.plot, exc)}", file=sys.stderr)

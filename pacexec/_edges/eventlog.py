@@ -32,6 +32,8 @@ __all__ = ["LoggingSink", "Tee", "describe"]
 
 
 def _m(value: Any) -> str:
+    if isinstance(value, list | tuple):  # a map's point
+        return "(" + ", ".join(f"{v:.2f}" for v in value) + ")"
     return "-" if value is None else f"{value:.2f}"
 
 
@@ -39,6 +41,8 @@ def _fss(points: Any) -> str:
     if not points:
         return "empty"
     count = len(points)
+    if isinstance(points[0], list | tuple):  # a map's points: no span on a line
+        return f"{count} point{'s' if count != 1 else ''}"
     span = f"{points[0]:g}" if count == 1 else f"{min(points):g}-{max(points):g}"
     return f"{span} ({count} point{'s' if count != 1 else ''})"
 

@@ -7,13 +7,13 @@ neither scenarios nor trace files.
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import Literal
+from typing import Any, Literal
 
 from .._clock import run
 from .._executive import EventSink, Executive, MissionResult, Strategy, get_strategy
-from .._model.world import World
+from .._model.candidates import PlanningWorld
 from .._planning import Planner, Timing
-from .._robot import FaultyRobot, Robot, SimulatedRobot
+from .._robot import FaultyRobot, MapRobot, Robot, SimulatedRobot
 from .scenario import Scenario
 
 __all__ = [
@@ -26,11 +26,11 @@ __all__ = [
 ]
 
 
-PlannerFactory = Callable[[World, Timing, Scenario], Planner[float]]
+PlannerFactory = Callable[[Any, Timing, Scenario], Planner[Any]]
 """Makes the planner of a mission from its world, planner timing and scenario."""
 
 
-def anytime_planner(world: World, timing: Timing, scenario: Scenario) -> Planner[float]:
+def anytime_planner(world: PlanningWorld[Any], timing: Timing, scenario: Scenario) -> Planner[Any]:
     """The default planner factory: pacexec's :class:`~pacexec.AnytimePlanner`."""
     # The planner and its predictor are heavy; load them on use.
     from .._planning.planner import AnytimePlanner  # noqa: PLC0415
@@ -38,7 +38,7 @@ def anytime_planner(world: World, timing: Timing, scenario: Scenario) -> Planner
 
     settings = scenario.planner
     predictor = None if settings.data is None else KnnPredictor(DataSet.load(settings.data))
-    planner: Planner[float] = AnytimePlanner(
+    planner: Planner[Any] = AnytimePlanner(
         world, predictor, settings=settings.model_copy(update={"timing": timing})
     )
     return planner
@@ -51,13 +51,13 @@ def sliced_planner_factory(
 ) -> PlannerFactory:
     """A planner factory making :class:`~pacexec.SlicedPlanner` (docs/model.md, section 7)."""
 
-    def factory(world: World, timing: Timing, scenario: Scenario) -> Planner[float]:
+    def factory(world: PlanningWorld[Any], timing: Timing, scenario: Scenario) -> Planner[Any]:
         from .._planning.hiding.slicing import SlicedPlanner  # noqa: PLC0415
         from .._planning.predictor import DataSet, KnnPredictor  # noqa: PLC0415
 
         settings = scenario.planner
         predictor = None if settings.data is None else KnnPredictor(DataSet.load(settings.data))
-        planner: Planner[float] = SlicedPlanner(
+        planner: Planner[Any] = SlicedPlanner(
             world,
             predictor,
             settings=settings.model_copy(update={"timing": timing}),
@@ -71,8 +71,8 @@ def sliced_planner_factory(
 
 
 class Mission:
-    """A simulated mission built from a scenario: a :class:`SimulatedRobot`, a planner, an
-    :class:`Executive`.
+    """A simulated mission built from a scenario: a simulated robot (:class:`SimulatedRobot`
+    on the corridor, :class:`MapRobot` on a ``world2d:`` map), a planner, an :class:`Executive`.
 
     ``seed`` and ``true_width`` override the scenario's; without a true width (in either) the
     width is sampled from the prior with the seed (:meth:`Scenario.random_streams`). ``planner``
@@ -95,12 +95,18 @@ class Mission:
     ) -> None:
         self.scenario = scenario.with_overrides(seed=seed, true_width=true_width)
         self.strategy = get_strategy(self.scenario.strategy if strategy is None else strategy)
-        world = self.scenario.world
+        on_map = self.scenario.map_world
+        world: PlanningWorld[Any] = self.scenario.world if on_map is None else on_map
         width, self.width_sampled, noise = self.scenario.random_streams()
         self.true_width = width
-        self.robot = SimulatedRobot(world, true_width=width, rng=noise)
+        self.robot: SimulatedRobot | MapRobot = (
+            SimulatedRobot(self.scenario.world, true_width=width, rng=noise)
+            if on_map is None
+            else MapRobot(on_map, true_width=width, rng=noise)
+        )
+        self.world = world
         faults = self.scenario.faults
-        robot: Robot[float] = self.robot
+        robot: Robot[Any] = self.robot
         if faults.rules:
             robot = FaultyRobot(self.robot, faults, seed=self.scenario.seed)
         timing = self.strategy.planner_timing or self.scenario.planner.timing
@@ -123,11 +129,11 @@ class Mission:
             true_width=width,
         )
 
-    async def run(self) -> MissionResult[float]:
+    async def run(self) -> MissionResult[Any]:
         """Run the mission on the running loop."""
         return await self.executive.run()
 
-    def partial(self) -> MissionResult[float]:
+    def partial(self) -> MissionResult[Any]:
         """The result so far (for an interrupted run)."""
         return self.executive.partial()
 
@@ -140,7 +146,7 @@ async def run_mission(
     true_width: float | None = None,
     trace: EventSink | None = None,
     planner: PlannerFactory | None = None,
-) -> MissionResult[float]:
+) -> MissionResult[Any]:
     """Run one simulated mission of ``scenario`` on the running loop."""
     mission = Mission(
         scenario, strategy=strategy, seed=seed, true_width=true_width, trace=trace, planner=planner
@@ -157,7 +163,7 @@ def run_mission_sync(
     true_width: float | None = None,
     trace: EventSink | None = None,
     planner: PlannerFactory | None = None,
-) -> MissionResult[float]:
+) -> MissionResult[Any]:
     """Run one simulated mission of ``scenario`` on its own loop (``clock``: the scenario's)."""
     mission = run_mission(
         scenario, strategy=strategy, seed=seed, true_width=true_width, trace=trace, planner=planner

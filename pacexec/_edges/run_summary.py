@@ -9,12 +9,27 @@ import math
 from collections.abc import Sequence
 from typing import Any
 
-__all__ = ["human", "table", "tidy", "versus_numbers", "versus_sequential", "width_line"]
+__all__ = [
+    "human",
+    "position",
+    "table",
+    "tidy",
+    "versus_numbers",
+    "versus_sequential",
+    "width_line",
+]
+
+
+def position(point: Any, unit: str = "") -> str:
+    """A position for a person: ``4.50`` on the corridor, ``(1.50, 4.50)`` on a map."""
+    if isinstance(point, tuple):
+        return "(" + ", ".join(f"{v:.2f}" for v in point) + ")" + unit
+    return f"{point:.2f}{unit}"
 
 
 def width_line(result: Any, scenario: Any) -> str:
     how = "given" if scenario.true_width is not None else "sampled from the prior"
-    world = scenario.world
+    world = scenario.world if scenario.map_world is None else scenario.map_world
     truth = "passable" if result.true_width > world.robot_width else "impassable"
     closed = ""
     if result.true_width <= 0.0:  # the Gaussian prior can draw one (docs/model.md)
@@ -27,7 +42,8 @@ def width_line(result: Any, scenario: Any) -> str:
 
 def observed(result: Any) -> str:
     return ", ".join(
-        f"x={o.position:.2f}: z={o.measurement:.3f} -> {o.classification}"
+        f"{'' if isinstance(o.position, tuple) else 'x='}{position(o.position)}: "
+        f"z={o.measurement:.3f} -> {o.classification}"
         for o in result.observations
     )
 
@@ -46,7 +62,7 @@ def human(result: Any, name: str, scenario: Any, faults: dict[str, str]) -> str:
         f"{name}: strategy {result.strategy}, {result.clock} clock, seed {result.seed}",
         f"  {width_line(result, scenario)}",
         f"  observed   {observed(result) or 'nothing'}",
-        f"  route      {route_text(result)}; robot at {result.position:.2f} m",
+        f"  route      {route_text(result)}; robot at {position(result.position, ' m')}",
         f"  mission    {result.mission_time:.2f} s = motion {result.motion_time:.2f} + "
         f"observation {result.observation_time:.2f} + idle {result.idle_time:.2f} + "
         f"waiting {result.waiting_time:.2f}",
@@ -119,7 +135,7 @@ def table(results: Sequence[Any], name: str, scenario: Any) -> str:
         f"{'cycles':>8}  {'route':<7}observed",
     ]
     for r in results:
-        where = ", ".join(f"{o.position:.2f} {o.classification}" for o in r.observations)
+        where = ", ".join(f"{position(o.position)} {o.classification}" for o in r.observations)
         outcome = "" if r.outcome == "normal" else f"  [{r.outcome}: {r.cause}]"
         lines.append(
             f"  {r.strategy:<15}{r.mission_time:>8.2f}s{r.planning_time:>9.2f}s"

@@ -43,9 +43,12 @@ from pydantic_core import PydanticCustomError
 
 from .._errors import EXCERPT, DataSetError, ScenarioError, excerpt
 from .._executive import DEFAULT_STRATEGY, Fallback, StrategyName
+from .._model.belief import Belief
+from .._model.map2d import MapWorld
 from .._model.world import MAX_SECONDS, World
 from .._planning.settings import MAX_EVALUATIONS, PlannerSettings
 from .._robot.faults import FaultPlan
+from .scenario2d import map_world
 from .scenario_text import MAX_DOCUMENT, load_yaml, read_bounded
 
 __all__ = [
@@ -95,6 +98,11 @@ class Scenario(BaseModel):
         default_factory=lambda: World.model_validate({}),
         description="the gate world (docs/model.md §1)",
     )
+    world2d: dict[str, Any] | None = Field(
+        default=None,
+        description="a 2-D map instead of the corridor (docs/model.md §8): its fields, and "
+        "detour_now; give world or world2d, not both",
+    )
     true_width: float | None = Field(
         default=None,
         gt=0.0,
@@ -113,6 +121,26 @@ class Scenario(BaseModel):
         default_factory=FaultPlan,
         description="faults to inject into the simulated robot and its observer (see FaultPlan)",
     )
+
+    @model_validator(mode="after")
+    def _one_world(self) -> Self:
+        # (compared with the default, not by the fields set: with_overrides sets them all)
+        if self.world2d is not None and self.world != World.model_validate({}):
+            raise ValueError("give world (the corridor) or world2d (a map), not both")
+        return self
+
+    @property
+    def map_world(self) -> MapWorld | None:
+        """The world of ``world2d:`` (built once per map), or None on the corridor."""
+        if self.world2d is None:
+            return None
+        return map_world(self.world2d, self.planner.spacing)
+
+    @property
+    def prior(self) -> Belief:
+        """The belief about the gate's width before any look, in the scenario's world."""
+        world = self.map_world
+        return self.world.prior if world is None else world.prior
 
     @model_validator(mode="after")
     def _check_limits(self) -> Self:
@@ -146,7 +174,7 @@ class Scenario(BaseModel):
         noise = np.random.default_rng(noise_seq)
         if self.true_width is not None:
             return self.true_width, False, noise
-        prior = self.world.prior
+        prior = self.prior
         width = float(np.random.default_rng(width_seq).normal(prior.mu, prior.sigma))
         return width, True, noise
 
@@ -287,7 +315,16 @@ def parse_scenario(text: str, *, source: str | None = None, folder: Path | None 
         _data_beside(document, folder)
     scenario = _validate(document, source=source, strict=True)
     _check_data(scenario, source)
+    _check_map(scenario, source)
     return scenario
+
+
+def _check_map(scenario: Scenario, source: str | None) -> None:
+    """A ``world2d:`` section must build into a map a mission can plan on."""
+    try:
+        scenario.map_world  # noqa: B018 - building it is the check
+    except ScenarioError as exc:
+        raise ScenarioError(exc.field, exc.problem, source=source) from None
 
 
 def _data_beside(document: dict[str, Any], folder: Path) -> None:

@@ -66,6 +66,12 @@ class PlannerSettings(BaseModel):
         lt=1.0,
         description="open nodes reached with a lower probability are pruned",
     )
+    spacing: float = Field(
+        default=0.5,
+        gt=0.0,
+        le=1e6,
+        description="spacing of a 2-D map's square lattice of candidate points [m] (a map only)",
+    )
     data: str | None = Field(
         default=None,
         description="learned data set of the improvement predictor (a file made by `pacexec "

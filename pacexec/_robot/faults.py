@@ -45,12 +45,13 @@ from __future__ import annotations
 import asyncio
 from collections.abc import Awaitable, Callable
 from dataclasses import dataclass
-from typing import Any, Literal, Self, TypeVar, get_args
+from typing import Any, Generic, Literal, Self, TypeVar, get_args
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 from .._errors import InjectedFault
+from .._model.space import Point
 from .protocol import Robot
 
 __all__ = ["CallName", "Effect", "FaultPlan", "FaultRule", "FaultyRobot", "Injection"]
@@ -148,7 +149,7 @@ class Injection:
     """The running loop's time when the call was made [s]."""
 
 
-class FaultyRobot:
+class FaultyRobot(Generic[Point]):
     """A :class:`~pacexec.Robot` that passes each call to ``robot`` unless ``plan`` picks it.
 
     ``seed`` (or ``rng``) drives the plan's probability rules; see the module documentation for
@@ -158,7 +159,7 @@ class FaultyRobot:
 
     def __init__(
         self,
-        robot: Robot[float],
+        robot: Robot[Point],
         plan: FaultPlan,
         *,
         seed: int = 0,
@@ -173,19 +174,19 @@ class FaultyRobot:
 
     # -- the Robot protocol ----------------------------------------------------------------
 
-    async def position(self) -> float:
+    async def position(self) -> Point:
         """The wrapped robot's position, unless the plan picks this call."""
         return await self._through("position", self.robot.position)
 
-    async def move_to(self, target: float, speed: float) -> float:
+    async def move_to(self, target: Point, speed: float) -> float:
         """The wrapped robot's move_to, unless the plan picks this call."""
         return await self._through("move_to", lambda: self.robot.move_to(target, speed))
 
-    async def stop(self) -> float:
+    async def stop(self) -> Point:
         """The wrapped robot's stop, unless the plan picks this call."""
         return await self._through("stop", self.robot.stop)
 
-    async def arrived(self) -> float:
+    async def arrived(self) -> Point:
         """The wrapped robot's arrived, unless the plan picks this call."""
         return await self._through("arrived", self.robot.arrived)
 

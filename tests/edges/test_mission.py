@@ -14,6 +14,7 @@ from pacexec._edges.mission import Mission, anytime_planner, run_mission_sync
 from pacexec._edges.scenario import Scenario
 from pacexec._edges.trace import MemorySink, Trace
 from pacexec._model import World
+from pacexec._robot import SimulatedRobot
 from pacexec._planning import AnytimePlanner, Planner, PlannerSettings
 from pacexec.testing import ScriptedPlanner
 from tests.support import Flight, check_invariants, decisions, one_core_each, report
@@ -70,6 +71,7 @@ def fly_mission(scenario: Scenario, strategy: str, clock: str = "virtual") -> Fl
     sink = MemorySink()
     mission = Mission(scenario, strategy=strategy, trace=Trace(sink))
     result = run(mission.run(), clock=clock)  # type: ignore[arg-type]
+    assert isinstance(mission.robot, SimulatedRobot)  # a corridor scenario's robot
     return Flight(result, sink.events, ScriptedPlanner([]), mission.robot)
 
 
