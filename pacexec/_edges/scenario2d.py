@@ -37,11 +37,18 @@ def _built(fields: str, spacing: float) -> Map2D:
 
 
 def map_world(section: Mapping[str, Any], spacing: float) -> MapWorld:
-    """The world of a ``world2d:`` section: its map, for the first gate, and ``detour_now``."""
+    """The world of a ``world2d:`` section: its map, for the first gate, and ``detour_now``
+    (one world per distinct section, so that its candidate tables are built once too)."""
     detour_now = section.get("detour_now", True)
     if not isinstance(detour_now, bool):
         raise ScenarioError(f"{SECTION}.detour_now", f"expected true or false; got {detour_now!r}")
-    built = build_map(section, spacing)
+    fields = {k: v for k, v in section.items() if k not in WORLD_FIELDS}
+    return _world(json.dumps(fields, sort_keys=True), spacing, detour_now)
+
+
+@functools.lru_cache(maxsize=16)
+def _world(fields: str, spacing: float, detour_now: bool) -> MapWorld:
+    built = _built(fields, spacing)
     if len(built.gates) > 1:
         raise ScenarioError(
             f"{SECTION}.gates",

@@ -14,8 +14,8 @@ from pacexec._edges.mission import Mission, anytime_planner, run_mission_sync
 from pacexec._edges.scenario import Scenario
 from pacexec._edges.trace import MemorySink, Trace
 from pacexec._model import World
-from pacexec._robot import SimulatedRobot
 from pacexec._planning import AnytimePlanner, Planner, PlannerSettings
+from pacexec._robot import SimulatedRobot
 from pacexec.testing import ScriptedPlanner
 from tests.support import Flight, check_invariants, decisions, one_core_each, report
 
