@@ -33,6 +33,7 @@ expected. Everything is checked before a mission starts:
 
 from __future__ import annotations
 
+import copy
 from pathlib import Path
 from typing import Any, Literal, Self, TextIO
 
@@ -158,7 +159,14 @@ class Scenario(BaseModel):
         return _validate(document, source=None)
 
     def with_p_passable(self, p: float) -> Scenario:
-        """This scenario with the prior given by ``p_passable = p`` (any ``mu0`` dropped)."""
+        """This scenario with the prior given by ``p_passable = p`` (any ``mu0`` dropped); on
+        a map, the prior of the gate it plans for (the first)."""
+        if self.world2d is not None:
+            section = copy.deepcopy(self.world2d)
+            gate = section["gates"][0]
+            gate.pop("mu0", None)
+            gate["p_passable"] = p
+            return self.with_overrides(world2d=section)
         world = self.world.model_dump()
         world.update(p_passable=p, mu0=None)
         return self.with_overrides(world=world)
