@@ -32,3 +32,14 @@ def ctrl_c_raises_keyboard_interrupt() -> Iterator[None]:
         yield
     finally:
         signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    """Run the ``slow`` tests first (in collection order among themselves).
+
+    pytest-xdist hands tests to its workers in collection order (``--dist loadgroup`` sends the
+    ``xdist_group`` groups first, largest first). Collected last, the slow tests of the
+    top-level files (the docs' mypy run, the examples, determinism) left one worker finishing
+    them alone while the other sat idle; first, the short tests fill the gaps at the end.
+    """
+    items.sort(key=lambda item: item.get_closest_marker("slow") is None)

@@ -23,6 +23,8 @@ from pacexec import (
     run,
 )
 
+pytestmark = pytest.mark.slow  # a few seconds each (subprocesses, missions): scheduled first
+
 TINY = load_scenario(Path(__file__).resolve().parent.parent / "scenarios" / "tiny.yaml")
 FAULTY = TINY.model_validate(
     {
@@ -100,18 +102,28 @@ class TestRepetition:
         assert any("observation-failed" in text for _, text in runs)
 
 
+@pytest.fixture(scope="module")
+def solo() -> list[tuple[MissionResult, str]]:
+    """Every job of ``JOBS`` alone, each on its own loop (run once for the tests that compare
+    with it: a mission alone is what TestRepetition shows to repeat exactly)."""
+    return [alone(*job) for job in JOBS]
+
+
 class TestSideBySide:
     """Missions gathered on one loop do not disturb each other."""
 
-    def test_missions_started_together_end_exactly_as_they_do_alone(self) -> None:
+    def test_missions_started_together_end_exactly_as_they_do_alone(
+        self, solo: list[tuple[MissionResult, str]]
+    ) -> None:
         together = side_by_side(JOBS, busy=True)
 
-        assert together == [alone(*job) for job in JOBS]
+        assert together == solo
 
-    def test_missions_started_at_other_instants_write_the_same_traces(self) -> None:
+    def test_missions_started_at_other_instants_write_the_same_traces(
+        self, solo: list[tuple[MissionResult, str]]
+    ) -> None:
         delays = [0.37 * i for i in range(len(JOBS))]
         together = side_by_side(JOBS, delays, busy=True)
-        solo = [alone(*job) for job in JOBS]
 
         assert [text for _, text in together] == [text for _, text in solo]
 

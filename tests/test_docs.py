@@ -31,18 +31,25 @@ def run_python(source: str) -> subprocess.CompletedProcess[str]:
     )  # fmt: skip
 
 
+def guide_blocks() -> list[str]:
+    """The Python blocks of docs/robot.md."""
+    return re.findall(r"```python\n(.*?)```", GUIDE, re.DOTALL)
+
+
 def embedding_example() -> str:
     [source] = [b for b in python_blocks() if "pacexec.Executive(" in b]
     return source
 
 
 class TestTheReadme:
+    @pytest.mark.slow
     def test_the_embedding_example_prints_its_output_block(self) -> None:
         done = run_python(embedding_example())
 
         assert (done.returncode, done.stderr) == (0, "")
         assert done.stdout == block_after("embedding-output")
 
+    @pytest.mark.slow
     def test_the_installed_command_runs_as_shown(self) -> None:
         command = block_after("installed-command").strip()
         assert command == ".venv/bin/pacexec --version && .venv/bin/pacexec help"
@@ -57,6 +64,7 @@ class TestTheReadme:
         assert version.stdout.startswith("pacexec 0.")
         assert helped.stdout.startswith("usage: pacexec ")
 
+    @pytest.mark.slow
     @pytest.mark.parametrize(
         ("marker", "argv", "stream"),
         [
@@ -81,29 +89,44 @@ class TestTheReadme:
         assert "pip install 'pacexec[plot]'" not in README
 
     @pytest.mark.slow
-    def test_user_code_type_checks_without_the_pydantic_plugin(self, tmp_path: Path) -> None:
-        """``mypy --strict`` on the README's Python, with a config of the user's: no plugin."""
-        for i, source in enumerate(python_blocks()):
+    def test_user_code_type_checks_without_the_pydantic_plugin(
+        self, tmp_path: Path, pytestconfig: pytest.Config
+    ) -> None:
+        """``mypy --strict`` on the README's and docs/robot.md's Python, with a config of the
+        user's: no plugin. One run for every snippet; its cache is kept in pytest's cache
+        folder, so a second run re-checks only what changed (mypy's cache is keyed by the
+        files' contents: a changed snippet or pacexec module is checked afresh)."""
+        sources = [*python_blocks(), *guide_blocks()]
+        for i, source in enumerate(sources):
             (tmp_path / f"example_{i}.py").write_text(source)
         (tmp_path / "mypy.ini").write_text("[mypy]\nstrict = True\n")
+        cache = getattr(pytestconfig, "cache", None)
+        folder = tmp_path / "cache" if cache is None else cache.mkdir("mypy-user-code")
         done = subprocess.run(
             [sys.executable, "-m", "mypy", "--config-file", "mypy.ini", "--cache-dir",
-             str(tmp_path / "cache"), "."],
+             str(folder), "."],
             cwd=tmp_path, capture_output=True, text=True, timeout=180, check=False,
         )  # fmt: skip
 
         assert done.returncode == 0, done.stdout + done.stderr
+        assert f"no issues found in {len(sources)} source files" in done.stdout
 
 
 class TestTheRobotGuide:
     def test_the_readme_links_it(self) -> None:
         assert "(docs/robot.md)" in README
 
+    @pytest.mark.slow
     def test_its_python_runs(self) -> None:
-        for source in re.findall(r"```python\n(.*?)```", GUIDE, re.DOTALL):
+        # A block marked with its output is run (and its output compared) by
+        # TestTheDocsStayTrue.test_an_example_marked_with_its_output_prints_it: not twice.
+        marked = set(marked_examples(GUIDE))
+        unmarked = [source for source in guide_blocks() if source not in marked]
+        for source in unmarked:
             done = run_python(source)
             assert done.returncode == 0, done.stderr
 
+    @pytest.mark.slow
     def test_its_sample_output_is_what_the_fit_example_prints(self) -> None:
         [shown] = re.findall(r"```text\n(vision_errors.csv.*?)```", GUIDE, re.DOTALL)
         done = subprocess.run(
@@ -204,6 +227,13 @@ def same(stated: object, actual: object) -> bool:
     return stated == actual
 
 
+def marked_examples(text: str) -> dict[str, str]:
+    """{source: output shown} of the Python blocks of ``text`` marked with their output."""
+    block = r"((?:(?!```).)*)```"  # one block's text, up to its end
+    pattern = rf"```python\n{block}\s*<!-- output -->\s*```text\n{block}"
+    return dict(re.findall(pattern, text, re.DOTALL))
+
+
 class TestTheDocsStayTrue:
     """docs/model.md (and any page of docs/) cannot go stale silently: its links lead to files
     and headings that exist, and every default or figure it states is the code's."""
@@ -280,11 +310,10 @@ class TestTheDocsStayTrue:
         assert not re.search(r"\bissues? \d", text, re.IGNORECASE)
         assert "model page" not in text
 
+    @pytest.mark.slow
     @pytest.mark.parametrize("page", DOCS, ids=lambda p: p.name)
     def test_an_example_marked_with_its_output_prints_it(self, page: Path) -> None:
-        block = r"((?:(?!```).)*)```"  # one block's text, up to its end
-        pattern = rf"```python\n{block}\s*<!-- output -->\s*```text\n{block}"
-        for source, shown in re.findall(pattern, page.read_text(), re.DOTALL):
+        for source, shown in marked_examples(page.read_text()).items():
             done = run_python(source)
             assert (done.returncode, done.stdout) == (0, shown), done.stderr
 

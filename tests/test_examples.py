@@ -12,6 +12,8 @@ import pytest
 
 from tests.support import one_core_each
 
+pytestmark = pytest.mark.slow  # a few seconds each (subprocesses, missions): scheduled first
+
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = ROOT / "examples"
 

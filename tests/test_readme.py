@@ -41,6 +41,7 @@ class TestQuickStart:
         ci = (ROOT / ".ci" / "run").read_text()
         assert "quickstart-test" in ci
 
+    @pytest.mark.slow
     def test_sample_output_is_what_the_default_scenario_prints(self) -> None:
         done = subprocess.run(
             [sys.executable, "-m", "pacexec", "scenarios/default.yaml"],

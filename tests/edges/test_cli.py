@@ -152,6 +152,7 @@ class TestRun:
 
         assert a.read_bytes() == b.read_bytes()
 
+    @pytest.mark.slow
     def test_plot_draws_the_chart(self, capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
         path = tmp_path / "fig11.png"
         status, _, _ = cli(capsys, TINY, "--strategy", "all", "--plot", str(path))

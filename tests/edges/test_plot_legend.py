@@ -6,9 +6,13 @@ from itertools import combinations
 from pathlib import Path
 from typing import Any
 
+import pytest
+
 from pacexec._edges.mission import run_mission_sync
 from pacexec._edges.plot import mission_figure
 from pacexec._edges.scenario import load_scenario
+
+pytestmark = pytest.mark.slow  # a few seconds each (subprocesses, missions): scheduled first
 
 ROOT = Path(__file__).resolve().parents[2]
 

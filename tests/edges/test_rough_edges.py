@@ -144,6 +144,7 @@ class TestTheScenarioIsReadOnlyToItsLimit:
 class TestAPipeWithNoWriter:
     """A named pipe as the scenario: its missing writer is said, then its text is read."""
 
+    @pytest.mark.slow
     def test_the_wait_is_said_and_the_scenario_runs_once_written(self, tmp_path: Path) -> None:
         pipe = tmp_path / "scenario.yaml"
         os.mkfifo(pipe)

@@ -26,12 +26,15 @@ from datetime import timedelta
 from pathlib import Path
 from typing import Any
 
+import pytest
 import yaml
 from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
 from pacexec import ScenarioError, parse_scenario
 from pacexec._edges.cli import main
+
+pytestmark = pytest.mark.slow  # a few seconds each (subprocesses, missions): scheduled first
 
 ROOT = Path(__file__).resolve().parents[2]
 FILES = sorted((ROOT / "scenarios").glob("*.yaml"))

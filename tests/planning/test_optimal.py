@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 from typing import ClassVar
@@ -26,6 +27,7 @@ from pacexec._model.world import (
 )
 from pacexec._planning.optimal import (
     HALLWAY,
+    OptimalPolicy,
     OptimalResult,
     Resolution,
     optimal_plan,
@@ -48,7 +50,11 @@ STRICTLY_AHEAD_FIRST_OBSERVATIONS = {0.1: 4.0, 0.25: 6.5, 0.4: 7.0, 0.8: 8.5}
 #: The forced-look optimum at the default resolution (``estimate_error=False``), its first
 #: observation, and the mean of 2,000 missions of its policy with ``default_rng(5)``, recorded
 #: at commit 4ca6938, before the hallway action existed: ``detour_now=False`` must give them
-#: bit for bit.
+#: bit for bit on the machine that recorded them. Another CPU's BLAS kernels (OpenBLAS picks
+#: them at run time) round the same sums differently in the last bits: an AMD EPYC without
+#: AVX-512 gives 82.70328784870537 for 82.70328784870534 (3e-16 relative). So the costs are
+#: compared to ``RECORDED``, a hundred times that and far below any change of the method.
+RECORDED = 1e-13
 FORCED_LOOK_BEFORE = {
     0.1: (82.70328784870534, 3.5, 82.995),
     0.4: (70.59430605582246, 7.0, 70.434),
@@ -68,6 +74,20 @@ def make_world(**fields: float | bool) -> World:
     tests of the hallway action (:class:`TestTheHallwayWithoutLooking`) turn it on.
     """
     return World.model_validate({"detour_now": False, **fields})
+
+
+@functools.cache
+def planned(world: World, *, estimate_error: bool = True, reobserve: bool = True) -> OptimalResult:
+    """``optimal_plan(world, ...)`` on the default grid, solved once a test process: many
+    tests read the same default worlds' results (frozen, so sharing them is safe)."""
+    return optimal_plan(world, estimate_error=estimate_error, reobserve=reobserve)
+
+
+@functools.cache
+def solved(world: World, *, reobserve: bool = True) -> OptimalPolicy:
+    """``solve_optimal(world, ...)`` on the default grid, solved once a test process (the
+    policy is read, never changed, by the tests)."""
+    return solve_optimal(world, reobserve=reobserve)
 
 
 def grid_of(n_grid: int) -> PlannerSettings:
@@ -158,7 +178,7 @@ def no_information_costs(world: World) -> tuple[float, float]:
 class TestOptimalPlan:
     @pytest.mark.parametrize("p", sorted(REFERENCE_COSTS))
     def test_the_default_worlds_cost_what_the_converged_solve_says(self, p: float) -> None:
-        result = optimal_plan(make_world(p_passable=p))
+        result = planned(make_world(p_passable=p))
         assert result.optimal_cost == pytest.approx(REFERENCE_COSTS[p], rel=1e-4)
         assert result.first_observation == REFERENCE_FIRST_OBSERVATIONS[p]
 
@@ -167,20 +187,20 @@ class TestOptimalPlan:
         self, p: float
     ) -> None:
         world = make_world(p_passable=p)
-        result = optimal_plan(world, estimate_error=False)
+        result = planned(world, estimate_error=False)
         informed = p * pass_cost(world, world.x0) + (1 - p) * detour_cost(world, world.x0)
         assert result.perfect_information_cost == pytest.approx(float(informed))
         assert result.feasible_cost == pytest.approx(float(feasible_cost(world, world.x0, p)))
         assert result.perfect_information_cost < result.optimal_cost <= result.feasible_cost
 
     def test_observing_first_at_x_star_is_the_feasible_plan(self) -> None:
-        result = optimal_plan(make_world(p_passable=0.4), estimate_error=False)
+        result = planned(make_world(p_passable=0.4), estimate_error=False)
         assert result.candidates[-1] == 10.0
         assert result.candidate_costs[-1] == pytest.approx(result.feasible_cost, rel=1e-12)
 
     def test_the_first_observation_is_the_cheapest_candidate_on_the_grid(self) -> None:
         world = make_world(p_passable=0.25)
-        result = optimal_plan(world, estimate_error=False)
+        result = planned(world, estimate_error=False)
         assert result.candidates == tuple(GRID.grid(world))
         assert result.optimal_cost == min(result.candidate_costs)
         assert result.candidates[result.first_index] == result.first_observation
@@ -197,13 +217,12 @@ class TestOptimalPlan:
         assert result.optimal_cost == pytest.approx(no_information_costs(world)[1], rel=1e-3)
         assert result.first_observation == world.x0
 
+    @pytest.mark.slow
     def test_the_cost_rises_from_the_sure_detour_to_one_peak_then_falls_to_the_sure_pass(
         self,
     ) -> None:
         ps = (0.0001, 0.01, 0.05, 0.1, 0.2, 0.4, 0.6, 0.8, 0.95, 0.9999)
-        costs = [
-            optimal_plan(make_world(p_passable=p), estimate_error=False).optimal_cost for p in ps
-        ]
+        costs = [planned(make_world(p_passable=p), estimate_error=False).optimal_cost for p in ps]
         peak = int(np.argmax(costs))
         assert 0 < peak < len(ps) - 1
         assert costs[: peak + 1] == sorted(costs[: peak + 1])
@@ -216,7 +235,7 @@ class TestOptimalPlan:
     def test_a_near_exact_camera_observes_at_once_where_the_robot_stands(self) -> None:
         # (An exact camera, vision_a = 0, is refused by World: only x* measures exactly.)
         world = make_world(p_passable=0.4, vision_a=1e-8)
-        result = optimal_plan(world, estimate_error=False)
+        result = planned(world, estimate_error=False)
         assert result.first_observation == world.x0
         assert result.optimal_cost == pytest.approx(
             world.t_obs + result.perfect_information_cost, rel=1e-5
@@ -233,7 +252,7 @@ class TestOptimalPlan:
 
     def test_replanning_from_a_posterior_agrees_with_the_policy_value(self) -> None:
         world = make_world(p_passable=0.4)
-        policy = solve_optimal(world)
+        policy = solved(world)
         index = 12
         x = float(policy.grid[index])
         mu, sigma = posterior(world.prior.mu, world.sigma0, 0.72, vision_sigma(world, x))
@@ -275,11 +294,12 @@ class TestOptimalPlan:
 
 
 class TestResolution:
+    @pytest.mark.slow
     def test_halving_the_resolution_changes_the_default_worlds_by_under_0_1_percent(
         self,
     ) -> None:
         for p in REFERENCE_COSTS:
-            error = optimal_plan(make_world(p_passable=p)).error_estimate
+            error = planned(make_world(p_passable=p)).error_estimate
             assert error is not None
             assert error < 1e-3
 
@@ -299,7 +319,7 @@ class TestResolution:
 class TestReobserving:
     @pytest.mark.parametrize("p", sorted(STRICTLY_AHEAD_COSTS))
     def test_forbidding_looks_in_place_gives_the_strictly_ahead_reference(self, p: float) -> None:
-        result = optimal_plan(make_world(p_passable=p), reobserve=False)
+        result = planned(make_world(p_passable=p), reobserve=False)
         assert result.optimal_cost == pytest.approx(STRICTLY_AHEAD_COSTS[p], rel=1e-4)
         assert result.first_observation == STRICTLY_AHEAD_FIRST_OBSERVATIONS[p]
         assert result.reobserve is False
@@ -307,14 +327,14 @@ class TestReobserving:
     @pytest.mark.parametrize("p", sorted(REFERENCE_COSTS))
     def test_looking_in_place_lowers_every_default_worlds_cost(self, p: float) -> None:
         world = make_world(p_passable=p)
-        free = optimal_plan(world, estimate_error=False).optimal_cost
-        ahead = optimal_plan(world, estimate_error=False, reobserve=False).optimal_cost
+        free = planned(world, estimate_error=False).optimal_cost
+        ahead = planned(world, estimate_error=False, reobserve=False).optimal_cost
         assert free < ahead - 0.01
 
     def test_near_the_impassable_edge_the_policy_looks_again_where_it_stands(self) -> None:
         world = make_world(p_passable=0.25)
-        policy = solve_optimal(world)
-        ahead = solve_optimal(world, reobserve=False)
+        policy = solved(world)
+        ahead = solved(world, reobserve=False)
         for index in (4, 12, 19):
             sigma = float(np.exp(-0.5 * policy._log_precision[index][0]))
             mu = world.robot_width - world.k * sigma
@@ -326,10 +346,8 @@ class TestReobserving:
 
     def test_the_policys_missions_look_in_place_and_strictly_ahead_ones_never_do(self) -> None:
         world = make_world(p_passable=0.25)
-        free = simulate_missions(solve_optimal(world), np.random.default_rng(5), 4_000)
-        ahead = simulate_missions(
-            solve_optimal(world, reobserve=False), np.random.default_rng(5), 4_000
-        )
+        free = simulate_missions(solved(world), np.random.default_rng(5), 4_000)
+        ahead = simulate_missions(solved(world, reobserve=False), np.random.default_rng(5), 4_000)
         assert 0.1 < np.mean(free.in_place > 0) < 0.9
         assert not ahead.in_place.any()
         assert np.all(free.in_place < free.looks)
@@ -343,8 +361,9 @@ class TestReobserving:
         sigma = float(np.exp(-0.5 * policy._log_precision[index][-1]))
         mu = world.robot_width - world.k * sigma
         assert policy.next_index(index, mu, sigma) > index
-        assert solve_optimal(world).next_index(index, mu, sigma) == index
+        assert solved(world).next_index(index, mu, sigma) == index
 
+    @pytest.mark.slow
     @settings(max_examples=15, deadline=None)
     @given(
         p=st.floats(0.02, 0.98),
@@ -433,10 +452,11 @@ class TestMonteCarlo:
     MISSIONS: ClassVar[dict[float, int]] = {0.1: 50_000, 0.25: 50_000, 0.4: 60_000, 0.8: 100_000}
     SEED = 1998
 
+    @pytest.mark.slow
     @pytest.mark.parametrize("p", sorted(MISSIONS))
     def test_seeded_missions_following_the_policy_average_to_the_dp_cost(self, p: float) -> None:
         world = make_world(p_passable=p)
-        policy = solve_optimal(world)
+        policy = solved(world)
         expected = float(policy.root_costs()[1].min())
         rng = np.random.default_rng([self.SEED, round(1000 * p)])
         widths = rng.normal(world.prior.mu, world.sigma0, self.MISSIONS[p])
@@ -463,7 +483,7 @@ class TestMonteCarlo:
 
     def test_every_mission_costs_a_pass_or_a_detour_plus_its_looks_and_travel(self) -> None:
         world = make_world(p_passable=0.4)
-        flown = simulate_missions(solve_optimal(world), np.random.default_rng(3), 2_000)
+        flown = simulate_missions(solved(world), np.random.default_rng(3), 2_000)
         assert flown.costs.min() >= world.t_obs + float(pass_cost(world, world.x0))
         most = flown.looks * world.t_obs + float(
             detour_cost(world, world.x_star) + (world.x_star - world.x0) / world.v_max
@@ -501,7 +521,7 @@ class TestPolicy:
 
     def test_the_policy_begins_with_the_plans_first_observation(self) -> None:
         world = make_world(p_passable=0.25)
-        policy = solve_optimal(world)
+        policy = solved(world)
         assert policy.grid[policy.first_index()] == REFERENCE_FIRST_OBSERVATIONS[0.25]
 
     def test_x_star_has_no_next_observation(self) -> None:
@@ -521,6 +541,7 @@ class TestProperties:
     )
     grids = st.builds(grid_of, st.integers(2, 11))
 
+    @pytest.mark.slow
     @settings(max_examples=25, deadline=None)
     @given(world=worlds, grid=grids)
     def test_the_cost_is_bracketed_by_perfect_information_and_the_feasible_plan(
@@ -540,6 +561,7 @@ class TestProperties:
         assert result.optimal_cost <= result.feasible_cost * (1 + 1e-12)
         assert result.candidate_costs[-1] == pytest.approx(result.feasible_cost, rel=1e-12)
 
+    @pytest.mark.slow
     @settings(max_examples=15, deadline=None)
     @given(world=worlds, grid=grids, extra=st.floats(0.1, 3.0))
     def test_slower_looks_never_make_the_optimum_cheaper(
@@ -550,6 +572,7 @@ class TestProperties:
         after = optimal_plan(slower, estimate_error=False, settings=grid).optimal_cost
         assert after >= before * (1 - 1e-6)
 
+    @pytest.mark.slow
     @settings(max_examples=15, deadline=None)
     @given(world=worlds, grid=grids, extra=st.floats(1.0, 30.0))
     def test_a_longer_detour_never_makes_the_optimum_cheaper(
@@ -571,13 +594,13 @@ class TestTheHallwayWithoutLooking:
         world = make_world(p_passable=p)
         assert world.detour_now is False
         cost, first, mission_mean = FORCED_LOOK_BEFORE[p]
-        result = optimal_plan(world, estimate_error=False)
-        assert result.optimal_cost == cost
+        result = planned(world, estimate_error=False)
+        assert result.optimal_cost == pytest.approx(cost, rel=RECORDED, abs=0.0)
         assert result.first_observation == first
-        assert result.forced_look_cost == cost == result.looking_cost
+        assert result.forced_look_cost == result.looking_cost == result.optimal_cost
         assert result.detour_now is False
         assert result.hallway_first is False
-        flown = simulate_missions(solve_optimal(world), np.random.default_rng(5), 2_000)
+        flown = simulate_missions(solved(world), np.random.default_rng(5), 2_000)
         assert float(flown.costs.mean()) == mission_mean
         assert not flown.hallway.any()
 
@@ -586,7 +609,7 @@ class TestTheHallwayWithoutLooking:
         self, p: float
     ) -> None:
         world = make_world(p_passable=p, detour_now=True)
-        with_action, forced = solve_optimal(world), solve_optimal(make_world(p_passable=p))
+        with_action, forced = solved(world), solved(make_world(p_passable=p))
         hallway = float(detour_cost(world, world.x0))
         value = with_action.root_value()
         # Later states may take the hallway too, so the value is at most both ...
@@ -603,7 +626,9 @@ class TestTheHallwayWithoutLooking:
         assert result.optimal_cost == result.looking_cost
         assert result.forced_look_cost is not None
         assert result.optimal_cost < min(result.hallway_cost, result.forced_look_cost) - 0.05
-        assert result.forced_look_cost == FORCED_LOOK_BEFORE[0.6][0]
+        assert result.forced_look_cost == pytest.approx(
+            FORCED_LOOK_BEFORE[0.6][0], rel=RECORDED, abs=0.0
+        )
 
     def test_at_p_0_1_the_default_world_takes_the_hallway_at_once(self) -> None:
         world = World(p_passable=0.1)
@@ -612,8 +637,10 @@ class TestTheHallwayWithoutLooking:
         assert result.hallway_first is True
         assert result.optimal_cost == result.hallway_cost == 60.0
         assert result.looking_cost > 60.0
-        assert result.forced_look_cost == FORCED_LOOK_BEFORE[0.1][0]
-        policy = solve_optimal(world)
+        assert result.forced_look_cost == pytest.approx(
+            FORCED_LOOK_BEFORE[0.1][0], rel=RECORDED, abs=0.0
+        )
+        policy = solved(world)
         assert policy.first_index() == HALLWAY
         flown = simulate_missions(policy, np.random.default_rng(1), 1_000)
         assert np.all(flown.costs == 60.0)
@@ -627,13 +654,13 @@ class TestTheHallwayWithoutLooking:
         assert result.optimal_cost == result.looking_cost < result.hallway_cost
         assert result.forced_look_cost is not None
         assert result.optimal_cost <= result.forced_look_cost
-        assert solve_optimal(world).first_index() == result.first_index >= 0
+        assert solved(world).first_index() == result.first_index >= 0
 
     def test_after_an_unknown_outcome_the_policy_takes_the_hallway_near_the_impassable_edge(
         self,
     ) -> None:
         world = World(p_passable=0.6)
-        policy = solve_optimal(world)
+        policy = solved(world)
         for index in (0, 10, 19):
             sigma = float(np.exp(-0.5 * policy._log_precision[index][0]))
             mu = world.robot_width + np.linspace(-world.k, world.k, 9) * sigma
@@ -650,10 +677,11 @@ class TestTheHallwayWithoutLooking:
             assert np.all(policy.value(index, mu, sigma)[hallway] == back)
             assert np.all(policy.value(index, mu, sigma)[~hallway] <= back)
 
+    @pytest.mark.slow
     @pytest.mark.parametrize("p", [0.6, 0.8])
     def test_seeded_missions_average_to_the_dp_value_within_0_2_percent(self, p: float) -> None:
         world = World(p_passable=p)
-        policy = solve_optimal(world)
+        policy = solved(world)
         expected = policy.root_value()
         rng = np.random.default_rng([1998, round(1000 * p), 9])
         n = 100_000
@@ -692,6 +720,8 @@ class TestTheHallwayWithoutLooking:
         assert summary["detour_now"] is True
         assert summary["hallway_first"] is True
         assert summary["optimal_cost"] == summary["hallway_cost"] == 60.0
-        assert summary["forced_look_cost"] == FORCED_LOOK_BEFORE[0.4][0]
+        assert summary["forced_look_cost"] == pytest.approx(
+            FORCED_LOOK_BEFORE[0.4][0], rel=RECORDED, abs=0.0
+        )
         assert summary["looking_cost"] == min(summary["candidate_costs"]) > 60.0
         assert summary["candidates"][summary["first_index"]] == summary["first_observation"]
