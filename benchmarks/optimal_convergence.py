@@ -85,7 +85,7 @@ def joint(factors: tuple[float, ...]) -> bool:
         for f in factors:
             res = Resolution().scaled(f)
             start = time.perf_counter()
-            cost, first = root_cost(solve_optimal(world, resolution=res))
+            cost, first = root_cost(solve_optimal(world, resolution=res, max_work=math.inf))
             rows.append((f, res, cost, first, time.perf_counter() - start))
         finest = rows[-1][2]
         previous: float | None = None
@@ -109,7 +109,7 @@ def one_at_a_time(reference_factor: float) -> None:
     world = world_at(p)
     base = Resolution().scaled(reference_factor)
     finest = Resolution().scaled(2 * reference_factor)
-    reference, _ = root_cost(solve_optimal(world, resolution=finest))
+    reference, _ = root_cost(solve_optimal(world, resolution=finest, max_work=math.inf))
     print(
         f"## One grid at a time (p = {p}; others at {base}; "
         f"reference {reference:.6f} at {finest})\n"
@@ -120,7 +120,9 @@ def one_at_a_time(reference_factor: float) -> None:
         for f in (0.25, 0.5, 1.0):
             sizes = base.to_dict()
             sizes[name] = getattr(base.scaled(f), name)
-            cost, _ = root_cost(solve_optimal(world, resolution=Resolution(**sizes)))
+            cost, _ = root_cost(
+                solve_optimal(world, resolution=Resolution(**sizes), max_work=math.inf)
+            )
             print(
                 f"| {name} | {sizes[name]} | {cost:.6f} | {(cost - reference) / reference:+.1e} |"
             )

@@ -450,6 +450,39 @@ class TestTheOptimalReferenceAtTheEdges:
         assert line.startswith(f"{path}: planner.n_grid: the optimal reference on 401 grid points")
         assert "(n_grid <= 103 at this resolution)" in line
 
+    @pytest.mark.parametrize("call", ["optimal_plan", "solve_optimal"])
+    def test_the_api_refuses_a_solve_beyond_its_bound_before_any_work(self, call: str) -> None:
+        from pacexec import PlannerSettings, World
+        from pacexec._planning import optimal
+
+        began = time.process_time()
+        with pytest.raises(ValueError, match=r"^settings\.n_grid=401 with Resolution\(") as caught:
+            getattr(optimal, call)(World(), settings=PlannerSettings(n_grid=401, n_bins=1))
+
+        assert time.process_time() - began < 1.0  # not the 118 s of the solve itself
+        for field in ("n_u=97", "n_precision=8", "n_quad=24", "(n_grid <= 103", "max_work"):
+            assert field in str(caught.value)
+
+    def test_a_finer_resolution_counts_against_the_bound_too(self) -> None:
+        from pacexec import World
+        from pacexec._planning.optimal import Resolution, optimal_plan
+
+        with pytest.raises(ValueError, match=r"settings\.n_grid=21 with Resolution\(n_u=769"):
+            optimal_plan(World(), resolution=Resolution().scaled(8))
+
+    def test_max_work_lifts_or_tightens_the_bound(self) -> None:
+        import math
+
+        from pacexec import PlannerSettings, World
+        from pacexec._planning.optimal import optimal_plan, solve_optimal, solve_work
+
+        small = PlannerSettings(n_grid=3)
+        with pytest.raises(ValueError, match="expected at most 10"):
+            optimal_plan(World(), settings=small, max_work=10.0)
+        policy = solve_optimal(World(), settings=small, max_work=math.inf)
+        assert solve_work(3, policy.resolution) > 10.0
+        assert policy.root_value() == optimal_plan(World(), settings=small).optimal_cost
+
     def test_a_resumed_sweep_does_not_compute_its_references_again(
         self, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
     ) -> None:

@@ -96,7 +96,9 @@ missions with sampled widths and measurements.
 
 Resolution and accuracy
 -----------------------
-Work is O(n_grid^2 * n_precision * n_u * n_quad) plus the looks in place (small). The default
+Work is O(n_grid^2 * n_precision * n_u * n_quad) plus the looks in place (small);
+:func:`optimal_plan` and :func:`solve_optimal` refuse a solve above ``max_work`` (default
+:data:`MAX_SOLVE_WORK`, about 10 s) before starting it, naming the fields that set it. The default
 :class:`Resolution` (n_u=97, n_precision=8, n_quad=24, max_looks=4) solves the default 21-point
 world in 0.2-0.35 s. For p_passable in {0.1, 0.25, 0.4, 0.8} it agrees with a solve at 4x every
 grid and reach to within 2.2e-5 relative (the target is 1e-3); the error is second order in the
@@ -114,6 +116,8 @@ want many looks in place; there a binding cap shows in ``error_estimate``, and a
 Modules
 -------
 - :mod:`.resolution` - :class:`Resolution`, the grid sizes;
+- :mod:`.limits` - the work of a solve and its bound (:data:`MAX_SOLVE_WORK`, checked by
+  :func:`optimal_plan` and :func:`solve_optimal` before they start), the widest root belief;
 - :mod:`.precision` - the posterior precisions of each grid index (the tables' rows);
 - :mod:`.policy` - :class:`OptimalPolicy` (the tables and the policy) and :func:`solve_optimal`;
 - :mod:`.reference` - :func:`optimal_plan` and its :class:`OptimalResult`;
@@ -122,12 +126,13 @@ Modules
 
 from __future__ import annotations
 
+from .limits import MAX_SOLVE_WORK as MAX_SOLVE_WORK
+from .limits import check_solvable as check_solvable
+from .limits import check_work as check_work
+from .limits import solve_work as solve_work
 from .policy import HALLWAY as HALLWAY
-from .policy import MAX_SOLVE_WORK as MAX_SOLVE_WORK
 from .policy import OptimalPolicy as OptimalPolicy
-from .policy import check_solvable as check_solvable
 from .policy import solve_optimal as solve_optimal
-from .policy import solve_work as solve_work
 from .reference import OptimalResult as OptimalResult
 from .reference import optimal_plan as optimal_plan
 from .resolution import Resolution as Resolution
@@ -139,6 +144,7 @@ __all__ = [
     "OptimalResult",
     "Resolution",
     "check_solvable",
+    "check_work",
     "optimal_plan",
     "solve_optimal",
     "solve_work",

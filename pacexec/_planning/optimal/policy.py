@@ -25,17 +25,11 @@ from ..._model.world import (
     vision_sigma,
 )
 from ..settings import PlannerSettings
+from .limits import MAX_SOLVE_WORK, SIGMA_FLOOR, SIGMA_FLOOR_U, check_width, check_work
 from .precision import CAP_TOLERANCE, precision_nodes
 from .resolution import Resolution
 
-__all__ = [
-    "HALLWAY",
-    "MAX_SOLVE_WORK",
-    "OptimalPolicy",
-    "check_solvable",
-    "solve_optimal",
-    "solve_work",
-]
+__all__ = ["HALLWAY", "OptimalPolicy", "solve_optimal"]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.intp]
@@ -53,54 +47,6 @@ _Q_CEIL = 1.0 - 2.0**-53
 #: Steps of the policy iteration of a table row whose look in place reads the row itself
 #: (:func:`_fixed_point`); it settles in a handful.
 _MAX_POLICY_STEPS = 100
-
-#: The narrowest root belief solved as given, relative to max(1 m, |W|): below it the means
-#: W + u sigma of the tables' nodes are not apart in floating point (a NaN from 1e-15 m). A
-#: narrower belief is solved at this width with its own u = (mu - W) / sigma (clipped to
-#: +-SIGMA_FLOOR_U, where Phi is 0 or 1 to the last bit), so its p is kept; a look's precision
-#: is then at most (1e-9 / s)^2 of the prior's, too little to tell such widths apart, and the
-#: cost moves by under 1e-8 relative (1e-8 m: 74.39999988 s, 1e-9 m: 74.40000048 s, limit 74.4).
-SIGMA_FLOOR = 1e-9
-SIGMA_FLOOR_U = 40.0
-#: The widest root belief solved [m]: its precision 1/sigma^2 must stay a normal float.
-SIGMA_CEILING = 1e100
-#: The most work (n_grid^2 x n_precision x n_u x n_quad) one solve may take: about 10 s here.
-MAX_SOLVE_WORK = 2e8
-#: Work done per second, about (the default world's 21 points: 0.3 s), for messages.
-WORK_PER_SECOND = 2e7
-
-
-def solve_work(n_grid: int, resolution: Resolution) -> float:
-    """The work of one solve: n_grid^2 x n_precision x n_u x n_quad (its time is linear in it)."""
-    r = resolution
-    return float(n_grid) ** 2 * r.n_precision * r.n_u * r.n_quad
-
-
-def check_solvable(n_grid: int, resolution: Resolution, belief: Belief | None = None) -> None:
-    """Raise ValueError if a solve would take too long (:data:`MAX_SOLVE_WORK`) or if
-    ``belief`` is wider than :data:`SIGMA_CEILING`.
-
-    The commands call it before they start; the API solves whatever it is asked to (a
-    convergence study solves at four times every resolution) but refuses a too wide belief.
-    """
-    work = solve_work(n_grid, resolution)
-    if work > MAX_SOLVE_WORK:
-        limit = math.isqrt(int(MAX_SOLVE_WORK / solve_work(1, resolution)))
-        raise ValueError(
-            f"the optimal reference on {n_grid} grid points takes n_grid^2 x n_precision x n_u "
-            f"x n_quad = {work:.3g} steps (about {work / WORK_PER_SECOND:.3g} s); expected at "
-            f"most {MAX_SOLVE_WORK:.3g} (n_grid <= {limit} at this resolution)"
-        )
-    if belief is not None:
-        _check_width(belief)
-
-
-def _check_width(belief: Belief) -> None:
-    if not belief.sigma <= SIGMA_CEILING:
-        raise ValueError(
-            f"the optimal reference needs a belief sigma of at most {SIGMA_CEILING:g} m; "
-            f"got {belief.sigma:g}"
-        )
 
 
 def _solvable_root(world: World, belief: Belief) -> Belief:
@@ -211,7 +157,7 @@ class OptimalPolicy:
         check_belief(belief)
         self.settings = PlannerSettings() if settings is None else settings
         self.settings.check(world)  # the noise of every grid point must be a usable number
-        _check_width(belief)  # its precision 1/sigma^2 must be a number
+        check_width(belief)  # its precision 1/sigma^2 must be a number
         self.world = world
         self.belief = belief
         self._root = _solvable_root(world, belief)
@@ -467,18 +413,26 @@ def solve_optimal(
     resolution: Resolution | None = None,
     reobserve: bool = True,
     settings: PlannerSettings | None = None,
+    max_work: float = MAX_SOLVE_WORK,
 ) -> OptimalPolicy:
     """Solve the dynamic programme for ``world`` from ``belief`` (default the prior).
+
+    Its time is linear in its work, n_grid^2 x n_precision x n_u x n_quad
+    (:func:`~.limits.solve_work`): a solve above ``max_work`` is refused before any of it is
+    done, with a ValueError naming ``settings.n_grid`` and the resolution's fields (the
+    default bound, :data:`~.limits.MAX_SOLVE_WORK`, is about 10 s; ``math.inf`` lifts it).
 
     ``reobserve=False`` forbids looking again where the robot stands after an observation
     (the reference before that was allowed; its cost is an upper bound of the optimum).
     ``settings`` gives the candidate grid (default :class:`PlannerSettings`'s), the same the
     planner whose plans are measured against the reference uses.
     """
+    res = resolution or Resolution()
+    check_work((settings or PlannerSettings()).n_grid, res, max_work)
     return OptimalPolicy(
         world,
         world.prior if belief is None else belief,
-        resolution or Resolution(),
+        res,
         reobserve=reobserve,
         settings=settings,
     )

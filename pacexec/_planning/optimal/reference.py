@@ -9,6 +9,7 @@ import numpy as np
 
 from ..._model.world import Belief, World, detour_cost, feasible_cost, pass_cost, prob_passable
 from ..settings import PlannerSettings
+from .limits import MAX_SOLVE_WORK, check_work
 from .policy import HALLWAY, OptimalPolicy
 from .resolution import Resolution
 
@@ -110,6 +111,7 @@ def optimal_plan(
     forced_look: bool = True,
     reobserve: bool = True,
     settings: PlannerSettings | None = None,
+    max_work: float = MAX_SOLVE_WORK,
 ) -> OptimalResult:
     """The optimal plan with zero planning time, from ``position`` (default x0) and ``belief``.
 
@@ -119,10 +121,18 @@ def optimal_plan(
     ``forced_look_cost`` (double the work; None without ``forced_look``). With
     ``estimate_error`` the programme is solved again at half the resolution (about 1/8 of the
     work) to fill ``coarse_cost`` and ``error_estimate``.
+
+    The time is bounded by the sizes: a solve whose work n_grid^2 x n_precision x n_u x n_quad
+    exceeds ``max_work`` (default :data:`~.limits.MAX_SOLVE_WORK`, about 10 s a solve) is
+    refused before any of it is done, with a ValueError naming ``settings.n_grid`` and the
+    resolution's fields; ``max_work=math.inf`` lifts the bound (a convergence study). A root
+    belief narrower than 1e-9 m is solved at that width with its own u, so its cost is finite;
+    one wider than 1e100 m is refused (a ValueError, not an overflow).
     """
     root = world.prior if belief is None else belief
     origin = world.x0 if position is None else float(position)
     res = resolution or Resolution()
+    check_work((settings or PlannerSettings()).n_grid, res, max_work)
     policy = OptimalPolicy(world, root, res, reobserve=reobserve, settings=settings)
     first, costs = policy.root_costs(origin)
     best = int(np.argmin(costs))
