@@ -11,6 +11,7 @@ from __future__ import annotations
 import importlib
 import math
 from collections.abc import Sequence
+from itertools import pairwise
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -22,6 +23,7 @@ if TYPE_CHECKING:
 
 __all__ = [
     "PlotExtraMissing",
+    "commit_points",
     "mission_figure",
     "plot_missions",
     "require_matplotlib",
@@ -69,9 +71,12 @@ def plot_missions(
     One panel per mission, at most three a row. The line is the robot's path (time upwards, position
     along the corridor to the right; the detour's hallway lies left of ``x0``). Each planner
     report is a grey strip from the first to the last FSS point at the time it was read, with
-    a dot per point; stars mark observations, labelled with their outcome (each label goes to
-    the first spot around its star where it overlaps no label placed before it). The legend
-    below the panels says so.
+    a dot per point; strips are never taller than the time between reports, so ``hiding``'s
+    reports, a fraction of a second apart, stay apart as thin strips, and the dots of reports
+    closer than :data:`DOT_SPACING` of the mission are left out. A diamond marks where the
+    robot committed: the last report of each planning episode. Stars mark observations,
+    labelled with their outcome (each label goes to the first spot around its star where it
+    overlaps no label placed before it). The legend below the panels says so.
     Returns the path written.
     """
     return save_figure(mission_figure(results, world, title=title), path)
@@ -97,7 +102,7 @@ def mission_figure(
     for row in grid:
         row[0].set_ylabel("time [s]")
     fig.legend(handles=_legend_handles(matplotlib), loc="outside lower center",
-               ncols=3 if len(results) > 1 else 1, fontsize=8, frameon=False)  # fmt: skip
+               ncols=4 if len(results) > 1 else 1, fontsize=8, frameon=False)  # fmt: skip
     if title:
         fig.suptitle(title)
     _label_observations(fig, axes, results)
@@ -115,6 +120,11 @@ _ROBOT = {"color": "tab:blue", "lw": 1.6}
 _FSS_STRIP = {"color": "0.6", "lw": 0}
 _FSS_POINT = {"color": "0.35", "ms": 2.5}
 _OBSERVATION = {"color": "tab:red", "ms": 9}
+_COMMIT = {"color": "tab:green", "ms": 6, "mec": "black", "mew": 0.6}
+#: The tallest FSS strip, as a share of the mission; never more than STRIP_GAP of the time to
+#: the neighbouring reports (so that strips a fraction of a second apart do not merge).
+STRIP_HEIGHT = 0.012
+STRIP_GAP = 0.8
 
 
 def _legend_handles(matplotlib: Any) -> list[Any]:
@@ -125,6 +135,9 @@ def _legend_handles(matplotlib: Any) -> list[Any]:
         matplotlib.lines.Line2D([], [], **_ROBOT, label="robot position"),
         matplotlib.patches.Patch(
             facecolor=_FSS_STRIP["color"], label="FSS at a planner report (dots: its points)"
+        ),
+        matplotlib.lines.Line2D(
+            [], [], marker="D", ls="none", **_COMMIT, label="commit (an episode's last report)"
         ),
         matplotlib.lines.Line2D(
             [], [], marker="*", ls="none", **_OBSERVATION, label="observation and its outcome"
@@ -168,6 +181,20 @@ def _label_observations(
                 if spot < len(_LABEL_SPOTS) - 1:  # nowhere free: the last spot stays
                     text.remove()
             placed.append(box)
+    # Keep the layout the labels were measured in: saving would lay the figure out again.
+    fig.set_layout_engine("none")
+
+
+def commit_points(result: MissionResult[float]) -> list[tuple[float, float]]:
+    """(position, time) where the robot committed: the last report of each planning episode.
+
+    The executive commits on a report it has just read (or, when the planner runs out, right
+    after its last one), so that report's position and time are the commitment's.
+    """
+    last: dict[int, tuple[float, float]] = {}
+    for record in result.cycle_log:
+        last[record.episode] = (record.position, record.time)
+    return [last[episode] for episode in sorted(last)]
 
 
 def _draw_mission(ax: Any, result: MissionResult[float], world: World) -> None:
@@ -178,15 +205,22 @@ def _draw_mission(ax: Any, result: MissionResult[float], world: World) -> None:
             f" {label} ", (x, 0.99), xycoords=("data", "axes fraction"), fontsize=7, ha=ha,
             va="top",
         )  # fmt: skip
-    strip = max(result.mission_time, 1.0) * 0.006
+    reports = [record for record in result.cycle_log if record.fss]
+    instants = [record.time for record in reports]
+    span = max(result.mission_time, 1.0)
     dotted = -math.inf  # the time of the last report whose points were dotted
-    for record in result.cycle_log:
-        if record.fss:
-            lo, hi = min(record.fss), max(record.fss)
-            ax.fill_between([lo, hi], record.time - strip, record.time + strip, **_FSS_STRIP)
-            if record.time - dotted >= DOT_SPACING * max(result.mission_time, 1.0):
-                ax.plot(record.fss, [record.time] * len(record.fss), ".", **_FSS_POINT)
-                dotted = record.time
+    for i, record in enumerate(reports):
+        lo, hi = min(record.fss), max(record.fss)
+        # The time to the reports before and after (reports at the same instant share a row).
+        gaps = [b - a for a, b in pairwise(instants[max(i - 1, 0) : i + 2]) if b > a]
+        half = min([STRIP_HEIGHT * span, *(STRIP_GAP * g for g in gaps)]) / 2.0
+        ax.fill_between([lo, hi], record.time - half, record.time + half, **_FSS_STRIP)
+        if record.time - dotted >= DOT_SPACING * span:
+            ax.plot(record.fss, [record.time] * len(record.fss), ".", **_FSS_POINT)
+            dotted = record.time
+    commits = commit_points(result)
+    if commits:
+        ax.plot(*zip(*commits, strict=True), "D", ls="none", gid="commit", zorder=3, **_COMMIT)
     times = [t for t, _x in result.path]
     positions = [x for _t, x in result.path]
     ax.plot(positions, times, **_ROBOT, label="robot")

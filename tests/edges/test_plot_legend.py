@@ -1,15 +1,17 @@
-"""The Fig. 11 chart says what its marks are, and its labels do not overlap."""
+"""The Fig. 11 chart says what its marks are, and its labels, panels and strips stay apart."""
 
 from __future__ import annotations
 
+import itertools
 from itertools import combinations
 from pathlib import Path
 from typing import Any
 
 import pytest
 
+from pacexec import STRATEGIES
 from pacexec._edges.mission import run_mission_sync
-from pacexec._edges.plot import mission_figure
+from pacexec._edges.plot import commit_points, mission_figure
 from pacexec._edges.scenario import load_scenario
 
 pytestmark = pytest.mark.slow  # a few seconds each (subprocesses, missions): scheduled first
@@ -34,6 +36,7 @@ class TestTheChart:
         assert [t.get_text() for t in legend.get_texts()] == [
             "robot position",
             "FSS at a planner report (dots: its points)",
+            "commit (an episode's last report)",
             "observation and its outcome",
         ]
 
@@ -48,3 +51,58 @@ class TestTheChart:
             assert len(labels) == len({(round(t.xy[0], 6), round(t.xy[1], 6)) for t in labels})
             for a, b in combinations(boxes, 2):
                 assert not a.overlaps(b), (ax.get_title(), a, b)
+
+
+def strips(ax: Any) -> list[tuple[float, float]]:
+    """(bottom, top) in time of each FSS strip of a panel (its fill_between patches)."""
+    out = []
+    for collection in ax.collections:
+        for path in collection.get_paths():
+            times = path.vertices[:, 1]
+            out.append((float(times.min()), float(times.max())))
+    return sorted(out)
+
+
+class TestReadableCharts:
+    def test_nine_missions_are_drawn_three_a_row(self) -> None:
+        scenario = load_scenario(ROOT / "scenarios" / "tiny.yaml")
+        results = [run_mission_sync(scenario, strategy=s) for s in STRATEGIES]
+        figure = mission_figure(results, scenario.world)
+
+        panels = [ax for ax in figure.axes if ax.get_visible()]
+        assert len(panels) == len(results) == 9
+        assert {ax.get_subplotspec().get_geometry()[:2] for ax in panels} == {(3, 3)}
+        width, height = figure.get_size_inches()
+        assert width < 1.5 * height  # not one 4224 x 550 px row
+
+    def test_hidings_reports_a_fraction_of_a_second_apart_are_strips_that_never_merge(
+        self,
+    ) -> None:
+        scenario = load_scenario(ROOT / "scenarios" / "tiny.yaml")
+        result = run_mission_sync(scenario, strategy="hiding")
+        [ax] = [a for a in mission_figure([result], scenario.world).axes if a.get_visible()]
+
+        drawn = strips(ax)
+        times = sorted({r.time for r in result.cycle_log if r.fss})
+        assert len(times) >= 10
+        assert min(b - a for a, b in itertools.pairwise(times)) < 0.05
+        assert len(drawn) == sum(1 for r in result.cycle_log if r.fss)
+        # Each strip ends before the next report's begins (reports at one instant share a row).
+        for (bottom, top), (next_bottom, _) in itertools.pairwise(drawn):
+            if next_bottom > bottom:
+                assert top < next_bottom
+
+    def test_a_diamond_marks_each_commitment_at_its_episodes_last_report(self) -> None:
+        scenario = load_scenario(ROOT / "scenarios" / "p010.yaml")
+        result = run_mission_sync(scenario, strategy="parallel")
+        [ax] = [a for a in mission_figure([result], scenario.world).axes if a.get_visible()]
+
+        [marker] = [line for line in ax.get_lines() if line.get_gid() == "commit"]
+        shown = list(zip(marker.get_xdata(), marker.get_ydata(), strict=True))
+        assert result.episodes >= 2
+        assert len(shown) == result.episodes
+        last = {r.episode: (r.position, r.time) for r in result.cycle_log}
+        assert shown == commit_points(result) == [last[e] for e in sorted(last)]
+        # Each commitment comes before the look it chose.
+        for (_, committed), look in zip(shown, result.observations, strict=True):
+            assert committed <= look.time
