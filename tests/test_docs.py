@@ -148,6 +148,9 @@ class TestTheRobotGuide:
 
 
 DOCS = sorted((ROOT / "docs").glob("*.md"))
+#: The pages written by hand: docs/api.md is the docstrings verbatim (generated), which give
+#: some defaults in other units ("tau = 50 ms").
+WRITTEN = [page for page in DOCS if page.name != "api.md"]
 MODEL = (ROOT / "docs" / "model.md").read_text()
 #: A number as the docs write a default: 2, 0.05, 1e-06, -3.5.
 NUMBER = r"-?\d+(?:\.\d+)?(?:e[-+]?\d+)?"
@@ -273,7 +276,7 @@ class TestTheDocsStayTrue:
                 f"{page.name}: {symbol} is {value} on the page, {actual!r} in the code ({code})"
             )
 
-    @pytest.mark.parametrize("page", DOCS, ids=lambda p: p.name)
+    @pytest.mark.parametrize("page", WRITTEN, ids=lambda p: p.name)
     def test_a_symbol_set_to_a_number_in_the_text_has_its_default(self, page: Path) -> None:
         """A "K = 8" anywhere on a page must be the default that its table states for K."""
         defaults = {
@@ -339,3 +342,37 @@ class TestTheDocsStayTrue:
         faults = GUIDE.split("## Injected faults", 1)[1]
         for effect in typing.get_args(Effect):
             assert f"| `{effect}`" in faults
+
+
+class TestTheApiReference:
+    """docs/api.md is generated from the docstrings by docs/make_api.py, and kept current."""
+
+    @staticmethod
+    def generated() -> str:
+        import runpy
+
+        script = runpy.run_path(str(ROOT / "docs" / "make_api.py"))
+        text: str = script["render"]()
+        return text
+
+    def test_it_is_what_the_script_writes_now(self) -> None:
+        page = (ROOT / "docs" / "api.md").read_text(encoding="utf-8")
+        assert page == self.generated(), "docs/api.md is stale: run python docs/make_api.py"
+
+    def test_it_has_a_section_for_every_public_name_and_the_readme_and_guide_link_it(
+        self,
+    ) -> None:
+        import pacexec
+
+        page = (ROOT / "docs" / "api.md").read_text(encoding="utf-8")
+        for name in pacexec.__all__:
+            assert f"\n### `{name}`\n" in page, f"docs/api.md has no section for {name}"
+        assert "(docs/api.md)" in README
+        assert "(api.md)" in GUIDE
+
+    def test_it_lists_the_fields_and_their_values_a_robot_writer_needs(self) -> None:
+        page = (ROOT / "docs" / "api.md").read_text(encoding="utf-8")
+        fault_rule = page.split("### `FaultRule`", 1)[1].split("\n### ", 1)[0]
+        assert "`Effect: 'raise' \\| 'hang' \\| 'delay' \\| 'drop'`" in fault_rule
+        view = page.split("### `CycleView`", 1)[1].split("\n### ", 1)[0]
+        assert "| `target_min` | `Point` | required | The farthest point consistent" in view
