@@ -295,20 +295,21 @@ def _is_protocol(cls: type) -> bool:
 
 
 def _value_section(name: str, value: object, module: str) -> list[str]:
+    """A constant or type alias: its value (as plain text, not a Python block that a
+    formatter would rewrite), and the string written under its assignment."""
     doc = _module_assignments(module).get(name, "")
-    lines = [f"```python\n{name} = {_value_repr(value)}\n```"]
+    origin = typing.get_origin(value)
+    if origin is typing.Literal:
+        shown = "one of " + ", ".join(f"`{a!r}`" for a in typing.get_args(value))
+        lines = [f"A type: `Literal[...]`, {shown}."]
+    elif isinstance(value, dict):
+        keys = ", ".join(f"`{k}`" for k in value)
+        lines = [f"A `{type(value).__name__}` of {len(value)} entries, by key: {keys}."]
+    else:
+        lines = [f"`{name} = {_default(value)}`"]
     if doc:
         lines.append(doc)
     return lines
-
-
-def _value_repr(value: object) -> str:
-    origin = typing.get_origin(value)
-    if origin is typing.Literal:
-        return f"Literal[{', '.join(repr(a) for a in typing.get_args(value))}]"
-    if isinstance(value, dict):
-        return "{" + ", ".join(f"{k!r}: ..." for k in value) + "}"
-    return _default(value)
 
 
 def _slug(text: str) -> str:
