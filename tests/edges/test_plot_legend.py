@@ -9,7 +9,6 @@ from typing import Any
 
 import pytest
 
-from pacexec import STRATEGIES
 from pacexec._edges.mission import run_mission_sync
 from pacexec._edges.plot import commit_points, mission_figure
 from pacexec._edges.scenario import load_scenario
@@ -64,16 +63,7 @@ def strips(ax: Any) -> list[tuple[float, float]]:
 
 
 class TestReadableCharts:
-    def test_nine_missions_are_drawn_three_a_row(self) -> None:
-        scenario = load_scenario(ROOT / "scenarios" / "tiny.yaml")
-        results = [run_mission_sync(scenario, strategy=s) for s in STRATEGIES]
-        figure = mission_figure(results, scenario.world)
-
-        panels = [ax for ax in figure.axes if ax.get_visible()]
-        assert len(panels) == len(results) == 9
-        assert {ax.get_subplotspec().get_geometry()[:2] for ax in panels} == {(3, 3)}
-        width, height = figure.get_size_inches()
-        assert width < 1.5 * height  # not one 4224 x 550 px row
+    """(The grid of nine panels: test_rough_edges.TestAChartOfManyMissions.)"""
 
     def test_hidings_reports_a_fraction_of_a_second_apart_are_strips_that_never_merge(
         self,

@@ -430,6 +430,14 @@ class TestTheOptimalReferenceAtTheEdges:
             70.59430605582246, rel=1e-12
         )
 
+    @pytest.mark.parametrize("call", ["optimal_plan", "solve_optimal"])
+    def test_sigma0_1e300_is_a_value_error_through_the_api_not_an_overflow(self, call: str) -> None:
+        from pacexec import World
+        from pacexec._planning import optimal
+
+        with pytest.raises(ValueError, match=r"belief sigma of at most 1e\+100 m; got 1e\+300"):
+            getattr(optimal, call)(World(sigma0=1e300))
+
     def test_sigma0_1e300_is_one_line(
         self, capsys: pytest.CaptureFixture[str], tmp_path: Path
     ) -> None:
