@@ -31,18 +31,25 @@ def run_python(source: str) -> subprocess.CompletedProcess[str]:
     )  # fmt: skip
 
 
+def guide_blocks() -> list[str]:
+    """The Python blocks of docs/robot.md."""
+    return re.findall(r"```python\n(.*?)```", GUIDE, re.DOTALL)
+
+
 def embedding_example() -> str:
     [source] = [b for b in python_blocks() if "pacexec.Executive(" in b]
     return source
 
 
 class TestTheReadme:
+    @pytest.mark.slow
     def test_the_embedding_example_prints_its_output_block(self) -> None:
         done = run_python(embedding_example())
 
         assert (done.returncode, done.stderr) == (0, "")
         assert done.stdout == block_after("embedding-output")
 
+    @pytest.mark.slow
     def test_the_installed_command_runs_as_shown(self) -> None:
         command = block_after("installed-command").strip()
         assert command == ".venv/bin/pacexec --version && .venv/bin/pacexec help"
@@ -57,6 +64,7 @@ class TestTheReadme:
         assert version.stdout.startswith("pacexec 0.")
         assert helped.stdout.startswith("usage: pacexec ")
 
+    @pytest.mark.slow
     @pytest.mark.parametrize(
         ("marker", "argv", "stream"),
         [
@@ -81,29 +89,44 @@ class TestTheReadme:
         assert "pip install 'pacexec[plot]'" not in README
 
     @pytest.mark.slow
-    def test_user_code_type_checks_without_the_pydantic_plugin(self, tmp_path: Path) -> None:
-        """``mypy --strict`` on the README's Python, with a config of the user's: no plugin."""
-        for i, source in enumerate(python_blocks()):
+    def test_user_code_type_checks_without_the_pydantic_plugin(
+        self, tmp_path: Path, pytestconfig: pytest.Config
+    ) -> None:
+        """``mypy --strict`` on the README's and docs/robot.md's Python, with a config of the
+        user's: no plugin. One run for every snippet; its cache is kept in pytest's cache
+        folder, so a second run re-checks only what changed (mypy's cache is keyed by the
+        files' contents: a changed snippet or pacexec module is checked afresh)."""
+        sources = [*python_blocks(), *guide_blocks()]
+        for i, source in enumerate(sources):
             (tmp_path / f"example_{i}.py").write_text(source)
         (tmp_path / "mypy.ini").write_text("[mypy]\nstrict = True\n")
+        cache = getattr(pytestconfig, "cache", None)
+        folder = tmp_path / "cache" if cache is None else cache.mkdir("mypy-user-code")
         done = subprocess.run(
             [sys.executable, "-m", "mypy", "--config-file", "mypy.ini", "--cache-dir",
-             str(tmp_path / "cache"), "."],
+             str(folder), "."],
             cwd=tmp_path, capture_output=True, text=True, timeout=180, check=False,
         )  # fmt: skip
 
         assert done.returncode == 0, done.stdout + done.stderr
+        assert f"no issues found in {len(sources)} source files" in done.stdout
 
 
 class TestTheRobotGuide:
     def test_the_readme_links_it(self) -> None:
         assert "(docs/robot.md)" in README
 
+    @pytest.mark.slow
     def test_its_python_runs(self) -> None:
-        for source in re.findall(r"```python\n(.*?)```", GUIDE, re.DOTALL):
+        # A block marked with its output is run (and its output compared) by
+        # TestTheDocsStayTrue.test_an_example_marked_with_its_output_prints_it: not twice.
+        marked = set(marked_examples(GUIDE))
+        unmarked = [source for source in guide_blocks() if source not in marked]
+        for source in unmarked:
             done = run_python(source)
             assert done.returncode == 0, done.stderr
 
+    @pytest.mark.slow
     def test_its_sample_output_is_what_the_fit_example_prints(self) -> None:
         [shown] = re.findall(r"```text\n(vision_errors.csv.*?)```", GUIDE, re.DOTALL)
         done = subprocess.run(
@@ -125,6 +148,9 @@ class TestTheRobotGuide:
 
 
 DOCS = sorted((ROOT / "docs").glob("*.md"))
+#: The pages written by hand: docs/api.md is the docstrings verbatim (generated), which give
+#: some defaults in other units ("tau = 50 ms").
+WRITTEN = [page for page in DOCS if page.name != "api.md"]
 MODEL = (ROOT / "docs" / "model.md").read_text()
 #: A number as the docs write a default: 2, 0.05, 1e-06, -3.5.
 NUMBER = r"-?\d+(?:\.\d+)?(?:e[-+]?\d+)?"
@@ -204,6 +230,13 @@ def same(stated: object, actual: object) -> bool:
     return stated == actual
 
 
+def marked_examples(text: str) -> dict[str, str]:
+    """{source: output shown} of the Python blocks of ``text`` marked with their output."""
+    block = r"((?:(?!```).)*)```"  # one block's text, up to its end
+    pattern = rf"```python\n{block}\s*<!-- output -->\s*```text\n{block}"
+    return dict(re.findall(pattern, text, re.DOTALL))
+
+
 class TestTheDocsStayTrue:
     """docs/model.md (and any page of docs/) cannot go stale silently: its links lead to files
     and headings that exist, and every default or figure it states is the code's."""
@@ -243,7 +276,7 @@ class TestTheDocsStayTrue:
                 f"{page.name}: {symbol} is {value} on the page, {actual!r} in the code ({code})"
             )
 
-    @pytest.mark.parametrize("page", DOCS, ids=lambda p: p.name)
+    @pytest.mark.parametrize("page", WRITTEN, ids=lambda p: p.name)
     def test_a_symbol_set_to_a_number_in_the_text_has_its_default(self, page: Path) -> None:
         """A "K = 8" anywhere on a page must be the default that its table states for K."""
         defaults = {
@@ -280,11 +313,10 @@ class TestTheDocsStayTrue:
         assert not re.search(r"\bissues? \d", text, re.IGNORECASE)
         assert "model page" not in text
 
+    @pytest.mark.slow
     @pytest.mark.parametrize("page", DOCS, ids=lambda p: p.name)
     def test_an_example_marked_with_its_output_prints_it(self, page: Path) -> None:
-        block = r"((?:(?!```).)*)```"  # one block's text, up to its end
-        pattern = rf"```python\n{block}\s*<!-- output -->\s*```text\n{block}"
-        for source, shown in re.findall(pattern, page.read_text(), re.DOTALL):
+        for source, shown in marked_examples(page.read_text()).items():
             done = run_python(source)
             assert (done.returncode, done.stdout) == (0, shown), done.stderr
 
@@ -310,3 +342,37 @@ class TestTheDocsStayTrue:
         faults = GUIDE.split("## Injected faults", 1)[1]
         for effect in typing.get_args(Effect):
             assert f"| `{effect}`" in faults
+
+
+class TestTheApiReference:
+    """docs/api.md is generated from the docstrings by docs/make_api.py, and kept current."""
+
+    @staticmethod
+    def generated() -> str:
+        import runpy
+
+        script = runpy.run_path(str(ROOT / "docs" / "make_api.py"))
+        text: str = script["render"]()
+        return text
+
+    def test_it_is_what_the_script_writes_now(self) -> None:
+        page = (ROOT / "docs" / "api.md").read_text(encoding="utf-8")
+        assert page == self.generated(), "docs/api.md is stale: run python docs/make_api.py"
+
+    def test_it_has_a_section_for_every_public_name_and_the_readme_and_guide_link_it(
+        self,
+    ) -> None:
+        import pacexec
+
+        page = (ROOT / "docs" / "api.md").read_text(encoding="utf-8")
+        for name in pacexec.__all__:
+            assert f"\n### `{name}`\n" in page, f"docs/api.md has no section for {name}"
+        assert "(docs/api.md)" in README
+        assert "(api.md)" in GUIDE
+
+    def test_it_lists_the_fields_and_their_values_a_robot_writer_needs(self) -> None:
+        page = (ROOT / "docs" / "api.md").read_text(encoding="utf-8")
+        fault_rule = page.split("### `FaultRule`", 1)[1].split("\n### ", 1)[0]
+        assert "`Effect: 'raise' \\| 'hang' \\| 'delay' \\| 'drop'`" in fault_rule
+        view = page.split("### `CycleView`", 1)[1].split("\n### ", 1)[0]
+        assert "| `target_min` | `Point` | required | The farthest point consistent" in view
