@@ -44,12 +44,12 @@ CASES = [
                  id="a-string"),
     # unknown keys
     pytest.param("wrold: {}\n", "wrold: unknown key; expected one of description, world, "
-                 "true_width, seed, strategy, clock, planner, executive, faults", id="top-key"),
+                 "world2d, true_width, seed, strategy, clock, planner, executive, faults", id="top-key"),
     pytest.param("world: {speed: 1}\n", "world.speed: unknown key; expected one of x0, x_star, "
                  "x_gate, l_after, l_detour, v_max, t_obs, robot_width, sigma0, mu0, p_passable, "
                  "vision_a, vision_n, k, detour_now", id="world-key"),
     pytest.param("planner: {grid: 21}\n", "planner.grid: unknown key; expected one of n_grid, "
-                 "n_bins, tau, timing, factor, min_reach, data", id="planner-key"),
+                 "n_bins, tau, timing, factor, min_reach, spacing, data", id="planner-key"),
     pytest.param("executive: {retries: 1}\n", "executive.retries: unknown key; expected one of "
                  "call_timeout, max_episodes, observe_retries, observe_fallback",
                  id="executive-key"),

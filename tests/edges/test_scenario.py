@@ -176,6 +176,7 @@ class TestSchema:
         assert set(schema["properties"]) == {
             "description",
             "world",
+            "world2d",
             "true_width",
             "seed",
             "strategy",

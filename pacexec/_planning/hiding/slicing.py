@@ -72,12 +72,12 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..._model.belief import Belief
-from ..._model.candidates import PlanningWorld
+from ..._model.candidates import CandidateSpace, PlanningWorld
 from ..._model.space import Point
 from ..._model.world import POSITION_TOLERANCE
 from ..incumbent import keep_incumbent
 from ..planner import AnytimeEpisode, AnytimePlanner
-from ..plans.forest import Plan
+from ..plans.forest import Plan, PlanForest
 from ..predictor import ImprovementPredictor
 from ..report import CycleReport
 from ..settings import PlannerSettings
@@ -234,13 +234,13 @@ class SlicedEpisode(AnytimeEpisode[Point]):
                 self._evaluated = np.zeros(forest.n_candidates, dtype=bool)
                 self._evaluated[-1] = True  # x*: the root's feasible plan, closed form
                 if self.hint is not None:
-                    self._guess = self._nearest_to(self.hint)
+                    self._guess = nearest_to(forest, self._space, self.hint)
                 found.append(self._next(True))
             elif coarse:
                 forest = self._forest
                 assert forest is not None
                 guess = coarse_incumbent(self._world, self._space, self.origin, self.belief)
-                found.append(self._forest_index(guess))
+                found.append(forest_index(forest, guess))
 
         charged = await self._charge(work, settings.tau * evaluations)
         if first:
@@ -283,7 +283,9 @@ class SlicedEpisode(AnytimeEpisode[Point]):
         todo = np.flatnonzero(~self._evaluated)
         alive_todo = todo[self._alive[todo]]
         pool = alive_todo if alive_todo.size else todo  # passed ones (inconsistent robots) last
-        nearest = int(pool[np.argmin(self._distances(pool))])
+        nearest = int(
+            pool[np.argmin(self._space.distances_from(self._position, forest.cand_index[pool]))]
+        )
         g = self._guess
         if first or g is None:
             return nearest
@@ -293,7 +295,7 @@ class SlicedEpisode(AnytimeEpisode[Point]):
         # Keep ahead of the robot: the nearest first if the robot could reach it within three
         # slices (the position is the one of the last report read, up to a slice old).
         reach = 3.0 * self._world.v_max * settings.tau * settings.n_bins
-        distances = self._distances(np.arange(forest.n_candidates, dtype=np.intp))
+        distances = self._space.distances_from(self._position, forest.cand_index)
         nearer = distances < distances[nearest]
         kept_before = bool(np.any(self._fss & self._evaluated & self._alive & nearer))
         close = distances[nearest] <= reach + POSITION_TOLERANCE
@@ -303,7 +305,7 @@ class SlicedEpisode(AnytimeEpisode[Point]):
             return nearest
         if hallway:  # can a look still beat it? bracket the best look evaluated
             inc = self._best_look_evaluated()
-        for j in self._neighbours(inc):
+        for j in neighbours(forest, self._space, inc):
             if not self._evaluated[j] and self._alive[j]:
                 return j
         return nearest
@@ -337,38 +339,10 @@ class SlicedEpisode(AnytimeEpisode[Point]):
     def _bracketed(self, inc: int) -> bool:
         if self._sliced_planner.confirm == "likely" and self._guess == inc:
             return bool(self._evaluated[inc])
-        return all(not (self._alive[j] and not self._evaluated[j]) for j in self._neighbours(inc))
-
-    # -- the world's geometry, by candidate of the episode --------------------------------------
-
-    def _forest_index(self, candidate: int) -> int:
-        """The episode's index of the world's candidate ``candidate`` (one it may look at)."""
         forest = self._forest
         assert forest is not None
-        return int(np.searchsorted(forest.cand_index, candidate))
-
-    def _neighbours(self, c: int) -> list[int]:
-        """The episode's candidates next to its candidate ``c``, ascending."""
-        forest = self._forest
-        assert forest is not None
-        near = self._space.neighbours(int(forest.cand_index[c]))
-        at = np.searchsorted(forest.cand_index, near)
-        held = at < forest.n_candidates
-        held[held] = forest.cand_index[at[held]] == near[held]
-        return [int(j) for j in at[held]]
-
-    def _distances(self, candidates: IntArray) -> FloatArray:
-        """The distance from the robot to each of the episode's ``candidates`` (on the corridor
-        signed, negative behind it)."""
-        forest = self._forest
-        assert forest is not None
-        return self._space.distances_from(self._position, forest.cand_index[candidates])
-
-    def _nearest_to(self, point: Point) -> int:
-        """The episode's candidate nearest ``point``."""
-        forest = self._forest
-        assert forest is not None
-        return int(np.argmin(np.abs(self._space.distances_from(point, forest.cand_index))))
+        near = neighbours(forest, self._space, inc)
+        return all(not (self._alive[j] and not self._evaluated[j]) for j in near)
 
     def _partial(self, charged: float) -> CycleReport[Point]:
         """A report after a slice of cycle 0 (the rules of the module docstring)."""
@@ -469,3 +443,25 @@ class SlicedEpisode(AnytimeEpisode[Point]):
 
     def __repr__(self) -> str:
         return f"Sliced{super().__repr__()[:-1]}, slices={self.slices})"
+
+
+# -- the world's geometry, by candidate of an episode's forest --------------------------------
+
+
+def forest_index(forest: PlanForest[Point], candidate: int) -> int:
+    """The forest's index of the world's candidate ``candidate`` (one it may look at)."""
+    return int(np.searchsorted(forest.cand_index, candidate))
+
+
+def neighbours(forest: PlanForest[Point], space: CandidateSpace[Point], c: int) -> list[int]:
+    """The forest's candidates next to its candidate ``c`` in the world, ascending."""
+    near = space.neighbours(int(forest.cand_index[c]))
+    at = np.searchsorted(forest.cand_index, near)
+    held = at < forest.n_candidates
+    held[held] = forest.cand_index[at[held]] == near[held]
+    return [int(j) for j in at[held]]
+
+
+def nearest_to(forest: PlanForest[Point], space: CandidateSpace[Point], point: Point) -> int:
+    """The forest's candidate nearest ``point``."""
+    return int(np.argmin(np.abs(space.distances_from(point, forest.cand_index))))
