@@ -17,6 +17,7 @@ Planning (``pacexec._planning``)
     :class:`AnytimePlanner`, :class:`SlicedPlanner` (a sliced first cycle, planning while
     acting), :class:`PlannerSettings`, :class:`KnnPredictor`,
     :class:`DataSet`, :func:`default_predictor`, :func:`optimal_plan`, :class:`OptimalResult`;
+    in 2-D :func:`optimal_plan2d`, :class:`OptimalResult2D`, :func:`clairvoyant_bound`;
     the protocols :class:`Planner`, :class:`PlanningEpisode` and their :class:`CycleReport`
 Robot (``pacexec._robot``)
     the protocol :class:`Robot`, :class:`SimulatedRobot`, :class:`FaultyRobot`,
@@ -136,6 +137,9 @@ from ._planning import SlicedPlanner as SlicedPlanner
 from ._planning import default_predictor as default_predictor
 from ._planning.optimal import OptimalResult as OptimalResult
 from ._planning.optimal import optimal_plan as optimal_plan
+from ._planning.optimal2d import OptimalResult2D as OptimalResult2D
+from ._planning.optimal2d import clairvoyant_bound as clairvoyant_bound
+from ._planning.optimal2d import optimal_plan2d as optimal_plan2d
 
 # Robot
 from ._robot import FaultPlan as FaultPlan
@@ -180,6 +184,7 @@ __all__ = [
     "Observation",
     "ObservationError",
     "OptimalResult",
+    "OptimalResult2D",
     "PacexecError",
     "Planner",
     "PlannerError",
@@ -200,6 +205,7 @@ __all__ = [
     "World",
     "assess",
     "charge",
+    "clairvoyant_bound",
     "compute",
     "default_predictor",
     "free_commitment",
@@ -210,6 +216,7 @@ __all__ = [
     "is_virtual",
     "load_scenario",
     "optimal_plan",
+    "optimal_plan2d",
     "paper_commitment",
     "parse_scenario",
     "read_trace",
