@@ -57,7 +57,9 @@ Accuracy and time (``benchmarks/optimal2d.py``, ``tests/planning/test_optimal2d.
 Modules
 -------
 - :mod:`.problem` - :class:`GateProblem`, the looks and costs read once from the map;
-- :mod:`.policy` - :class:`OptimalPolicy2D` (tables, policy), :data:`DEFAULT_RESOLUTION`,
+- :mod:`.tables` - :class:`~.tables.LookTables`, the grids, the tables and a look's expected
+  cost from any state;
+- :mod:`.policy` - :class:`OptimalPolicy2D` (the solve, the policy), :data:`DEFAULT_RESOLUTION`,
   :func:`check_solvable`;
 - :mod:`.reference` - :func:`optimal_plan2d` and its :class:`OptimalResult2D`;
 - :mod:`.simulation` - :func:`simulate_missions2d`, :func:`estimate_cost` (Monte Carlo, CI);
