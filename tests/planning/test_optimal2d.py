@@ -33,6 +33,8 @@ from pacexec._planning.optimal2d import (
 MAPS = Path(__file__).resolve().parents[2] / "scenarios" / "maps"
 #: A coarse programme for the office tests (the default is for the benchmark).
 COARSE = Resolution(n_u=33, n_precision=25, n_quad=12, max_looks=4)
+#: The corridor's: the 1-D default's u and quadrature, fewer precision nodes than the default.
+CORRIDOR = Resolution(n_u=97, n_precision=41, n_quad=24, max_looks=4)
 
 
 def read(name: str) -> dict[str, Any]:
@@ -114,7 +116,7 @@ class TestOneGateOptimum:
     def test_a_programme_too_large_is_refused_before_it_runs_naming_its_fields(self) -> None:
         with pytest.raises(ValueError, match=r"n_precision x n_u x looks x \(looks \+ n_quad\)"):
             check_solvable(5000, DEFAULT_RESOLUTION)
-        check_solvable(500, DEFAULT_RESOLUTION)
+        check_solvable(300, DEFAULT_RESOLUTION)
 
 
 class TestMonteCarlo:
@@ -179,11 +181,14 @@ class TestCorridorDrawnIn2D:
     ) -> None:
         world = World(p_passable=p, detour_now=detour_now)
         one = optimal_plan(world, estimate_error=False, forced_look=False)
-        two = optimal_plan2d(corridor, p_passable=p, detour_now=detour_now, forced_look=False)
+        two = optimal_plan2d(
+            corridor, p_passable=p, detour_now=detour_now, resolution=CORRIDOR, forced_look=False
+        )
 
         assert two.belief.mu == pytest.approx(world.prior.mu, rel=1e-15)
-        # The shared precision grid's interpolation against the 1-D tables' exact rows.
-        assert two.optimal_cost == pytest.approx(one.optimal_cost, rel=2e-4)
+        # Both are discretised: the 1-D reference moves by 1e-5-2e-5 at twice its resolution,
+        # and the two agree to within 7e-6 here.
+        assert two.optimal_cost == pytest.approx(one.optimal_cost, rel=2e-5)
         assert two.first_point == (one.first_observation, 0.0)
         assert two.hallway_first == one.hallway_first
         assert two.hallway_cost == pytest.approx(one.hallway_cost, rel=1e-9)

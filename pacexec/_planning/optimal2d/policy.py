@@ -33,15 +33,15 @@ FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.intp]
 BoolArray = NDArray[np.bool_]
 
-DEFAULT_RESOLUTION = Resolution(n_u=49, n_precision=41, n_quad=16, max_looks=4)
+DEFAULT_RESOLUTION = Resolution(n_u=97, n_precision=61, n_quad=24, max_looks=4)
 """The 2-D default: one precision grid serves every look point, so it needs more nodes than the
 1-D tables (whose first rows are exact); u and the quadrature can be coarser (see the package
 docstring, "Accuracy")."""
 
 #: The most work (n_precision x n_u x looks x (looks + n_quad)) one solve may take.
-MAX_SOLVE_WORK = 3e9
+MAX_SOLVE_WORK = 1e9
 #: Work done per second, about, for messages (measured with benchmarks/optimal2d.py).
-WORK_PER_SECOND = 1e8
+WORK_PER_SECOND = 1e7
 
 #: Value iteration of a row that reads itself stops when no value moves by more than this
 #: (relative to the row's largest value) ...
