@@ -47,12 +47,16 @@ runs.
 Accuracy and time (``benchmarks/optimal2d.py``, ``tests/planning/test_optimal2d.py``)
 -----------------------------------------------------------------------------------
 - ``scenarios/maps/corridor2d.yaml`` (the 1-D corridor drawn in 2-D) reproduces the 1-D
-  :func:`~pacexec.optimal_plan` within 9e-5 relative at p 0.1, 0.25, 0.4, 0.8, both with and
-  without ``detour_now``, with the same first look (the remaining gap is the shared precision
-  grid's interpolation, against the 1-D tables' exact first rows).
+  :func:`~pacexec.optimal_plan` at p 0.1, 0.25, 0.4, 0.8, with and without ``detour_now``, with
+  the same first action, to within 7e-6 relative at :data:`DEFAULT_RESOLUTION`: as close as
+  the 1-D reference is to itself at twice its resolution (1e-5-2e-5). Both are discretised;
+  the 2-D side's error is mostly its u grid (n_u = 49 leaves it 9e-5 low).
 - Seeded Monte Carlo missions of the policy agree with the DP's value within their 95 %
-  confidence intervals (half-width about 0.1 % at 50 000 missions with the control variate).
-- Office at the default lattice (0.5 m, 132 looks) solves in a few seconds on one core.
+  confidence intervals (office, 1 m lattice, p 0.6: four runs of 200 000 missions at
+  -2.7e-4 .. +6.1e-4 relative, half-width 5.4e-4).
+- Office at the default lattice (0.5 m, 132 looks) takes 4-6 s with ``detour_now`` and
+  15-25 s without (more rows read themselves without the hallway's cap) on one loaded core of
+  the project's machine; corner (70 looks) about a third of that.
 
 Modules
 -------

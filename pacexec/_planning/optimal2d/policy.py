@@ -34,13 +34,15 @@ IntArray = NDArray[np.intp]
 BoolArray = NDArray[np.bool_]
 
 DEFAULT_RESOLUTION = Resolution(n_u=97, n_precision=61, n_quad=24, max_looks=4)
-"""The 2-D default: one precision grid serves every look point, so it needs more nodes than the
-1-D tables (whose first rows are exact); u and the quadrature can be coarser (see the package
-docstring, "Accuracy")."""
+"""The 2-D default: the 1-D reference's u nodes and quadrature; one precision grid serves every
+look point, so it has more nodes than the 1-D tables (whose first rows are exact). See the
+package docstring, "Accuracy and time"."""
 
-#: The most work (n_precision x n_u x looks x (looks + n_quad)) one solve may take.
+#: The most work (n_precision x n_u x looks x (looks + n_quad)) one solve may take: a minute or
+#: two (office at the default lattice is 1.2e8).
 MAX_SOLVE_WORK = 1e9
-#: Work done per second, about, for messages (measured with benchmarks/optimal2d.py).
+#: Work done per second, about, for messages (benchmarks/optimal2d.py: office at 0.5 m, 1.2e8,
+#: takes 5 s with the hallway now and 20 s without on a loaded core).
 WORK_PER_SECOND = 1e7
 
 #: Value iteration of a row that reads itself stops when no value moves by more than this
