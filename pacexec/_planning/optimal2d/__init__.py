@@ -48,9 +48,10 @@ Accuracy and time (``benchmarks/optimal2d.py``, ``tests/planning/test_optimal2d.
 -----------------------------------------------------------------------------------
 - ``scenarios/maps/corridor2d.yaml`` (the 1-D corridor drawn in 2-D) reproduces the 1-D
   :func:`~pacexec.optimal_plan` at p 0.1, 0.25, 0.4, 0.8, with and without ``detour_now``, with
-  the same first action, to within 7e-6 relative at :data:`DEFAULT_RESOLUTION`: as close as
-  the 1-D reference is to itself at twice its resolution (1e-5-2e-5). Both are discretised;
-  the 2-D side's error is mostly its u grid (n_u = 49 leaves it 9e-5 low).
+  the same first action, to within 3.1e-6 relative at :data:`DEFAULT_RESOLUTION` (7e-6 with
+  41 precision nodes): closer than the 1-D reference is to itself at twice its resolution
+  (1e-5-2e-5). Both are discretised; the 2-D side's error is mostly its u grid (n_u = 49
+  leaves it up to 9e-5 low).
 - Seeded Monte Carlo missions of the policy agree with the DP's value within their 95 %
   confidence intervals (office, 1 m lattice, p 0.6: four runs of 200 000 missions at
   -2.7e-4 .. +6.1e-4 relative, half-width 5.4e-4).
