@@ -7,6 +7,7 @@ lattices and coarse grids keep the tests fast; ``benchmarks/optimal2d.py`` runs 
 
 from __future__ import annotations
 
+import json
 import math
 from pathlib import Path
 from typing import Any
@@ -106,6 +107,21 @@ class TestOneGateOptimum:
         # Forced to look, the robot may not leave after an unknown outcome either.
         assert result.forced_look_cost is not None
         assert result.forced_look_cost > result.looking_cost
+
+    def test_costs_may_count_from_any_point_and_the_result_reads_as_json(
+        self, office_plans: dict[bool, OptimalResult2D]
+    ) -> None:
+        result = office_plans[True]
+        policy = result.policy
+        ahead = policy.problem.points[result.first_look]
+        data = json.loads(result.to_json())
+
+        # From the first look's point the robot is spared the drive there.
+        assert policy.root_value(ahead) < result.optimal_cost
+        assert policy.root_value(ahead) <= policy.hallway_cost(ahead)
+        assert data["optimal_cost"] == result.optimal_cost
+        assert data["first_point"] == list(result.first_point)
+        assert "policy" not in data
 
     def test_a_map_of_several_gates_is_refused_with_the_bound_named(self) -> None:
         two = load_map2d(read("two_gates"), spacing=1.0)
