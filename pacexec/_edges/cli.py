@@ -306,10 +306,10 @@ def _optimal(argv: Sequence[str], out: TextIO) -> int:
     from .scenario import load_scenario  # noqa: PLC0415
 
     scenario = load_scenario(args.scenario)
-    from .optimal_summary import check_optimal, optimal_summary  # noqa: PLC0415
+    from .optimal_summary import check_scenario_optimal, scenario_optimal_summary  # noqa: PLC0415
 
-    check_optimal(scenario.world, scenario.planner, source=args.scenario)
-    print(json.dumps(optimal_summary(scenario.world, scenario.planner), indent=2), file=out)
+    check_scenario_optimal(scenario, source=args.scenario)
+    print(json.dumps(scenario_optimal_summary(scenario), indent=2), file=out)
     return EXIT_OK
 
 

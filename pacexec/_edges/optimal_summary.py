@@ -2,12 +2,23 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 from .._errors import ScenarioError
 from .._model.world import World
 from .._planning.optimal import Resolution, check_solvable, optimal_plan
 from .._planning.settings import PlannerSettings
 
-__all__ = ["check_optimal", "optimal_summary"]
+if TYPE_CHECKING:
+    from .scenario import Scenario
+
+__all__ = [
+    "check_optimal",
+    "check_scenario_optimal",
+    "optimal_summary",
+    "scenario_optimal_cost",
+    "scenario_optimal_summary",
+]
 
 
 def check_optimal(world: World, settings: PlannerSettings, *, source: str | None = None) -> None:
@@ -37,3 +48,53 @@ def optimal_summary(world: World, settings: PlannerSettings | None = None) -> di
     when ``hallway_first`` (see :class:`~pacexec.OptimalResult`).
     """
     return optimal_plan(world, settings=settings).to_dict()
+
+
+# -- a scenario's optimum: the corridor's, or a map's (docs/model.md, section 8) -------------
+
+
+def check_scenario_optimal(scenario: Scenario, *, source: str | None = None) -> None:
+    """:func:`check_optimal` of the scenario's world: the corridor's, or the 2-D reference's
+    size on a ``world2d:`` map (its looks at the default resolution)."""
+    on_map = scenario.map_world
+    if on_map is None:
+        check_optimal(scenario.world, scenario.planner, source=source)
+        return
+    from .._planning.optimal2d import DEFAULT_RESOLUTION  # noqa: PLC0415
+    from .._planning.optimal2d import check_solvable as check_solvable2d  # noqa: PLC0415
+    from .._planning.optimal2d.problem import GateProblem  # noqa: PLC0415
+
+    looks = GateProblem.from_map(on_map.map2d, on_map.gate).n_looks
+    try:
+        check_solvable2d(looks, DEFAULT_RESOLUTION)
+    except ValueError as exc:
+        raise ScenarioError("planner.spacing", str(exc), source=source) from None
+
+
+def scenario_optimal_summary(scenario: Scenario) -> dict[str, object]:
+    """What ``pacexec optimal`` prints: :func:`optimal_summary` on the corridor, the 2-D
+    reference's :meth:`~pacexec.OptimalResult2D.to_dict` on a map (from its start, with the
+    forced look beside it)."""
+    on_map = scenario.map_world
+    if on_map is None:
+        return optimal_summary(scenario.world, scenario.planner)
+    from .._planning.optimal2d import optimal_plan2d  # noqa: PLC0415
+
+    return optimal_plan2d(on_map.map2d, detour_now=on_map.detour_now, gate=on_map.gate).to_dict()
+
+
+def scenario_optimal_cost(scenario: Scenario) -> float:
+    """The optimal reference's expected cost in the scenario's world under its ``detour_now``
+    (the forced look not solved beside it): a sweep's denominator."""
+    on_map = scenario.map_world
+    if on_map is None:
+        from .._planning.optimal import optimal_plan  # noqa: PLC0415
+
+        return optimal_plan(
+            scenario.world, settings=scenario.planner, estimate_error=False, forced_look=False
+        ).optimal_cost
+    from .._planning.optimal2d import optimal_plan2d  # noqa: PLC0415
+
+    return optimal_plan2d(
+        on_map.map2d, detour_now=on_map.detour_now, gate=on_map.gate, forced_look=False
+    ).optimal_cost

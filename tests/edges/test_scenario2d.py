@@ -72,6 +72,27 @@ class TestAMapScenario:
         assert "wrote the chart" in err
 
 
+class TestTheOptimumOfAMap:
+    @pytest.mark.slow
+    def test_pacexec_optimal_solves_the_maps_reference_not_the_corridors(
+        self, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+    ) -> None:
+        document = yaml.safe_load(OFFICE.read_text(encoding="utf-8"))
+        document["planner"] = {"spacing": 1.0}  # 36 looks: a few seconds
+        path = tmp_path / "office.yaml"
+        path.write_text(yaml.safe_dump(document), encoding="utf-8")
+        status, out, _ = cli(capsys, "optimal", str(path))
+        assert status == 0
+        summary = json.loads(out)
+        world = load_scenario(path).map_world
+        assert world is not None
+        hallway = float(world.map2d.detour_cost(world.start_point())[0])
+        assert summary["hallway_cost"] == hallway  # the map's hallway, not the corridor's 60 s
+        assert summary["optimal_cost"] == min(summary["hallway_cost"], summary["looking_cost"])
+        assert summary["forced_look_cost"] >= summary["looking_cost"]
+        assert summary["n_looks"] == 36
+
+
 class TestBadMapScenarios:
     def test_a_corridor_world_and_a_map_together_are_refused(self) -> None:
         text = office_with() + "world:\n  x0: 1.0\n"

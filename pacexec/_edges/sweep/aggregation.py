@@ -59,20 +59,13 @@ class SweepPoint:
 
 
 def optimal_costs(scenario: Scenario, p_values: Iterable[float]) -> dict[float, float]:
-    """The optimal reference at each p on the scenario's candidate grid (0.1-0.3 s each),
-    under the world's ``detour_now`` (``with_p_passable`` keeps every other world field); the
-    forced look is not solved beside it (a sweep divides by the optimum alone)."""
-    from ..._planning.optimal import optimal_plan  # noqa: PLC0415
+    """The optimal reference at each p (0.1-0.3 s each on the corridor's grid; 5-25 s on a
+    2-D map, docs/model.md section 8), under the world's ``detour_now`` (``with_p_passable``
+    keeps every other world field); the forced look is not solved beside it (a sweep divides
+    by the optimum alone)."""
+    from ..optimal_summary import scenario_optimal_cost  # noqa: PLC0415
 
-    return {
-        p: optimal_plan(
-            scenario.with_p_passable(p).world,
-            settings=scenario.planner,
-            estimate_error=False,
-            forced_look=False,
-        ).optimal_cost
-        for p in p_values
-    }
+    return {p: scenario_optimal_cost(scenario.with_p_passable(p)) for p in p_values}
 
 
 def aggregate(

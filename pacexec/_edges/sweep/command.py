@@ -9,7 +9,7 @@ from pathlib import Path
 from typing import TextIO
 
 from ..._errors import ScenarioError
-from ..optimal_summary import check_optimal
+from ..optimal_summary import check_scenario_optimal
 from ..outputs import PLOT_FORMATS, check_output
 from ..plot import require_matplotlib
 from ..scenario import Scenario, load_scenario
@@ -86,8 +86,8 @@ def sweep_command(args: argparse.Namespace, out: TextIO) -> int:
         seed=args.seed,
         strategies=tuple(args.strategies),
     )
-    check_optimal(
-        scenario.world, scenario.planner, source=args.scenario
+    check_scenario_optimal(
+        scenario, source=args.scenario
     )  # the reference at every p, after the tasks
     if args.workers is not None and args.scheduler is not None:
         raise ScenarioError("--workers", "applies to the local pool; not with --scheduler")
