@@ -1,4 +1,5 @@
-"""The executive and its criteria know a world only through WorldModel: no corridor names."""
+"""The executive, its criteria and the planner know a world only through its interfaces
+(WorldModel, CandidateSpace): no corridor names in their modules."""
 
 from __future__ import annotations
 
@@ -21,7 +22,8 @@ WORLD_FREE = sorted(
      ROOT / "_model/candidates.py",
      # the plan trees and their kernel; plans/reference.py is the corridor's own pure-Python
      # reference of them (an independent check, written from the corridor's formulas)
-     *(p for p in ROOT.glob("_planning/plans/*.py") if p.name != "reference.py")]
+     *(p for p in ROOT.glob("_planning/plans/*.py") if p.name != "reference.py"),
+     ROOT / "_planning/planner.py", *ROOT.glob("_planning/hiding/*.py")]
 )  # fmt: skip
 
 

@@ -25,10 +25,13 @@ from typing_extensions import TypeVar
 
 from .space import Point, WorldModel
 
-__all__ = ["CandidateSpace", "CandidateTables", "PlanningWorld", "read_only"]
+__all__ = ["TOLERANCE", "CandidateSpace", "CandidateTables", "PlanningWorld", "read_only"]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.intp]
+
+#: Distances [m] closer than this are one (the corridor's and a map's position tolerance).
+TOLERANCE = 1e-9
 
 
 @dataclass(frozen=True, slots=True, eq=False)

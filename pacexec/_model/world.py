@@ -44,7 +44,7 @@ from .belief import (
     posterior,
     prob_passable,
 )
-from .candidates import CandidateTables, IntArray, read_only
+from .candidates import TOLERANCE, CandidateTables, IntArray, read_only
 from .limits import MAX_MAGNITUDE, finite_number
 
 __all__ = [
@@ -85,7 +85,7 @@ MOVED_TO_PLANNER = ("n_grid", "n_bins", "tau")
 
 #: Positions closer than this [m] are the same point: robots arrive exactly, floats do not, and
 #: grid points computed by ``linspace`` may miss a position given in a scenario by an ulp.
-POSITION_TOLERANCE = 1e-9
+POSITION_TOLERANCE = TOLERANCE
 
 #: Bounds of the vision noise before x* [m]: finer is "exact" in all but name, coarser is blind.
 MIN_VISION_SIGMA = 1e-9

@@ -72,9 +72,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..._model.belief import Belief
-from ..._model.candidates import CandidateSpace, PlanningWorld
+from ..._model.candidates import TOLERANCE, CandidateSpace, PlanningWorld
 from ..._model.space import Point
-from ..._model.world import POSITION_TOLERANCE
 from ..incumbent import keep_incumbent
 from ..planner import AnytimeEpisode, AnytimePlanner
 from ..plans.forest import Plan, PlanForest
@@ -298,7 +297,7 @@ class SlicedEpisode(AnytimeEpisode[Point]):
         distances = self._space.distances_from(self._position, forest.cand_index)
         nearer = distances < distances[nearest]
         kept_before = bool(np.any(self._fss & self._evaluated & self._alive & nearer))
-        close = distances[nearest] <= reach + POSITION_TOLERANCE
+        close = distances[nearest] <= reach + TOLERANCE
         inc = self._best_evaluated()
         hallway = self._is_hallway(inc)  # FP* holds the robot: no nearest to free it
         if close and not hallway and not kept_before:
