@@ -90,7 +90,10 @@ def _run_parser() -> _Parser:
     parser.add_argument("--json", action="store_true", help="print the summary as JSON")
     parser.add_argument("--trace", metavar="FILE", help="write the trace (JSON lines) to FILE")
     parser.add_argument(
-        "--plot", metavar="FILE", help="draw the Fig. 11 time-distance chart (needs pacexec[plot])"
+        "--plot",
+        metavar="FILE",
+        help="draw the Fig. 11 time-distance chart, or on a map the missions on it (needs "
+        "pacexec[plot])",
     )
     parser.add_argument(
         "-v",
@@ -330,8 +333,11 @@ def _learn(argv: Sequence[str], out: TextIO) -> int:
     from .._planning.predictor import shipped_dataset_path  # noqa: PLC0415
     from .outputs import check_output  # noqa: PLC0415
 
-    # Before the work (a full run takes long): a folder, a missing folder, a read-only place.
-    check_output("--out", args.out, inputs={"the shipped data set": shipped_dataset_path()})
+    # Before the work (a full run takes long): a folder, a missing folder, a read-only place;
+    # and a data set's name (.npz), so that a typo cannot replace a scenario or anything else.
+    check_output(
+        "--out", args.out, inputs={"the shipped data set": shipped_dataset_path()}, formats=("npz",)
+    )
     from .._planning.learning.learn import learn_main  # noqa: PLC0415
 
     return learn_main(Path(args.out), quick=args.quick, workers=args.workers)

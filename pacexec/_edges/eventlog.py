@@ -121,7 +121,12 @@ def describe(name: str, fields: Mapping[str, Any]) -> str:
     """
     head = f"[{fields['t']:7.2f} s] " if isinstance(fields.get("t"), int | float) else ""
     x = fields.get("x")
-    where = f"x={x:6.2f}  " if isinstance(x, int | float) else " " * 10
+    if isinstance(x, int | float):
+        where = f"x={x:6.2f}  "
+    elif isinstance(x, list | tuple) and len(x) == 2:  # a map's point
+        where = f"({x[0]:5.2f}, {x[1]:5.2f})  "
+    else:
+        where = " " * 10
     line = _LINES.get(name)
     if line is not None:
         text = line(fields)

@@ -67,9 +67,13 @@ def check_output(
         os.close(handle)
         os.unlink(probe)
     except OSError as exc:
-        # /proc answers "No such file" to a new file: say it is the folder that refuses.
+        # /proc answers "No such file" to a new file, also beside one that exists: say it is
+        # the folder that refuses (an output is written beside its path, then renamed).
+        why = "" if path.exists() else f" ({exc.strerror})"
         raise ScenarioError(
-            option, f"cannot write {path}: {folder} takes no new file ({exc.strerror})"
+            option,
+            f"cannot write {path}: {folder} takes no new file, and outputs are written "
+            f"beside their path, then renamed{why}",
         ) from None
     return path
 

@@ -42,6 +42,8 @@ def map_figure(
 ) -> Any:
     """The figure of :func:`plot_map_missions`, not saved."""
     matplotlib = require_matplotlib()
+    from matplotlib.lines import Line2D  # noqa: PLC0415 (the legend's handles)
+
     columns = min(3, max(1, len(results)))
     rows = math.ceil(max(1, len(results)) / columns)
     figure = matplotlib.figure.Figure(figsize=(5.2 * columns, 4.2 * rows + 0.6))
@@ -54,6 +56,21 @@ def map_figure(
         ax.set_title(
             f"{result.strategy}: {result.mission_time:.1f} s, {result.route or '-'}", fontsize=9
         )
+    handles = [
+        Line2D([], [], marker="s", ls="", color="tab:blue", label="start"),
+        Line2D([], [], marker="*", ls="", color="tab:green", markersize=10, label="goal"),
+        Line2D([], [], color="tab:red", lw=2.5, label="gate"),
+        Line2D([], [], marker="o", ls="", color="tab:red", label="its entry (exact look)"),
+        Line2D([], [], marker=".", ls="", color="0.6", label="candidate points"),
+        Line2D([], [], color=(0.1, 0.5, 0.9), lw=1.6, label="path (darker: earlier)"),
+        Line2D(
+            [], [], marker="*", ls="", color="tab:orange", markeredgecolor="k",
+            markersize=11, label="look",
+        ),
+        Line2D([], [], marker="D", ls="", color="tab:purple", label="end"),
+    ]  # fmt: skip
+    figure.legend(handles=handles, loc="lower center", ncol=4, fontsize=8, frameon=False)
+    figure.subplots_adjust(bottom=0.08 + 0.12 / rows, top=0.9 if title else 0.95)
     if title:
         figure.suptitle(title)
     return figure

@@ -16,7 +16,7 @@ from collections.abc import Mapping
 from typing import Any
 
 from .._errors import ScenarioError
-from .._model.map2d import Map2D, MapWorld, load_map2d
+from .._model.map2d import MAP_FIELDS, Map2D, MapWorld, load_map2d
 
 __all__ = ["WORLD_FIELDS", "build_map", "map_world"]
 
@@ -27,6 +27,7 @@ WORLD_FIELDS = ("detour_now",)
 
 def build_map(section: Mapping[str, Any], spacing: float) -> Map2D:
     """The map of a ``world2d:`` section (ScenarioError naming the field if it is bad)."""
+    _refuse_unknown(section)
     fields = {k: v for k, v in section.items() if k not in WORLD_FIELDS}
     return _built(json.dumps(fields, sort_keys=True), spacing)
 
@@ -39,6 +40,7 @@ def _built(fields: str, spacing: float) -> Map2D:
 def map_world(section: Mapping[str, Any], spacing: float) -> MapWorld:
     """The world of a ``world2d:`` section: its map, for the first gate, and ``detour_now``
     (one world per distinct section, so that its candidate tables are built once too)."""
+    _refuse_unknown(section)
     detour_now = section.get("detour_now", True)
     if not isinstance(detour_now, bool):
         raise ScenarioError(f"{SECTION}.detour_now", f"expected true or false; got {detour_now!r}")
@@ -56,3 +58,13 @@ def _world(fields: str, spacing: float, detour_now: bool) -> MapWorld:
             "(several gates at once are not supported yet)",
         )
     return MapWorld(built, detour_now=detour_now)
+
+
+def _refuse_unknown(section: Mapping[str, Any]) -> None:
+    """An unknown key of the section, named with every key the section takes."""
+    known = {*MAP_FIELDS, *WORLD_FIELDS}
+    for key in section:
+        if key not in known:
+            raise ScenarioError(
+                f"{SECTION}.{key}", f"unknown field; expected one of {', '.join(sorted(known))}"
+            )

@@ -308,6 +308,17 @@ class TestSubcommands:
         assert result["optimal_cost"] > 0.0
         assert 0.0 <= result["first_observation"] <= 10.0
 
+    def test_learn_refuses_an_out_that_is_no_data_sets_name_before_any_work(
+        self, capsys: pytest.CaptureFixture[str], tmp_path: Path
+    ) -> None:
+        scenario = tmp_path / "default.yaml"
+        scenario.write_text("seed: 1\n", encoding="utf-8")
+        status, _, err = cli(capsys, "learn", "--out", str(scenario), "--quick", "--workers", "1")
+
+        assert status == 2
+        assert "--out: expected a file name ending in .npz" in err
+        assert scenario.read_text(encoding="utf-8") == "seed: 1\n"  # untouched
+
     def test_learn_writes_a_data_set(
         self, capsys: pytest.CaptureFixture[str], tmp_path: Path
     ) -> None:

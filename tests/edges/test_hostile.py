@@ -172,7 +172,7 @@ class TestOutputsAreCheckedFirst:
         self, capsys: pytest.CaptureFixture[str], tmp_path: Path
     ) -> None:
         line = refused(capsys, *sweep(TINY, "--p", "0.5", "--csv", "/proc/x.csv"))
-        assert line.startswith("--csv: cannot write /proc/x.csv: /proc takes no new file (")
+        assert line.startswith("--csv: cannot write /proc/x.csv: /proc takes no new file, ")
 
     def test_a_sweep_refuses_a_chart_it_cannot_draw_before_any_task(
         self, capsys: pytest.CaptureFixture[str], tmp_path: Path

@@ -695,7 +695,8 @@ class TestSmallOnes:
         self, capsys: pytest.CaptureFixture[str]
     ) -> None:
         line = refused(capsys, TINY, "--trace", "/proc/version")
-        assert line.startswith("--trace: cannot write /proc/version: /proc takes no new file (")
+        assert line.startswith("--trace: cannot write /proc/version: /proc takes no new file, ")
+        assert "No such file" not in line  # the file exists: the folder refuses a new one
 
     def test_the_fault_line_lists_a_few_call_numbers_and_the_count(self) -> None:
         from pacexec._edges.fault_cost import _what

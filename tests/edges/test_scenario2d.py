@@ -61,6 +61,15 @@ class TestAMapScenario:
         assert "the hallway taken without looking" in out
         assert "robot at (14.50, 4.50) m" in out
 
+    def test_the_verbose_log_shows_the_robots_point_on_the_map(
+        self, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+    ) -> None:
+        path = tmp_path / "office.yaml"
+        path.write_text(office_with(detour_now=False), encoding="utf-8")
+        status, _, err = cli(capsys, str(path), "-v", "--true-width", "0.95")
+        assert status == 0
+        assert "( 1.50,  4.50)  cycle 0:" in err
+
     def test_plot_draws_the_missions_on_the_map(
         self, tmp_path: Path, capsys: pytest.CaptureFixture[str]
     ) -> None:
@@ -105,6 +114,13 @@ class TestBadMapScenarios:
             parse_scenario(text, source="bad.yaml")
         assert caught.value.field.startswith("world2d.start")
         assert caught.value.source == "bad.yaml"
+
+    def test_an_unknown_key_is_named_with_every_key_the_section_takes(self) -> None:
+        with pytest.raises(ScenarioError) as caught:
+            parse_scenario(office_with(robot_widht=0.7), source="x.yaml")
+        assert caught.value.field == "world2d.robot_widht"
+        assert "detour_now" in caught.value.problem
+        assert "robot_width" in caught.value.problem
 
     def test_detour_now_must_be_a_boolean(self) -> None:
         with pytest.raises(ScenarioError, match=r"world2d\.detour_now"):

@@ -23,6 +23,7 @@ from .model import Map2D as Map2D
 from .model import Observations as Observations
 from .model import Route as Route
 from .spec import DEFAULT_SPACING as DEFAULT_SPACING
+from .spec import MAP_FIELDS as MAP_FIELDS
 from .spec import GateSpec as GateSpec
 from .spec import MapSpec as MapSpec
 from .spec import VisionSpec as VisionSpec

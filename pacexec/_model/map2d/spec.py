@@ -22,6 +22,7 @@ from ..._errors import ScenarioError, excerpt
 __all__ = [
     "DEFAULT_P_PASSABLE",
     "DEFAULT_SPACING",
+    "MAP_FIELDS",
     "SECTION",
     "GateSpec",
     "MapSpec",
@@ -87,6 +88,20 @@ class MapSpec:
 
 # -- the loader -------------------------------------------------------------------------------
 
+#: The fields of a map (a scenario's ``world2d:`` section takes the world's ``detour_now`` too).
+MAP_FIELDS = (
+    "boundary",
+    "obstacles",
+    "start",
+    "goal",
+    "gates",
+    "robot_width",
+    "v_max",
+    "t_obs",
+    "k",
+    "vision",
+)
+
 
 def map_spec_from_dict(data: Mapping[str, Any], *, section: str = SECTION) -> MapSpec:
     """A :class:`MapSpec` from a plain dict shaped like a scenario's ``world2d:`` section.
@@ -96,19 +111,7 @@ def map_spec_from_dict(data: Mapping[str, Any], *, section: str = SECTION) -> Ma
     """
     if not isinstance(data, Mapping):
         raise ScenarioError(section, f"expected a mapping of map fields; got {excerpt(data)}")
-    known = {
-        "boundary",
-        "obstacles",
-        "start",
-        "goal",
-        "gates",
-        "robot_width",
-        "v_max",
-        "t_obs",
-        "k",
-        "vision",
-    }
-    _refuse_unknown(data, known, section)
+    _refuse_unknown(data, set(MAP_FIELDS), section)
     for required in ("boundary", "start", "goal", "gates"):
         if required not in data:
             raise ScenarioError(f"{section}.{required}", "is required")
