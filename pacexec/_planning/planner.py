@@ -6,12 +6,13 @@ protocols). Each ``__anext__`` runs one candidate-reducing cycle, charges its co
 the running loop's clock through :func:`pacexec._clock.compute`, and returns an immutable
 :class:`~pacexec._planning.report.CycleReport`:
 
-- **cycle 0** evaluates every candidate first observation point (the grid points at or ahead of
-  the robot): C_temp, the incumbent FP*, dC, C_new and the FSS. It costs K evaluations per
-  candidate.
+- **cycle 0** evaluates every candidate first observation point (the world's candidates the
+  robot has not passed: on the corridor the grid points at or ahead of it; on a map all):
+  C_temp, the incumbent FP*, dC, C_new and the FSS. It costs K evaluations per candidate.
 - **cycle n >= 1** is one refinement step: every expandable open node of every FSS candidate is
   expanded, then C_temp, FP*, dC, C_new and the FSS are recomputed. It costs
-  K x |grid in [x, x*]| evaluations per expanded node at x (a look again in place included),
+  K x (x's next points + 1) evaluations per expanded node at x (on the corridor the grid in
+  [x, x*], a look again in place included; on a map every candidate),
   over the plan's open nodes and those of its live alternatives.
 
 The report with ``exhausted=True`` (no open node left in any FSS candidate, in particular an

@@ -18,12 +18,15 @@ conditional mean of z (a truncated normal's mean, in closed form).
 
 - ``F(node)`` = F(x, p_bar) with p_bar = sum_j w_j p(b_j): the bins' weighted sum of the
   feasible plan, through the very bins its expansion uses (F is linear in p).
-- Expansion: each bin state b_j evaluates every next observation point among the grid points
-  in [x, x*]. Observing at x' < x* from b_j costs (x' - x)/v + t_obs + p_pass pass(x') +
-  p_imp detour(x') + p_unknown F(child), the child being the new open node; x' = x is a
+- Expansion: each bin state b_j evaluates every next observation point of x (the world's
+  candidate tables, :mod:`pacexec._model.candidates`: on the corridor the grid points in
+  [x, x*], on a map every noisy candidate). Observing at x' < x* from b_j costs
+  d(x, x')/v + t_obs + p_pass pass(x') + p_imp detour(x') + p_unknown F(child), the child
+  being the new open node; x' = x is a
   **look again in place** (no travel, a new independent measurement with the same noise
   s(x), docs/model.md section 2); observing at x* costs F(x, b_j). One such (bin x action) pair
-  is one *evaluation*; expanding a node at grid index i costs K * (n_grid - i) evaluations.
+  is one *evaluation*; expanding a node at x costs K * (its next points + 1) evaluations
+  (on the corridor's grid, at index i, K * (n_grid - i)).
 - C_temp of a candidate is its expected cost with F at every open node and every bin state
   following its current choice; it is recomputed by backing costs up the tree after each
   expansion (below).

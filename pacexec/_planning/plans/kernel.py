@@ -120,7 +120,7 @@ class Tables:
         )
 
     def without_looking(self, xi: IntArray, f_look: FloatArray) -> FloatArray:
-        """The best plan of bin states at grid indices ``xi`` (broadcast against ``f_look``,
+        """The best plan of bin states at candidate indices ``xi`` (broadcast against ``f_look``,
         their feasible plans F) that makes no further noisy look: F, or the hallway from where
         they stand (detour(x), docs/model.md section 10) when the world allows it."""
         if not self.hallway:
@@ -128,7 +128,7 @@ class Tables:
         return np.minimum(f_look, self.detour[xi])
 
     def takes_hallway(self, xi: int, f_look: float) -> bool:
-        """Whether a bin state at grid index ``xi`` whose best plan makes no noisy look takes
+        """Whether a bin state at candidate index ``xi`` whose best plan makes no noisy look takes
         the hallway rather than F (strictly cheaper: a tie keeps the look at x*)."""
         return self.hallway and float(self.detour[xi]) < f_look
 
@@ -252,7 +252,7 @@ def observe_from(
 def open_feasible(
     t: Tables, xi: IntArray, mass: FloatArray, phi: FloatArray, p_unknown: FloatArray
 ) -> tuple[FloatArray, FloatArray]:
-    """F of open nodes at grid indices ``xi`` through their K bins when the hallway is allowed:
+    """F of open nodes at candidate indices ``xi`` through their K bins when the hallway is allowed:
     each bin state goes on to x* or takes the hallway where it stands, whichever is cheaper
     (its :meth:`Tables.without_looking`), so expanding the node never makes it worse.
 
@@ -276,7 +276,7 @@ def node_feasible(
     *,
     p_bar: FloatArray,
 ) -> FloatArray:
-    """F of open nodes at grid indices ``xi``: through their bins with the hallway in them
+    """F of open nodes at candidate indices ``xi``: through their bins with the hallway in them
     (:func:`open_feasible`) where the world allows it, else F(x, p_bar) (linear in p)."""
     if t.hallway:
         return open_feasible(t, xi, mass, phi, p_unknown)[0]
@@ -284,7 +284,7 @@ def node_feasible(
 
 
 def dc_upper_bound(t: Tables, xi: IntArray, f: FloatArray, p_bar: FloatArray) -> FloatArray:
-    """dC_ub of open nodes at grid indices ``xi``: F - (p pass(x) + (1 - p) detour(x))."""
+    """dC_ub of open nodes at candidate indices ``xi``: F - (p pass(x) + (1 - p) detour(x))."""
     informed = p_bar * t.pass_[xi] + (1.0 - p_bar) * t.detour[xi]
     return np.asarray(f - informed, dtype=np.float64)
 
