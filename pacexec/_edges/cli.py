@@ -138,7 +138,7 @@ def _run(argv: Sequence[str], out: TextIO) -> int:
     from .trace import Trace  # noqa: PLC0415
 
     log = _verbose_logger() if args.verbose else None
-    results: list[MissionResult[float]] = []
+    results: list[MissionResult[Any]] = []  # the world's points: floats, or pairs on a map
     faults: dict[str, str] = {}  # strategy -> what its injected faults cost (the summary's line)
     interrupted = False
     try:
@@ -182,7 +182,7 @@ def _run(argv: Sequence[str], out: TextIO) -> int:
             chart = (
                 plot_missions(results, scenario.world, args.plot, title=title)
                 if on_map is None
-                else plot_map_missions(results, on_map, args.plot, title=title)  # type: ignore[arg-type]
+                else plot_map_missions(results, on_map, args.plot, title=title)
             )
         except OSError as exc:
             failed = True
