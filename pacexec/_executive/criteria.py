@@ -83,14 +83,24 @@ class CycleView(Generic[Point]):
 
 
 def assess(
-    report: CycleReport[Point], position: Point, world: WorldModel[Point]
+    report: CycleReport[Point],
+    position: Point,
+    world: WorldModel[Point],
+    *,
+    regret: float = 0.0,
 ) -> CycleView[Point]:
-    """Size up a report for a robot at ``position`` (the quantities of sections 5 and 8)."""
+    """Size up a report for a robot at ``position`` (the quantities of sections 5 and 8).
+
+    ``regret`` [m] is the consistency criterion's allowance: target_min is the farthest point
+    that costs no member of S more than that in extra path (0: the strict criterion;
+    :meth:`~pacexec._model.space.WorldModel.consistent_target`), and D_to_min the way to it."""
     v_max = world.v_max
     hallway = report.fp_star_hallway
     # S: the FSS and FP*; FP*'s first step is a look at its point, or the hallway's direction
     points = report.fss if hallway else (*report.fss, report.fp_star_first)
-    target_min = world.consistent_target(position, points, report.p_star, hallway=hallway)
+    target_min = world.consistent_target(
+        position, points, report.p_star, hallway=hallway, regret=regret
+    )
     d_to_min = world.distance(position, target_min)
     d_all = v_max * report.c_exp_next
     penalty = max(d_all - d_to_min, 0.0) / v_max

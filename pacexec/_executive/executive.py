@@ -341,7 +341,7 @@ class Executive(Generic[Point]):
         await self._motion.drive(self.world.destination("detour"), reason="detour")
 
     def _assess(self, report: CycleReport[Point], position: Point) -> CycleView[Point]:
-        return assess(report, position, self.world)
+        return assess(report, position, self.world, regret=self.strategy.regret)
 
     def _log_cycle(self, view: CycleView[Point], verdict: Verdict, target: Point | None) -> None:
         self._books.cycle_log.append(cycle_record(view, verdict, target, self._now()))

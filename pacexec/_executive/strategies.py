@@ -24,6 +24,7 @@ point ("settled"), and when the planner has nothing left to refine ("exhausted")
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Literal, get_args
 
@@ -101,6 +102,15 @@ class Strategy:
     refine: Literal["sliced", "whole"] = "sliced"
     """How a sliced planner runs refinement cycles: one candidate a slice, or whole (the
     built-in strategies slice them; ``"whole"`` is what they did before, for comparison)."""
+    regret: float = 0.0
+    """The consistency criterion's allowance [m]: the robot may head for points that cost a
+    remaining candidate at most this much extra path (the bounded-regret criterion; 0, the
+    built-in strategies' value, is the paper's strict one). target_min, D_to_min and so the
+    commitment follow it."""
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.regret) and self.regret >= 0.0):
+            raise ValueError(f"a strategy's regret must be a finite number >= 0; got {self.regret}")
 
     def check_planner(self, planner: object) -> None:
         """Raise ValueError, naming both, unless ``planner`` gives what this strategy needs.

@@ -112,12 +112,19 @@ class WorldModel(Protocol[Point]):
         towards: Point | None,
         *,
         hallway: bool = False,
+        regret: float = 0.0,
     ) -> Point:
         """The farthest point from ``position`` on a shortest path to every one of ``points``
         (not passed), heading ``towards`` a preferred point of them; ``position`` itself when
         no motion agrees with all (the strict criterion, docs/model.md sections 5 and 8).
         With ``hallway`` the hallway taken from ``position`` without looking is one of them
-        too: the path must also be on its way (docs/model.md, section 10)."""
+        too: the path must also be on its way (docs/model.md, section 10).
+
+        ``regret`` [m] relaxes "on a shortest path" to "costs every one of them at most this
+        much extra path": m qualifies when d(r, m) + d(m, c) - d(r, c) <= regret for every c
+        (the bounded-regret criterion; 0 is the strict one). The extra path never shrinks as
+        m moves on along a shortest path from r, so the points that qualify are a prefix of it
+        and the target is where the prefix ends."""
         ...
 
 

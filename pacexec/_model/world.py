@@ -240,15 +240,29 @@ class World(BaseModel):
         towards: float | None,
         *,
         hallway: bool = False,
+        regret: float = 0.0,
     ) -> float:
         """The nearest of ``points`` not behind ``position`` (on the way to all of them,
         wherever ``towards`` is); ``position`` when every one is behind it (only a strategy
         that drove past its points gets there, and it must not move on). The hallway
-        (``hallway``) starts back towards x0, away from every point ahead: the robot stands."""
-        if hallway:
-            return position
+        (``hallway``) starts back towards x0, away from every point ahead: the robot stands.
+
+        With ``regret`` the robot may pass the nearest point by ``regret / 2`` (its way back to
+        it is then ``regret`` longer) on its way ``towards`` (else to the nearest point), and
+        no farther; with ``hallway`` the hallway lies behind it, so it may drive
+        ``regret / 2`` ahead of where it stands. Points behind the robot are not asked, as
+        in the strict rule."""
         ahead = [p for p in points if not self.passed(position, p)]
-        return max(min(ahead), position) if ahead else position
+        if regret <= 0.0:
+            if hallway:
+                return position
+            return max(min(ahead), position) if ahead else position
+        if not ahead:
+            return position
+        nearest = min(ahead)
+        aim = nearest if towards is None or self.passed(position, towards) else towards
+        reach = (position if hallway else nearest) + 0.5 * regret
+        return max(min(aim, reach), position)
 
 
 def check_vision_on_grid(world: World, n_grid: int | None) -> None:

@@ -74,7 +74,13 @@ class FloorWorld:
         return False
 
     def consistent_target(
-        self, position: XY, points: Sequence[XY], towards: XY | None, *, hallway: bool = False
+        self,
+        position: XY,
+        points: Sequence[XY],
+        towards: XY | None,
+        *,
+        hallway: bool = False,
+        regret: float = 0.0,
     ) -> XY:
         """The farthest point towards ``towards`` (else the nearest of ``points``) on a straight
         path to every point: on open floor, the nearest point of S when all of S lies on one
@@ -93,12 +99,28 @@ class FloorWorld:
         length = self.distance(position, aim)
         if length <= EPS:
             return position
+        if regret > 0.0:  # the extra path never falls along the ray: bisect where it crosses
+            low, high = 0.0, length
+            for _ in range(40):
+                middle = 0.5 * (low + high)
+                if (
+                    self._extra(position, self.along(position, aim, middle, length), points)
+                    <= regret
+                ):
+                    low = middle
+                else:
+                    high = middle
+            return position if low <= EPS else self.along(position, aim, low, length)
         m = self.along(position, aim, reach, length)
         ok = all(
             self.distance(position, m) + self.distance(m, c) <= self.distance(position, c) + EPS
             for c in points
         )
         return m if ok else position
+
+    def _extra(self, r: XY, m: XY, points: Sequence[XY]) -> float:
+        """The largest extra path d(r, m) + d(m, c) - d(r, c) over ``points``."""
+        return max(self.distance(r, m) + self.distance(m, c) - self.distance(r, c) for c in points)
 
 
 class FloorRobot:

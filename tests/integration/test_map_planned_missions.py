@@ -13,6 +13,7 @@ keeps every candidate, where the corridor drops the ones behind.
 
 from __future__ import annotations
 
+import dataclasses
 from typing import Any
 
 import numpy as np
@@ -118,6 +119,21 @@ class TestTheOffice:
         hiding = on_the_map("office", "hiding", width, False, seed)
         assert hiding.route == sequential.route
         assert hiding.mission_time < sequential.mission_time
+
+    def test_a_bounded_regret_lets_the_robot_drive_while_it_plans_and_stand_less(self) -> None:
+        strict = STRATEGIES["hiding"]
+        relaxed = dataclasses.replace(strict, name="hiding-regret-2", regret=2.0)
+        world = MapWorld(shipped_map("office"), detour_now=False)
+        idle = {}
+        for strategy in (strict, relaxed):
+            idle[strategy.name] = 0.0
+            for seed in range(3):
+                robot = MapRobot(world, true_width=0.95, rng=np.random.default_rng(seed))
+                planner = SlicedPlanner(world)
+                result = run(Executive(world, robot, planner, strategy).run())
+                assert (result.outcome, result.route) == ("normal", "gate")
+                idle[strategy.name] += result.idle_time
+        assert idle["hiding-regret-2"] < idle["hiding"]
 
     def test_with_the_hallway_allowed_the_robot_takes_it_without_looking(self) -> None:
         result = on_the_map("office", "hiding", 0.95, detour_now=True)

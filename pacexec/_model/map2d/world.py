@@ -215,7 +215,13 @@ class MapWorld:
     # -- the strict consistency criterion (section 8) ----------------------------------------
 
     def consistent_target(
-        self, position: XY, points: Sequence[XY], towards: XY | None, *, hallway: bool = False
+        self,
+        position: XY,
+        points: Sequence[XY],
+        towards: XY | None,
+        *,
+        hallway: bool = False,
+        regret: float = 0.0,
     ) -> XY:
         """The consistent point farthest from ``position`` along the shortest path towards
         ``towards`` (else towards the nearest of ``points``); ``position`` when there is none.
@@ -237,6 +243,12 @@ class MapWorld:
         to eps / (1 - cos theta) past it where a slightly different heading would still pass
         the test (on the corridor drawn in 2-D the target is the nearest point exactly, as in
         1-D).
+
+        With ``regret`` > 0 m qualifies when d(r, m) + d(m, c) - d(r, c) <= regret for every c
+        (the bounded-regret criterion). The same monotonicity makes the qualifying points a
+        prefix of the path; it may end inside a segment, so the first break point that fails
+        is found as above and the end is bisected between it and the one before (to 1e-6 of
+        the segment).
         """
         members = [_plain_pair(c) for c in points]
         given = [*points, self._goal] if hallway else list(points)
@@ -256,6 +268,11 @@ class MapWorld:
         breaks = _break_points(polyline, given, slack.members, self.map2d.graph.vertices)
         arcs = np.asarray([arc for arc, _ in breaks], dtype=np.float64)
         spots = np.asarray([_plain_pair(point) for _, point in breaks], dtype=np.float64)
+        if regret > 0.0:
+            end = _regret_end_of(polyline, breaks, arcs, slack, regret=regret)
+            if end is None:
+                return position
+            return next((c for c in given if self.same_point(c, end)), end)
         ok = slack.consistent(spots, arcs)
         failing = np.flatnonzero(~ok)
         last = len(breaks) - 1 if len(failing) == 0 else int(failing[0]) - 1
@@ -264,6 +281,37 @@ class MapWorld:
         target = breaks[last][1]
         # a point of S is returned as given (the executive compares it with the FSS's points)
         return next((c for c in given if self.same_point(c, target)), target)
+
+
+def _regret_end_of(
+    polyline: FloatArray,
+    breaks: list[tuple[float, XY]],
+    arcs: FloatArray,
+    slack: _Slack,
+    *,
+    regret: float,
+) -> XY | None:
+    """Where the points of ``polyline`` whose extra path is at most ``regret`` end; None when
+    that is its start (module: :meth:`MapWorld.consistent_target`)."""
+    allowed = regret + CONSISTENCY_EPS
+    spots = np.asarray([_plain_pair(point) for _, point in breaks], dtype=np.float64)
+    failing = np.flatnonzero(slack.extra(spots, arcs) > allowed)
+    if len(failing) == 0:
+        return breaks[-1][1]
+    k = int(failing[0])
+    if k == 0:
+        return None
+    low, high = float(arcs[k - 1]), float(arcs[k])
+    for _ in range(20):  # the extra path never falls along the path: bisect its crossing
+        middle = 0.5 * (low + high)
+        spot = np.asarray([walk(polyline, middle)], dtype=np.float64)
+        if slack.extra(spot, np.asarray([middle]))[0] <= allowed:
+            low = middle
+        else:
+            high = middle
+    if low <= POSITION_TOLERANCE:
+        return None
+    return breaks[k - 1][1] if low == float(arcs[k - 1]) else walk(polyline, low)
 
 
 def _break_points(
@@ -322,6 +370,12 @@ class _Slack:
         if self._columns is not None:
             return self.map2d.key_distances(queries, self._columns)
         return self.map2d.distances(queries, self.members)
+
+    def extra(self, queries: FloatArray, travelled: FloatArray) -> FloatArray:
+        """The largest extra path d(r, q) + d(q, c) - d(r, c) over the members, for each query
+        point ``travelled`` metres from r along a shortest path."""
+        total = travelled[:, None] + self.to_members(queries)
+        return np.asarray(np.max(total - self.from_r[None, :], axis=1), dtype=np.float64)
 
     def consistent(self, queries: FloatArray, travelled: FloatArray) -> NDArray[np.bool_]:
         """Whether each query point, ``travelled`` metres from r along the path, is consistent
