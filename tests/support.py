@@ -2,14 +2,17 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+import asyncio
+from collections.abc import Awaitable, Callable, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, TypeVar
 
 import pytest
 
-from pacexec import CycleReport, MissionResult, SimulatedRobot, World
+from pacexec import CycleReport, MissionResult, SimulatedRobot, World, run
 from pacexec.testing import ScriptedPlanner, cycle_report
+
+T = TypeVar("T")
 
 one_core_each = pytest.mark.xdist_group("one-core-each")
 """Run on one pytest-xdist worker, one after another: a test that times the wall clock, or one
@@ -107,3 +110,17 @@ def decisions(events: list[dict[str, Any]]) -> list[tuple[Any, ...]]:
         for e in events
         if e["event"] in kinds
     ]
+
+
+def on_virtual_clock(body: Callable[[], Awaitable[T]]) -> T:
+    """``body()`` run to its end on a virtual-time loop of its own."""
+
+    async def main() -> T:
+        return await body()
+
+    return run(main())
+
+
+async def at(t: float) -> None:
+    """Sleep until loop time ``t`` (the virtual clock starts at 0)."""
+    await asyncio.sleep(t - asyncio.get_running_loop().time())

@@ -26,15 +26,16 @@ import structlog
 from structlog.typing import EventDict, WrappedLogger
 
 from .._executive.events import on_mission_clock
+from .run_summary import position
 from .trace import MissionTime, RoundFloats
 
 __all__ = ["LoggingSink", "Tee", "describe"]
 
 
 def _m(value: Any) -> str:
-    if isinstance(value, list | tuple):  # a map's point
-        return "(" + ", ".join(f"{v:.2f}" for v in value) + ")"
-    return "-" if value is None else f"{value:.2f}"
+    if value is None:
+        return "-"
+    return position(tuple(value) if isinstance(value, list) else value)  # a trace's pair
 
 
 def _fss(points: Any) -> str:

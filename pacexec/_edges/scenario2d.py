@@ -18,18 +18,11 @@ from typing import Any
 from .._errors import ScenarioError
 from .._model.map2d import MAP_FIELDS, Map2D, MapWorld, load_map2d
 
-__all__ = ["WORLD_FIELDS", "build_map", "map_world"]
+__all__ = ["WORLD_FIELDS", "map_world"]
 
 SECTION = "world2d"
 #: The fields of ``world2d:`` that belong to the world rather than to the map.
 WORLD_FIELDS = ("detour_now",)
-
-
-def build_map(section: Mapping[str, Any], spacing: float) -> Map2D:
-    """The map of a ``world2d:`` section (ScenarioError naming the field if it is bad)."""
-    _refuse_unknown(section)
-    fields = {k: v for k, v in section.items() if k not in WORLD_FIELDS}
-    return _built(json.dumps(fields, sort_keys=True), spacing)
 
 
 @functools.lru_cache(maxsize=16)

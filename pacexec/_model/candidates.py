@@ -16,6 +16,7 @@ and distance tables. Distances are metres along the robot's shortest paths, cost
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from typing import Generic, Protocol
 
@@ -25,7 +26,7 @@ from typing_extensions import TypeVar
 
 from .space import Point, WorldModel
 
-__all__ = ["TOLERANCE", "CandidateSpace", "CandidateTables", "PlanningWorld", "read_only"]
+__all__ = ["TOLERANCE", "CandidateSpace", "CandidateTables", "PlanningWorld"]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.intp]
@@ -38,7 +39,8 @@ TOLERANCE = 1e-9
 class CandidateTables:
     """The candidate observation points of one world, the exact point last (index n - 1).
 
-    Every array is read-only (a space may be shared by every episode of a world).
+    Every array is made read-only when the tables are made (a space may be shared by every
+    episode of a world).
     """
 
     points: FloatArray
@@ -62,6 +64,10 @@ class CandidateTables:
     """The time of a node's point to the destination through the gate when the look at the
     next point says passable: d(x, x')/v_max + pass(x') [s], aligned with :attr:`action`.
     (The corridor's is pass(x): on a line the travel folds into the pass term.)"""
+
+    def __post_init__(self) -> None:
+        for field in dataclasses.fields(self):
+            getattr(self, field.name).setflags(write=False)
 
     @property
     def n(self) -> int:
@@ -151,9 +157,3 @@ class PlanningWorld(WorldModel[Point], Protocol[Point]):
         """The world's candidates; ``count`` is the planner's resolution (the corridor's grid
         size; a map's lattice is part of the map and its answer does not depend on it)."""
         ...
-
-
-def read_only(*arrays: NDArray[np.generic]) -> None:
-    """Freeze ``arrays`` in place (tables shared by many episodes must not change)."""
-    for array in arrays:
-        array.setflags(write=False)

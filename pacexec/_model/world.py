@@ -44,7 +44,7 @@ from .belief import (
     posterior,
     prob_passable,
 )
-from .candidates import TOLERANCE, CandidateTables, IntArray, read_only
+from .candidates import TOLERANCE, CandidateTables, IntArray
 from .limits import MAX_MAGNITUDE, finite_number
 
 __all__ = [
@@ -453,16 +453,5 @@ def corridor_space(world: World, count: int) -> CorridorSpace:
         action=action,
         action_distance=x[action] - x[owner],
         action_pass=pass_[owner],
-    )
-    read_only(
-        tables.points,
-        tables.noise,
-        tables.pass_,
-        tables.detour,
-        tables.to_exact,
-        tables.action_start,
-        tables.action,
-        tables.action_distance,
-        tables.action_pass,
     )
     return CorridorSpace(world, tables)

@@ -3,18 +3,15 @@
 from __future__ import annotations
 
 import asyncio
-from collections.abc import Awaitable, Callable
-from typing import TypeVar
 
 import numpy as np
 import pytest
 
 from pacexec import MapRobot, ObservationError, Robot, ThroughGate
-from pacexec._clock import run
 from pacexec._model.map2d.world import walk
 from tests.maps import shipped_world
+from tests.support import at, on_virtual_clock
 
-T = TypeVar("T")
 XY = tuple[float, float]
 CORNER = shipped_world("corner")
 SPEED = 0.5
@@ -24,18 +21,6 @@ def robot(true_width: float = 0.95, seed: int = 7, position: XY | None = None) -
     return MapRobot(
         CORNER, true_width=true_width, rng=np.random.default_rng(seed), position=position
     )
-
-
-def on_virtual_clock(body: Callable[[], Awaitable[T]]) -> T:
-    async def main() -> T:
-        return await body()
-
-    return run(main())
-
-
-async def at(t: float) -> None:
-    """Sleep until loop time ``t`` (the virtual clock starts at 0)."""
-    await asyncio.sleep(t - asyncio.get_running_loop().time())
 
 
 class TestMotionAlongPolylines:

@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import asyncio
-from collections.abc import Awaitable, Callable
-from typing import TypeVar
 
 import numpy as np
 import pytest
@@ -13,28 +11,15 @@ from pacexec._clock import run
 from pacexec._errors import ObservationError
 from pacexec._model import World, detour_destination, gate_destination
 from pacexec._robot import Robot, SimulatedRobot
-from tests.support import one_core_each
+from tests.support import at, on_virtual_clock, one_core_each
 
 WORLD = World()
-T = TypeVar("T")
 
 
 def robot(true_width: float = 0.8, seed: int = 7, position: float | None = None) -> SimulatedRobot:
     return SimulatedRobot(
         WORLD, true_width=true_width, rng=np.random.default_rng(seed), position=position
     )
-
-
-def on_virtual_clock(body: Callable[[], Awaitable[T]]) -> T:
-    async def main() -> T:
-        return await body()
-
-    return run(main())
-
-
-async def at(t: float) -> None:
-    """Sleep until mission time ``t`` (the virtual clock starts at 0)."""
-    await asyncio.sleep(t - asyncio.get_running_loop().time())
 
 
 class TestSimulatedRobot:

@@ -23,7 +23,7 @@ import numpy as np
 import shapely
 from numpy.typing import NDArray
 
-from ..candidates import CandidateTables, FloatArray, IntArray, read_only
+from ..candidates import CandidateTables, FloatArray, IntArray
 from ..limits import finite_number
 from .model import GateRef, Map2D
 
@@ -135,16 +135,5 @@ def map_space(world2d: Map2D, gate: GateRef = 0) -> MapSpace:
         action=action,
         action_distance=distance,
         action_pass=distance / v_max + pass_[action],
-    )
-    read_only(
-        tables.points,
-        tables.noise,
-        tables.pass_,
-        tables.detour,
-        tables.to_exact,
-        tables.action_start,
-        tables.action,
-        tables.action_distance,
-        tables.action_pass,
     )
     return MapSpace(world2d, j, tables)
