@@ -23,7 +23,8 @@ WORLD_FREE = sorted(
      # the plan trees and their kernel; plans/reference.py is the corridor's own pure-Python
      # reference of them (an independent check, written from the corridor's formulas)
      *(p for p in ROOT.glob("_planning/plans/*.py") if p.name != "reference.py"),
-     ROOT / "_planning/planner.py", *ROOT.glob("_planning/hiding/*.py")]
+     ROOT / "_planning/planner.py", ROOT / "_planning/episode.py",
+     *ROOT.glob("_planning/hiding/*.py")]
 )  # fmt: skip
 
 

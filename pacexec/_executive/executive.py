@@ -60,7 +60,7 @@ from .._errors import MissionError, ObservationError, PlannerError
 from .._model.classification import Classification
 from .._model.space import Point, WorldModel, at_or_past
 from .._model.world import Belief
-from .._planning.report import CycleReport, Planner, PlanningEpisode
+from .._planning.report import CycleReport, ForecastingEpisode, Planner, PlanningEpisode
 from .._robot.protocol import Robot
 from .channel import Channel, Finished, pump
 from .criteria import CycleView, Verdict, assess
@@ -269,9 +269,11 @@ class Executive(Generic[Point]):
                         return None
                     point = view.observation_point
                     if self.strategy.provisional and not (view.settled or item.exhausted):
+                        self._tell_heading(episode, point)
                         point = await self._provisional(episode, channel, point)
                     self._preparing.start(episode)
                     return point
+                self._tell_heading(episode, target)
                 await self._motion.head_for(target, reason="consistency")
         finally:
             # Stop refining: the task must have finished before the episode can be closed
@@ -310,6 +312,7 @@ class Executive(Generic[Point]):
                 passed = at_or_past(world, x, new)
                 switch = not (item.fp_star_hallway or passed or world.same_point(new, point))
                 target = new if switch else point
+                self._tell_heading(episode, target)
                 self._log_cycle(self._assess(item, x), Verdict(True, "provisional"), target)
                 if switch:
                     self._event("recommit", x=x, was=point, observe_at=new)
@@ -339,6 +342,12 @@ class Executive(Generic[Point]):
         self._books.route = "detour"
         self._books.route_reason = reason
         await self._motion.drive(self.world.destination("detour"), reason="detour")
+
+    def _tell_heading(self, episode: PlanningEpisode[Point], target: Point | None) -> None:
+        """Tell a planner that takes forecasts where the robot heads next (None: it stands),
+        right after ``robot_moved``: the motion is :meth:`Motion.head_for`'s, at v_max."""
+        if isinstance(episode, ForecastingEpisode):
+            episode.robot_heading(self._motion.forecast(target))
 
     def _assess(self, report: CycleReport[Point], position: Point) -> CycleView[Point]:
         return assess(report, position, self.world, regret=self.strategy.regret)

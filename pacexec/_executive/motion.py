@@ -14,6 +14,7 @@ from typing import Generic
 
 from .._errors import MissionError
 from .._model.space import Point
+from .._planning.report import Forecast
 from .events import EventSink
 from .ledger import Ledger, Move
 from .robot_calls import RobotCalls
@@ -40,6 +41,11 @@ class Motion(Generic[Point]):
         self.target: Point | None = None
         self.t0 = 0.0
         """The loop time at which the mission began (arrival times come on the loop's clock)."""
+
+    def forecast(self, target: Point | None) -> Forecast[Point]:
+        """How the robot moves once :meth:`head_for` ``target``: towards it at v_max, or
+        standing for None."""
+        return Forecast.standing() if target is None else Forecast(target, self.v_max)
 
     async def read_position(self) -> Point:
         self.ledger.position = await self.calls.position()

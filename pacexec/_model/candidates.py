@@ -119,10 +119,11 @@ class CandidateSpace(Protocol, Generic[PointOut]):
         ...
 
     def unpassed_after(
-        self, position: PointOut, indices: IntArray, drive: float
+        self, position: PointOut, indices: IntArray, heading: PointOut | None, drive: float
     ) -> NDArray[np.bool_]:
         """Which candidates of ``indices`` a robot at ``position`` would still not have passed
-        after driving on ``drive`` metres (on a map, every one)."""
+        after driving ``drive`` metres on towards ``heading`` (None: standing); on a map,
+        every one."""
         ...
 
     def neighbours(self, index: int) -> IntArray:

@@ -403,8 +403,16 @@ class CorridorSpace:
         """The grid points at or ahead of ``position`` (:meth:`World.ahead`)."""
         return self.world.ahead(position, self.tables.points[indices])
 
-    def unpassed_after(self, position: float, indices: IntArray, drive: float) -> NDArray[np.bool_]:
-        """The grid points at least ``drive`` ahead of ``position`` (within the tolerance)."""
+    def unpassed_after(
+        self, position: float, indices: IntArray, heading: float | None, drive: float
+    ) -> NDArray[np.bool_]:
+        """The grid points still at or ahead of the robot after it drove ``drive`` metres on
+        from ``position`` towards ``heading``, stopping there (within the tolerance); a robot
+        standing (``heading`` None) or heading back passes nothing more."""
+        if heading is None or heading < position - POSITION_TOLERANCE:
+            drive = 0.0
+        else:
+            drive = min(drive, heading - position)
         return np.asarray(
             self.tables.points[indices] - position >= drive - POSITION_TOLERANCE, dtype=bool
         )

@@ -50,31 +50,22 @@ Choices made where docs/model.md leaves room:
 from __future__ import annotations
 
 import math
-from collections.abc import AsyncIterator, Callable
+from collections.abc import AsyncIterator
 from dataclasses import dataclass
-from typing import ClassVar, Generic, Literal, TypeVar
-
-import numpy as np
-from numpy.typing import NDArray
+from typing import ClassVar, Generic, Literal
 
 from .._clock import run
 from .._model.candidates import PlanningWorld
 from .._model.space import Point
 from .._model.world import Belief
-from .incumbent import keep_incumbent
+from .episode import CycleSchedule, EpisodeState, WholeCycles
 from .learning.shipped import default_predictor
-from .plans.forest import Plan, PlanForest, PlanHallway
+from .plans.forest import Plan, PlanForest
 from .predictor import ImprovementPredictor
-from .report import CycleReport
+from .report import CycleReport, Forecast
 from .settings import PlannerSettings, Timing
-from .timing import Schedule, charge
 
 __all__ = ["AnytimeEpisode", "AnytimePlanner", "CandidateState", "Timing", "run_to_exhaustion"]
-
-T = TypeVar("T")
-FloatArray = NDArray[np.float64]
-BoolArray = NDArray[np.bool_]
-IntArray = NDArray[np.intp]
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -140,32 +131,60 @@ class AnytimePlanner(Generic[Point]):
 
 
 class AnytimeEpisode(Generic[Point]):
-    """One planning episode of :class:`AnytimePlanner`: an async iterator of cycle reports.
+    """One planning episode: an async iterator of cycle reports.
 
-    Call :meth:`robot_moved` whenever the robot has moved; :meth:`incumbent` gives FP*'s plan
-    tree between cycles.
+    It is one :class:`~pacexec._planning.episode.EpisodeState` driven by schedules
+    (:mod:`pacexec._planning.episode`): ``first`` runs cycle 0, ``refine`` the cycles after
+    (both :class:`~pacexec._planning.episode.WholeCycles` for :class:`AnytimePlanner`);
+    ``booked`` books modelled charges back to back, ``keep_plans`` keeps FP*'s plan tree at
+    each report (:attr:`fp_star_plan`). Call
+    :meth:`robot_moved` whenever the robot has moved (and :meth:`robot_heading` with the
+    executive's forecast); :meth:`incumbent` gives FP*'s plan tree between cycles.
     """
 
     def __init__(
-        self, planner: AnytimePlanner[Point], origin: Point, belief: Belief, number: int
+        self,
+        planner: AnytimePlanner[Point],
+        origin: Point,
+        belief: Belief,
+        number: int,
+        *,
+        first: CycleSchedule[Point] | None = None,
+        refine: CycleSchedule[Point] | None = None,
+        booked: bool = False,
+        keep_plans: bool = False,
     ) -> None:
-        self._planner = planner
-        self._world = planner.world
-        self._space = planner.space
-        self.origin: Point = self._space.origin_point(origin, "position")
-        self.belief = belief
-        self.number = number
-        self._position: Point = self.origin
-        self._forest: PlanForest[Point] | None = None
-        #: Modelled charges booked back to back (a sliced episode's), else each on its own.
-        self._schedule: Schedule | None = None
-        self._cycle = 0
-        self._done = False
-        self._alive: BoolArray = np.empty(0, dtype=bool)  # not passed by the robot
-        self._fss: BoolArray = np.empty(0, dtype=bool)
-        self._dc: FloatArray = np.empty(0)
-        self._incumbent = -1
-        self._c_fp = math.inf
+        self.state: EpisodeState[Point] = EpisodeState(
+            planner.world,
+            planner.space,
+            planner.settings,
+            planner.predictor,
+            origin=origin,
+            belief=belief,
+            number=number,
+            booked=booked,
+        )
+        """The episode's state (read it between cycles only)."""
+        whole: WholeCycles[Point] = WholeCycles()
+        self.first: CycleSchedule[Point] = whole if first is None else first
+        """The schedule of cycle 0."""
+        self.refine: CycleSchedule[Point] = whole if refine is None else refine
+        """The schedule of cycles 1, 2, ..."""
+        self._fp_plan: Plan[Point] | None = None
+        self._keep_plans = keep_plans
+
+    @property
+    def origin(self) -> Point:
+        """The robot position the episode began at (costs count from it)."""
+        return self.state.origin
+
+    @property
+    def belief(self) -> Belief:
+        return self.state.belief
+
+    @property
+    def number(self) -> int:
+        return self.state.number
 
     # -- the protocol ----------------------------------------------------------------------
 
@@ -173,77 +192,79 @@ class AnytimeEpisode(Generic[Point]):
         return self
 
     async def __anext__(self) -> CycleReport[Point]:
-        if self._done:
+        state = self.state
+        if state.done:
             raise StopAsyncIteration
-        settings = self._planner.settings
-        if self._forest is None:
-            n_candidates = self._space.first_looks(self.origin).size
-            evaluations = settings.n_bins * n_candidates
-            work: Callable[[], None] = self._initial
-        else:
-            expand = self._fss & self._alive
-            evaluations = self._forest.evaluations(expand)
-
-            def work() -> None:
-                self._refine(expand)
-
-        charged = await self._charge(work, settings.tau * evaluations)
-        report = self._finish(charged)
-        self._cycle += 1
-        if report.exhausted:
-            self._done = True
+        schedule = self.first if state.cycle == 0 else self.refine
+        report = await schedule.step(state)
+        if self._keep_plans:
+            self._fp_plan = state.incumbent()
         return report
 
     def robot_moved(self, position: Point) -> None:
-        """The robot is now at ``position``; candidates behind it are never offered again."""
-        point = self._world.as_point(position)
+        """The robot is now at ``position``; candidates behind it are never offered again.
+        Forgets the last :meth:`robot_heading` (until told again the planner assumes the
+        robot drives on at v_max)."""
+        point = self.state.world.as_point(position)
         if point is None:
             raise ValueError(f"position must be a point of the world; got {position!r}")
-        self._position = point
-        if self._forest is not None:
-            self._alive &= self._space.unpassed(point, self._forest.cand_index)
+        self.state.moved(point, None)
+
+    def robot_heading(self, forecast: Forecast[Point]) -> None:
+        """From the position of the last :meth:`robot_moved`, the robot moves per
+        ``forecast`` (:class:`~pacexec._planning.report.Forecast`)."""
+        heading = forecast.heading
+        point = None if heading is None else self.state.world.as_point(heading)
+        if heading is not None and point is None:
+            raise ValueError(
+                f"the forecast's heading must be a point of the world; got {heading!r}"
+            )
+        if not (forecast.speed >= 0.0 and math.isfinite(forecast.speed)):
+            raise ValueError(f"the forecast's speed must be finite and >= 0; got {forecast.speed}")
+        self.state.moved(self.state.position, Forecast(point, forecast.speed))
 
     async def aclose(self) -> None:
         """Abandon the episode: iteration stops."""
-        self._done = True
+        self.state.done = True
 
     # -- results between cycles --------------------------------------------------------------
 
     def incumbent(self) -> Plan[Point]:
         """FP*'s full plan tree and its cost (C_FP*, from the origin); after cycle 0. When FP*
         is the hallway now, its root is a :class:`~pacexec._planning.plans.tree.PlanHallway`."""
-        if self._forest is None:
-            raise RuntimeError("the episode has not run its first cycle yet")
-        if self.fp_star_hallway:
-            return Plan(
-                origin=self.origin, cost=self._c_fp, root=PlanHallway(self._position, self.belief)
-            )
-        return self._forest.plan(self._incumbent)
+        return self.state.incumbent()
+
+    @property
+    def fp_star_plan(self) -> Plan[Point] | None:
+        """FP*'s plan tree as of the last report (None before it, and in an episode made
+        without ``keep_plans``: a sliced planner's keeps them, for its preparations).
+
+        Taken when the report is made: between reports the forest may already hold the next
+        cycle's work (on the virtual clock a cycle's work runs when it starts, and is revealed
+        when its time is charged), which a preparation must not see.
+        """
+        return self._fp_plan
 
     @property
     def fp_star_hallway(self) -> bool:
         """Whether FP* is the hallway now (after cycle 0)."""
-        return self._is_hallway(self._incumbent)
-
-    def _is_hallway(self, plan: int) -> bool:
-        """Whether index ``plan`` of :meth:`_plan_costs` is the hallway (after cycle 0)."""
-        return self._forest is not None and plan == self._forest.n_candidates
+        return self.state.is_hallway(self.state.fp_star)
 
     def candidates(self) -> tuple[CandidateState[Point], ...]:
         """Every candidate of the episode (dropped ones too), ascending in x; after cycle 0."""
-        forest = self._forest
-        if forest is None:
-            raise RuntimeError("the episode has not run its first cycle yet")
+        state = self.state
+        forest = state.the_forest()
         counts = forest.open_counts()
+        fss, dc = state.fss, state.dc
         return tuple(
             CandidateState(
-                x=self._point(c),
+                x=state.point(c),
                 c_temp=float(forest.c_temp[c]),
-                dc=float(self._dc[c]) if self._fss[c] else 0.0,
-                c_new=float(forest.c_temp[c] - self._dc[c]) if self._fss[c] else math.inf,
+                dc=float(dc[c]) if fss[c] else 0.0,
+                c_new=float(forest.c_temp[c] - dc[c]) if fss[c] else math.inf,
                 depth=int(forest.depth[c]),
                 open_nodes=int(counts[c]),
-                in_fss=bool(self._fss[c]),
+                in_fss=bool(fss[c]),
             )
             for c in range(forest.n_candidates)
         )
@@ -251,134 +272,13 @@ class AnytimeEpisode(Generic[Point]):
     @property
     def forest(self) -> PlanForest[Point] | None:
         """The candidates' plan trees (None before cycle 0); read it between cycles only."""
-        return self._forest
-
-    # -- the plans FP* is chosen from ------------------------------------------------------
-
-    def _plan_costs(self) -> FloatArray:
-        """C_temp of every candidate, then the hallway now [s from the origin]: the plans the
-        incumbent rule chooses FP* from (index ``n_candidates`` is the hallway)."""
-        forest = self._forest
-        assert forest is not None
-        return np.append(forest.c_temp, self._hallway_cost())
-
-    def _live(self, candidates: BoolArray) -> BoolArray:
-        """``candidates`` (a mask over the forest's candidates) and the hallway, where allowed."""
-        return np.append(candidates, self._world.detour_now)
-
-    def _hallway_cost(self) -> float:
-        """The hallway from where the robot stands, from the origin; inf where not allowed."""
-        world = self._world
-        if not world.detour_now:
-            return math.inf
-        travelled = world.distance(self.origin, self._position) / world.v_max
-        return travelled + self._space.hallway_time(self._position)
-
-    def _point(self, candidate: int) -> Point:
-        """Candidate ``candidate``'s first observation point."""
-        assert self._forest is not None
-        return self._space.point(int(self._forest.cand_index[candidate]))
-
-    # -- the cycle -----------------------------------------------------------------------
-
-    async def _charge(self, work: Callable[[], None], cost: float) -> float:
-        """Run ``work`` and charge the clock per the planner's timing; returns the charge."""
-        _, charged = await charge(self._planner.settings, work, cost, self._schedule)
-        return charged
-
-    def _initial(self) -> None:
-        planner = self._planner
-        # the forest refines alternatives below the root with the planner's predictor
-        forest = PlanForest(
-            self._world,
-            self.origin,
-            self.belief,
-            settings=planner.settings,
-            predictor=planner.predictor,
-        )
-        n = forest.n_candidates
-        self._alive = self._space.unpassed(self._position, forest.cand_index)
-        self._fss = np.ones(n, dtype=bool)
-        self._incumbent = n - 1  # x*: the root's feasible plan
-        self._c_fp = float(forest.c_temp[-1])
-        self._dc = self._predict(forest, self._fss)
-        self._forest = forest
-
-    def _refine(self, expand: BoolArray) -> None:
-        assert self._forest is not None
-        self._forest.expand(expand)
-        self._dc = self._predict(self._forest, expand)
-
-    def _predict(self, forest: PlanForest[Point], chosen: BoolArray) -> FloatArray:
-        # the forest backs the predictions (made with the planner's predictor) up
-        # its trees, so dC also counts what revisable choices below the root may gain
-        return forest.predicted_improvement(chosen)
-
-    def _finish(self, charged: float) -> CycleReport[Point]:
-        forest = self._forest
-        assert forest is not None
-        self._alive &= self._space.unpassed(self._position, forest.cand_index)
-        alive = self._alive
-        costs = self._plan_costs()
-        self._incumbent = keep_incumbent(costs, self._live(alive), self._incumbent)
-        self._c_fp = float(costs[self._incumbent])
-        # the FSS
-        c_new = forest.c_temp - self._dc
-        self._fss &= alive & (c_new < self._c_fp)
-        fss = np.flatnonzero(self._fss)
-        exhausted = not bool(np.any(forest.open_counts()[fss] > 0))
-        return self._report(
-            fss,
-            c_new,
-            c_exp_next=self._planner.settings.tau * forest.evaluations(self._fss),
-            cycle_time=charged,
-            exhausted=exhausted,
-        )
-
-    def _report(
-        self,
-        scored: IntArray,
-        c_new: FloatArray,
-        *,
-        c_exp_next: float,
-        cycle_time: float,
-        exhausted: bool,
-        pending: int = 0,
-        fp_star_bracketed: bool = True,
-    ) -> CycleReport[Point]:
-        """The report of the state now: the FSS, FP* and C_FP* as they stand; p* and min C_new
-        over the ``scored`` FSS members (a sliced cycle 0 scores only the evaluated ones)."""
-        forest = self._forest
-        assert forest is not None
-        if scored.size:
-            star = int(scored[np.argmin(c_new[scored])])
-            p_star: Point | None = self._point(star)
-            min_c_new = float(c_new[star])
-        else:
-            p_star, min_c_new = None, math.inf
-        return CycleReport(
-            episode=self.number,
-            cycle=self._cycle,
-            origin=self.origin,
-            fss=tuple(self._point(int(c)) for c in np.flatnonzero(self._fss)),
-            p_star=p_star,
-            min_c_new=min_c_new,
-            c_fp_star=self._c_fp,
-            fp_star_first=(
-                self._position if self.fp_star_hallway else self._point(self._incumbent)
-            ),
-            c_exp_next=c_exp_next,
-            cycle_time=cycle_time,
-            exhausted=exhausted,
-            pending=pending,
-            fp_star_bracketed=fp_star_bracketed,
-            fp_star_hallway=self.fp_star_hallway,
-        )
+        return self.state.forest
 
     def __repr__(self) -> str:
+        state = self.state
         return (
-            f"AnytimeEpisode(number={self.number}, origin={self.origin}, cycle={self._cycle}, "
-            f"done={self._done})"
+            f"{type(self).__name__}(number={state.number}, origin={state.origin}, "
+            f"cycle={state.cycle}, done={state.done})"
         )
 
 

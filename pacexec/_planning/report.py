@@ -13,7 +13,7 @@ from typing import Generic, Protocol, runtime_checkable
 from .._model.space import Point
 from .._model.world import Belief
 
-__all__ = ["CycleReport", "Planner", "PlanningEpisode"]
+__all__ = ["CycleReport", "Forecast", "ForecastingEpisode", "Planner", "PlanningEpisode"]
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -92,6 +92,35 @@ class PlanningEpisode(Protocol[Point]):
     async def aclose(self) -> None:
         """Abandon the episode: release what it holds. Called once, after the last cycle."""
         ...
+
+
+@dataclass(frozen=True, slots=True)
+class Forecast(Generic[Point]):
+    """How the robot will move until the executive next says where it is: towards
+    ``heading`` at ``speed`` [m/s], or standing (``heading`` None, :meth:`standing`).
+
+    The executive gives one after each report it acts on (its motion target, at v_max); a
+    planner may use it to choose which work is worth doing before the robot passes it.
+    """
+
+    heading: Point | None
+    """Where the robot is driving to; None: it stands where it is."""
+    speed: float = 0.0
+    """Its speed on the way [m/s] (0 when standing)."""
+
+    @classmethod
+    def standing(cls) -> Forecast[Point]:
+        """The robot stands where it is."""
+        return cls(None, 0.0)
+
+
+@runtime_checkable
+class ForecastingEpisode(PlanningEpisode[Point], Protocol[Point]):
+    """A :class:`PlanningEpisode` that takes the executive's :class:`Forecast` too."""
+
+    def robot_heading(self, forecast: Forecast[Point]) -> None:
+        """From the position of the last :meth:`robot_moved`, the robot moves per
+        ``forecast`` (until the next :meth:`robot_moved`, which forgets it)."""
 
 
 @runtime_checkable

@@ -66,7 +66,9 @@ class MapSpace:
         """Every one: nothing is behind the robot on a map."""
         return np.ones(len(indices), dtype=bool)
 
-    def unpassed_after(self, position: XY, indices: IntArray, drive: float) -> NDArray[np.bool_]:
+    def unpassed_after(
+        self, position: XY, indices: IntArray, heading: XY | None, drive: float
+    ) -> NDArray[np.bool_]:
         """Every one: nothing is behind the robot on a map, however far it drives."""
         return np.ones(len(indices), dtype=bool)
 

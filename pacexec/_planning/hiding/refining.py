@@ -23,11 +23,14 @@ with a report after each:
 - **The order decides only when things are known.** The candidate with the least C_new (the
   one predicted to be cheapest once refined, so C_FP* falls soonest, and with it the bar every
   other candidate must pass) among those that will still be ahead of the robot when its slice
-  ends even if the robot drives on at v_max: the planner does not know whether the executive
-  holds the robot behind the FSS (then every candidate qualifies, and this is p*) or, after a
-  commitment, lets it drive on (``Strategy.provisional``; then a candidate it would pass first
-  is not worth refining). When none qualifies: p* first, then nearest first (the candidate
-  that stops the robot is the one whose refinement may free it); passed candidates last.
+  ends, the robot moving from where the executive last saw it as the executive's
+  :class:`~pacexec._planning.report.Forecast` says (towards its motion target at v_max, where
+  it stops, or standing): held behind the FSS, the robot passes none of them (then every
+  candidate qualifies, and this is p*); after a commitment that lets it drive on
+  (``Strategy.provisional``) a candidate it would pass first is not worth refining. Without a
+  forecast (a planner driven by hand) the robot is taken to drive on at v_max towards the
+  exact point. When none qualifies: p* first, then nearest first (the candidate that stops
+  the robot is the one whose refinement may free it); passed candidates last.
 - **Why one candidate a slice**, not finer: a candidate's C_temp is known only when all its
   open nodes are (their costs back up to its root together). At the shipped speed a slice is
   2-5 s from x0 (40-104 evaluations), shorter in later episodes; finer slices would be open
@@ -46,12 +49,12 @@ from typing import Any, Generic
 import numpy as np
 from numpy.typing import NDArray
 
-from ..._model.candidates import CandidateSpace
 from ..._model.space import Point
-from ..incumbent import keep_incumbent
+from ..episode import EpisodeState
 from ..plans.forest import PlanForest
+from ..report import CycleReport
 
-__all__ = ["RefinementCycle"]
+__all__ = ["RefinementCycle", "SlicedRefinement"]
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
@@ -81,28 +84,20 @@ class RefinementCycle(Generic[Point]):
         """The cycle's candidates refined so far."""
         return self.expand & ~self.mask(*self.todo)
 
-    def next(
-        self,
-        forest: PlanForest[Point],
-        space: CandidateSpace[Point],
-        dc: FloatArray,
-        alive: BoolArray,
-        *,
-        position: Point,
-        v_max: float,
-        tau: float,
-    ) -> int:
+    def next(self, state: EpisodeState[Point]) -> int:
         """The next candidate to refine (the order of the module docstring): the least C_new
-        among the candidates still ahead of the robot when the slice would end even if it
-        drove on at ``v_max`` from ``position``; else p* first, then nearest first."""
-        ahead = [
-            c
-            for c in self.todo
-            if alive[c]
-            and space.unpassed_after(
-                position, forest.cand_index[[c]], v_max * tau * forest.evaluations(self.mask(c))
-            )[0]
-        ]
+        among the candidates still ahead of the robot when the slice would end, the robot
+        moving on from where it was last seen by the executive's forecast
+        (:meth:`~pacexec._planning.episode.EpisodeState.travel`); else p* first, then nearest
+        first."""
+        forest, space, dc, alive = state.the_forest(), state.space, state.dc, state.alive
+        position = state.position
+        ahead = []
+        for c in self.todo:
+            if alive[c]:
+                heading, drive = state.travel(forest.evaluations(self.mask(c)))
+                if space.unpassed_after(position, forest.cand_index[[c]], heading, drive)[0]:
+                    ahead.append(c)
         if ahead:
             c_new = forest.c_temp[ahead] - dc[ahead]
             return ahead[int(np.argmin(c_new))]
@@ -129,7 +124,46 @@ class RefinementCycle(Generic[Point]):
         """Evaluations of the slices still to run (each candidate's open nodes)."""
         return forest.evaluations(self.mask(*self.todo)) if self.todo else 0
 
-    def fp_star(self, costs: FloatArray, live: BoolArray) -> int:
-        """FP* now among the plans ``costs`` (the candidates' C_temp, then the hallway) that
-        are ``live``, by the whole cycle's rule from the cycle's first incumbent."""
-        return keep_incumbent(costs, live, self.incumbent)
+
+class SlicedRefinement(Generic[Point]):
+    """The schedule of refinement cycles run a slice per candidate (module docstring)."""
+
+    def __init__(self) -> None:
+        self.cycle: RefinementCycle[Point] | None = None
+        """The cycle in progress (None between cycles)."""
+        self.order: list[tuple[Point, ...]] = []
+        """For each finished cycle, its candidates in the order refined."""
+        self.slices = 0
+        """Slices run so far."""
+
+    async def step(self, state: EpisodeState[Point]) -> CycleReport[Point]:
+        """One slice: refine one candidate; the last one ends the cycle as a whole one."""
+        forest = state.the_forest()
+        tau = state.settings.tau
+        alive = state.drop_passed()
+        cycle = self.cycle
+        if cycle is None:
+            cycle = self.cycle = RefinementCycle.start(state.fss, alive, state.fp_star)
+        c = cycle.next(state)
+        one = cycle.mask(c)
+
+        def work() -> None:
+            state.expand(one)
+
+        charged = await state.charge(work, tau * forest.evaluations(one))
+        cycle.done(state.point(c), c)
+        state.set_dc(one, only=c)
+        self.slices += 1
+        if cycle.todo:
+            alive = state.drop_passed()
+            return state.mid_report(
+                state.best_plan(alive, cycle.incumbent), cycle.refined, charged,
+                pending=len(cycle.todo), rest=tau * cycle.rest_evaluations(forest),
+                bracketed=True,
+            )  # fmt: skip
+        # The whole cycle's own end: dC of its candidates, the incumbent rule from the
+        # cycle's first incumbent, the same FSS test.
+        self.cycle = None
+        self.order.append(tuple(cycle.order))
+        state.set_dc(cycle.expand)
+        return state.end_cycle(charged, start=cycle.incumbent)

@@ -66,7 +66,7 @@ others next to nothing, which is what really happens.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, ClassVar, Literal
+from typing import TYPE_CHECKING, ClassVar, Generic, Literal
 
 import numpy as np
 from numpy.typing import NDArray
@@ -74,24 +74,21 @@ from numpy.typing import NDArray
 from ..._model.belief import Belief
 from ..._model.candidates import TOLERANCE, CandidateSpace, PlanningWorld
 from ..._model.space import Point
-from ..incumbent import keep_incumbent
+from ..episode import EpisodeState, WholeCycles
 from ..planner import AnytimeEpisode, AnytimePlanner
-from ..plans.forest import Plan, PlanForest
+from ..plans.forest import PlanForest
 from ..predictor import ImprovementPredictor
 from ..report import CycleReport
 from ..settings import PlannerSettings
-from ..timing import Schedule
 from .coarse import coarse_evaluations, coarse_incumbent
-from .refining import RefinementCycle
+from .refining import SlicedRefinement
 
 if TYPE_CHECKING:
     from .prepare import Preparation
 
-__all__ = ["Confirm", "Guess", "Refine", "SlicedEpisode", "SlicedPlanner"]
+__all__ = ["Confirm", "Guess", "Refine", "SlicedEpisode", "SlicedFirstCycle", "SlicedPlanner"]
 
-FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
-IntArray = NDArray[np.intp]
 
 Guess = Literal["coarse", "nearest"]
 """How a sliced cycle 0 finds its likely incumbent without a hint."""
@@ -168,7 +165,12 @@ class SlicedPlanner(AnytimePlanner[Point]):
 
 
 class SlicedEpisode(AnytimeEpisode[Point]):
-    """An episode whose cycle 0 is a sequence of one-candidate slices (module docstring)."""
+    """An :class:`~pacexec._planning.planner.AnytimeEpisode` whose cycle 0 runs in slices
+    (:class:`SlicedFirstCycle`) and whose refinement cycles run a slice per candidate
+    (:class:`~.refining.SlicedRefinement`; with ``refine="whole"`` as the plain planner's).
+
+    It only chooses the schedules: the state they drive is the plain episode's.
+    """
 
     def __init__(
         self,
@@ -178,38 +180,72 @@ class SlicedEpisode(AnytimeEpisode[Point]):
         number: int,
         hint: Point | None = None,
     ) -> None:
-        super().__init__(planner, origin, belief, number)
-        self._sliced_planner = planner
-        self.hint: Point | None = None if hint is None else self._world.as_point(hint)
-        self.slices = 0
-        """Slices of cycle 0 run so far."""
-        self.order: list[Point] = []
-        """First observation points in the order cycle 0 evaluated them."""
-        self._evaluated: BoolArray = np.empty(0, dtype=bool)
-        self._guess: int | None = None
-        self._leftover = 0  # evaluations of x*'s budget still to charge (with the last slice)
-        self._fp_plan: Plan[Point] | None = None
-        self._schedule = Schedule()
-        self._refining: RefinementCycle[Point] | None = None
-        self.refinement_order: list[tuple[Point, ...]] = []
-        """For each finished sliced refinement cycle, its candidates in the order refined."""
+        point = None if hint is None else planner.world.as_point(hint)
+        first: SlicedFirstCycle[Point] = SlicedFirstCycle(planner.guess, planner.confirm, point)
+        refining: SlicedRefinement[Point] | None = (
+            SlicedRefinement() if planner.refine == "sliced" else None
+        )
+        super().__init__(
+            planner, origin, belief, number, first=first, refine=refining,
+            booked=True, keep_plans=True,
+        )  # fmt: skip
+        self.hint: Point | None = point
+        self._first = first
+        self._refining = refining
 
-    async def __anext__(self) -> CycleReport[Point]:
-        settings = self._planner.settings
-        n_candidates = self._space.first_looks(self.origin).size
-        if not self._done and self._cycle > 0 and self._sliced_planner.refine == "sliced":
-            return await self._refinement_slice()
-        if self._done or self._cycle > 0 or n_candidates <= 1:  # whole refinement, or at x*
-            whole = await super().__anext__()
-            self._fp_plan = self.incumbent()
-            return whole
+    @property
+    def slices(self) -> int:
+        """Slices run so far (of cycle 0 and of sliced refinement cycles)."""
+        refined = 0 if self._refining is None else self._refining.slices
+        return self._first.slices + refined
+
+    @property
+    def order(self) -> list[Point]:
+        """First observation points in the order cycle 0 evaluated them."""
+        return self._first.order
+
+    @property
+    def refinement_order(self) -> list[tuple[Point, ...]]:
+        """For each finished sliced refinement cycle, its candidates in the order refined."""
+        return [] if self._refining is None else self._refining.order
+
+    def __repr__(self) -> str:
+        return f"{super().__repr__()[:-1]}, slices={self.slices})"
+
+
+class SlicedFirstCycle(Generic[Point]):
+    """The schedule of a cycle 0 run a candidate a slice (the module docstring's rules).
+
+    ``guess`` and ``confirm`` are :class:`SlicedPlanner`'s; ``hint`` a likely first
+    observation point of FP* (or None). An episode at x* (one candidate) runs cycle 0 whole.
+    """
+
+    def __init__(self, guess: Guess, confirm: Confirm, hint: Point | None) -> None:
+        self.guess: Guess = guess
+        self.confirm: Confirm = confirm
+        self.hint = hint
+        self.slices = 0
+        """Slices run so far."""
+        self.order: list[Point] = []
+        """First observation points in the order they were evaluated."""
+        self._evaluated: BoolArray = np.empty(0, dtype=bool)
+        self._likely: int | None = None  # the likely incumbent (the coarse pass's, the hint's)
+        self._leftover = 0  # evaluations of x*'s budget still to charge (with the last slice)
+        self._whole: WholeCycles[Point] = WholeCycles()
+
+    async def step(self, state: EpisodeState[Point]) -> CycleReport[Point]:
+        """One slice: evaluate one candidate; the last one ends the cycle as a whole one."""
+        settings = state.settings
+        n_candidates = state.space.first_looks(state.origin).size
+        if n_candidates <= 1:  # at x*
+            return await self._whole.step(state)
         k = settings.n_bins
-        first = self._forest is None
-        if self._forest is not None:
-            self._alive &= self._space.unpassed(self._position, self._forest.cand_index)
+        first = state.forest is None
+        if not first:
+            state.drop_passed()
         remaining = n_candidates - 1 if first else int(np.count_nonzero(~self._evaluated))
         # the coarse pass runs in the slice that needs the guess: the second one
-        coarse = self.slices == 1 and self.hint is None and self._sliced_planner.guess == "coarse"
+        coarse = self.slices == 1 and self.hint is None and self.guess == "coarse"
         extra = coarse_evaluations(settings, n_candidates - 1) if coarse else 0
         if coarse:
             self._leftover = max(k - extra, 0)
@@ -222,226 +258,107 @@ class SlicedEpisode(AnytimeEpisode[Point]):
         # position of the last report read (the same on the wall clock, where work runs in a
         # worker thread while the executive reads reports): before the slice, or for the
         # coarse slice right after its pass.
-        chosen = None if (first or coarse) else self._next(False)
+        chosen = None if (first or coarse) else self._next(state, False)
         found: list[int] = []
 
         def work() -> None:
             if first:
-                self._initial()
-                forest = self._forest
-                assert forest is not None
+                forest = state.start()
                 self._evaluated = np.zeros(forest.n_candidates, dtype=bool)
                 self._evaluated[-1] = True  # x*: the root's feasible plan, closed form
                 if self.hint is not None:
-                    self._guess = nearest_to(forest, self._space, self.hint)
-                found.append(self._next(True))
+                    self._likely = nearest_to(forest, state.space, self.hint)
+                found.append(self._next(state, True))
             elif coarse:
-                forest = self._forest
-                assert forest is not None
-                guess = coarse_incumbent(self._world, self._space, self.origin, self.belief)
-                found.append(forest_index(forest, guess))
+                likely = coarse_incumbent(state.world, state.space, state.origin, state.belief)
+                found.append(forest_index(state.the_forest(), likely))
 
-        charged = await self._charge(work, settings.tau * evaluations)
+        charged = await state.charge(work, settings.tau * evaluations)
         if first:
-            self._evaluate(found[0])
+            self._evaluate(state, found[0])
         elif coarse:
-            self._guess = found[0]
-            self._evaluate(self._next(False))
+            self._likely = found[0]
+            self._evaluate(state, self._next(state, False))
         else:
             assert chosen is not None
-            self._evaluate(chosen)
+            self._evaluate(state, chosen)
         self.slices += 1
         if bool(np.all(self._evaluated)):
             # The whole cycle's own end: same incumbent rule from x*, same FSS test.
-            self._incumbent = len(self._evaluated) - 1
-            report = self._finish(charged)
-            self._cycle += 1
-            if report.exhausted:
-                self._done = True
-        else:
-            report = self._partial(charged)
-        self._fp_plan = self.incumbent()
-        return report
+            return state.end_cycle(charged, start=len(self._evaluated) - 1)
+        return self._partial(state, charged)
 
-    @property
-    def fp_star_plan(self) -> Plan[Point] | None:
-        """FP*'s plan tree as of the last report (None before it).
-
-        Taken when the report is made: between reports the forest may already hold the next
-        cycle's work (on the virtual clock a cycle's work runs when it starts, and is revealed
-        when its time is charged), which a preparation must not see.
-        """
-        return self._fp_plan
-
-    # -- slices -------------------------------------------------------------------------------
-
-    def _next(self, first: bool) -> int:
+    def _next(self, state: EpisodeState[Point], first: bool) -> int:
         """The next candidate to evaluate (the order of the module docstring)."""
-        forest = self._forest
-        assert forest is not None
+        forest, alive, space = state.the_forest(), state.alive, state.space
         todo = np.flatnonzero(~self._evaluated)
-        alive_todo = todo[self._alive[todo]]
+        alive_todo = todo[alive[todo]]
         pool = alive_todo if alive_todo.size else todo  # passed ones (inconsistent robots) last
         nearest = int(
-            pool[np.argmin(self._space.distances_from(self._position, forest.cand_index[pool]))]
+            pool[np.argmin(space.distances_from(state.position, forest.cand_index[pool]))]
         )
-        g = self._guess
+        g = self._likely
         if first or g is None:
             return nearest
-        if not self._evaluated[g] and self._alive[g]:
+        if not self._evaluated[g] and alive[g]:
             return g
-        settings = self._planner.settings
+        settings = state.settings
         # Keep ahead of the robot: the nearest first if the robot could reach it within three
         # slices (the position is the one of the last report read, up to a slice old).
-        reach = 3.0 * self._world.v_max * settings.tau * settings.n_bins
-        distances = self._space.distances_from(self._position, forest.cand_index)
+        # (What it could do, not the forecast: the executive may retarget it after each
+        # slice of cycle 0, a forecast holds only until the next report.)
+        reach = 3.0 * state.world.v_max * settings.tau * settings.n_bins
+        distances = space.distances_from(state.position, forest.cand_index)
         nearer = distances < distances[nearest]
-        kept_before = bool(np.any(self._fss & self._evaluated & self._alive & nearer))
+        kept_before = bool(np.any(state.fss & self._evaluated & alive & nearer))
         close = distances[nearest] <= reach + TOLERANCE
-        inc = self._best_evaluated()
-        hallway = self._is_hallway(inc)  # FP* holds the robot: no nearest to free it
+        inc = state.best_plan(self._known(state), forest.n_candidates - 1)
+        hallway = state.is_hallway(inc)  # FP* holds the robot: no nearest to free it
         if close and not hallway and not kept_before:
             return nearest
         if hallway:  # can a look still beat it? bracket the best look evaluated
-            inc = self._best_look_evaluated()
-        for j in neighbours(forest, self._space, inc):
-            if not self._evaluated[j] and self._alive[j]:
+            inc = self._best_look(state)
+        for j in neighbours(forest, space, inc):
+            if not self._evaluated[j] and alive[j]:
                 return j
         return nearest
 
-    def _evaluate(self, c: int) -> None:
-        forest = self._forest
-        assert forest is not None
+    def _evaluate(self, state: EpisodeState[Point], c: int) -> None:
         self._evaluated[c] = True
-        self.order.append(self._point(c))
+        self.order.append(state.point(c))
 
-    def _best_evaluated(self) -> int:
-        """FP* among the evaluated live candidates and the hallway, by the whole cycle's rule."""
-        forest = self._forest
-        assert forest is not None
-        return keep_incumbent(
-            self._plan_costs(), self._live(self._known()), forest.n_candidates - 1
-        )
-
-    def _best_look_evaluated(self) -> int:
+    def _best_look(self, state: EpisodeState[Point]) -> int:
         """The cheapest evaluated live candidate (x* included): the best plan that looks."""
-        forest = self._forest
-        assert forest is not None
-        return keep_incumbent(forest.c_temp, self._known(), forest.n_candidates - 1)
+        n = state.the_forest().n_candidates
+        return state.best_plan(self._known(state), n - 1, hallway=False)
 
-    def _known(self) -> BoolArray:
+    def _known(self, state: EpisodeState[Point]) -> BoolArray:
         """The evaluated live candidates, and x* (the feasible plan, always known)."""
-        known = self._evaluated & self._alive
+        known = self._evaluated & state.alive
         known[-1] = True
         return known
 
-    def _bracketed(self, inc: int) -> bool:
-        if self._sliced_planner.confirm == "likely" and self._guess == inc:
+    def _bracketed(self, state: EpisodeState[Point], inc: int) -> bool:
+        if self.confirm == "likely" and self._likely == inc:
             return bool(self._evaluated[inc])
-        forest = self._forest
-        assert forest is not None
-        near = neighbours(forest, self._space, inc)
-        return all(not (self._alive[j] and not self._evaluated[j]) for j in near)
+        near = neighbours(state.the_forest(), state.space, inc)
+        return all(not (state.alive[j] and not self._evaluated[j]) for j in near)
 
-    def _partial(self, charged: float) -> CycleReport[Point]:
+    def _partial(self, state: EpisodeState[Point], charged: float) -> CycleReport[Point]:
         """A report after a slice of cycle 0 (the rules of the module docstring)."""
-        forest = self._forest
-        assert forest is not None
-        settings = self._planner.settings
-        self._alive &= self._space.unpassed(self._position, forest.cand_index)
-        inc = self._best_evaluated()
+        settings = state.settings
+        state.drop_passed()
+        # FP* among the evaluated live candidates and the hallway, by the whole cycle's rule
+        inc = state.best_plan(self._known(state), state.the_forest().n_candidates - 1)
         pending = int(np.count_nonzero(~self._evaluated))
         rest = settings.tau * (settings.n_bins * pending + self._leftover)
         # With the hallway as FP* the question is whether a look can still beat it: the best
         # look evaluated must be bracketed (a local minimum of C_temp), as FP* would be.
-        looks = self._best_look_evaluated() if self._is_hallway(inc) else inc
-        bracketed = self._bracketed(looks)
-        return self._mid_report(
-            inc, self._evaluated, charged, pending=pending, rest=rest, bracketed=bracketed
-        )
-
-    async def _refinement_slice(self) -> CycleReport[Point]:
-        """One slice of a refinement cycle: one candidate's open nodes (:mod:`.refining`)."""
-        forest = self._forest
-        assert forest is not None
-        settings = self._planner.settings
-        self._alive &= self._space.unpassed(self._position, forest.cand_index)
-        cycle = self._refining
-        if cycle is None:
-            cycle = self._refining = RefinementCycle.start(self._fss, self._alive, self._incumbent)
-        c = cycle.next(
-            forest,
-            self._space,
-            self._dc,
-            self._alive,
-            position=self._position,
-            v_max=self._world.v_max,
-            tau=settings.tau,
-        )
-        one = cycle.mask(c)
-
-        def work() -> None:
-            forest.expand(one)
-
-        charged = await self._charge(work, settings.tau * forest.evaluations(one))
-        cycle.done(self._point(c), c)
-        self._dc[c] = forest.predicted_improvement(one)[c]
-        self.slices += 1
-        if cycle.todo:
-            self._alive &= self._space.unpassed(self._position, forest.cand_index)
-            rest = settings.tau * cycle.rest_evaluations(forest)
-            report = self._mid_report(
-                cycle.fp_star(self._plan_costs(), self._live(self._alive)), cycle.refined, charged,
-                pending=len(cycle.todo), rest=rest, bracketed=True,
-            )  # fmt: skip
-        else:
-            # The whole cycle's own end: dC of its candidates, the incumbent rule from the
-            # cycle's first incumbent, the same FSS test.
-            self._refining = None
-            self.refinement_order.append(tuple(cycle.order))
-            self._dc = forest.predicted_improvement(cycle.expand)
-            self._incumbent = cycle.incumbent
-            report = self._finish(charged)
-            self._cycle += 1
-            if report.exhausted:
-                self._done = True
-        self._fp_plan = self.incumbent()
-        return report
-
-    def _mid_report(
-        self,
-        inc: int,
-        known: BoolArray,
-        charged: float,
-        *,
-        pending: int,
-        rest: float,
-        bracketed: bool,
-    ) -> CycleReport[Point]:
-        """A report in the middle of a sliced cycle: FP* is ``inc``; a ``known`` candidate
-        (evaluated in cycle 0, refined in a refinement cycle) leaves the FSS for good when
-        C_new >= C_FP*; ``rest`` is the modelled cost of the cycle's remaining slices."""
-        forest = self._forest
-        assert forest is not None
-        self._incumbent = inc
-        self._c_fp = float(self._plan_costs()[inc])
-        c_new = forest.c_temp - self._dc
-        self._fss &= self._alive & ~(known & (c_new >= self._c_fp))
-        fss = np.flatnonzero(self._fss)
-        # unevaluated candidates of cycle 0 have no C_new yet; unrefined ones keep theirs
-        scored = fss[known[fss]] if self._cycle == 0 else fss
-        return self._report(
-            scored,
-            c_new,
-            c_exp_next=rest,
-            cycle_time=charged,
-            exhausted=False,
-            pending=pending,
-            fp_star_bracketed=bracketed,
-        )
-
-    def __repr__(self) -> str:
-        return f"Sliced{super().__repr__()[:-1]}, slices={self.slices})"
+        looks = self._best_look(state) if state.is_hallway(inc) else inc
+        return state.mid_report(
+            inc, self._evaluated, charged, pending=pending, rest=rest,
+            bracketed=self._bracketed(state, looks),
+        )  # fmt: skip
 
 
 # -- the world's geometry, by candidate of an episode's forest --------------------------------
