@@ -20,7 +20,8 @@ Planning (``pacexec._planning``)
     acting), :class:`PlannerSettings`, :class:`KnnPredictor`,
     :class:`DataSet`, :func:`default_predictor`, :func:`optimal_plan`, :class:`OptimalResult`;
     in 2-D :func:`optimal_plan2d`, :class:`OptimalResult2D`, :func:`clairvoyant_bound`;
-    the protocols :class:`Planner`, :class:`PlanningEpisode` and their :class:`CycleReport`
+    the protocols :class:`Planner`, :class:`PlanningEpisode` and their :class:`CycleReport`;
+    :class:`ForecastingEpisode`, an episode told the executive's :class:`Forecast`
 Robot (``pacexec._robot``)
     the protocol :class:`Robot`, :class:`SimulatedRobot`, :class:`MapRobot` (on a 2-D map),
     :class:`FaultyRobot`,
@@ -138,6 +139,8 @@ from ._model.map2d import load_map2d as load_map2d
 from ._planning import AnytimePlanner as AnytimePlanner
 from ._planning import CycleReport as CycleReport
 from ._planning import DataSet as DataSet
+from ._planning import Forecast as Forecast
+from ._planning import ForecastingEpisode as ForecastingEpisode
 from ._planning import KnnPredictor as KnnPredictor
 from ._planning import Planner as Planner
 from ._planning import PlannerSettings as PlannerSettings
@@ -181,6 +184,8 @@ __all__ = [
     "FaultRule",
     "FaultyRobot",
     "FileSink",
+    "Forecast",
+    "ForecastingEpisode",
     "Hold",
     "InjectedFault",
     "KnnPredictor",

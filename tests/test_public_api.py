@@ -34,7 +34,10 @@ NOT_NEEDED = [f"-pno:looptime_{name}" for name in ("plugin", "chronometers", "ti
 NOT_NEEDED.append("-pno:hypothesispytest")
 INIT = ast.parse((PACKAGE / "__init__.py").read_text(encoding="utf-8"))
 # What a user implements, and must be able to read about, method by method.
-PROTOCOLS = ("Robot", "Planner", "PlanningEpisode", "TraceSink", "Consistency", "Commitment")
+PROTOCOLS = (
+    "Robot", "Planner", "PlanningEpisode", "ForecastingEpisode", "TraceSink", "Consistency",
+    "Commitment",
+)  # fmt: skip
 
 
 def reexports(tree: ast.Module = INIT) -> list[tuple[str, str, str]]:

@@ -20,6 +20,8 @@ from .predictor import ImprovementPredictor as ImprovementPredictor
 from .predictor import KnnPredictor as KnnPredictor
 from .predictor import UpperBoundPredictor as UpperBoundPredictor
 from .report import CycleReport as CycleReport
+from .report import Forecast as Forecast
+from .report import ForecastingEpisode as ForecastingEpisode
 from .report import Planner as Planner
 from .report import PlanningEpisode as PlanningEpisode
 from .scripted import ScriptedEpisode as ScriptedEpisode

@@ -173,13 +173,22 @@ class EpisodeState(Generic[Point]):
         incumbent rule chooses FP* from (index ``n_candidates`` is the hallway)."""
         return np.append(self.the_forest().c_temp, self._hallway_cost())
 
-    def best_plan(self, known: BoolArray, start: int, *, hallway: bool = True) -> int:
+    def best_plan(
+        self,
+        known: BoolArray,
+        start: int,
+        *,
+        hallway: bool = True,
+        costs: FloatArray | None = None,
+    ) -> int:
         """FP* by the incumbent rule (:func:`~pacexec._planning.incumbent.keep_incumbent`)
         among the ``known`` candidates (a mask over the forest's), and the hallway now where
-        allowed and ``hallway``, from the incumbent ``start``."""
+        allowed and ``hallway``, from the incumbent ``start``; ``costs``: :meth:`plan_costs`
+        if already at hand."""
         if not hallway:
             return keep_incumbent(self.the_forest().c_temp, known, start)
-        return keep_incumbent(self.plan_costs(), np.append(known, self.world.detour_now), start)
+        costs = self.plan_costs() if costs is None else costs
+        return keep_incumbent(costs, np.append(known, self.world.detour_now), start)
 
     def is_hallway(self, plan: int) -> bool:
         """Whether index ``plan`` of :meth:`plan_costs` is the hallway (after cycle 0)."""
@@ -194,7 +203,7 @@ class EpisodeState(Generic[Point]):
         forest = self.the_forest()
         alive = self.drop_passed()
         costs = self.plan_costs()
-        self.fp_star = self.best_plan(alive, self.fp_star if start is None else start)
+        self.fp_star = self.best_plan(alive, self.fp_star if start is None else start, costs=costs)
         self.c_fp_star = float(costs[self.fp_star])
         c_new = forest.c_temp - self.dc
         self.fss &= alive & (c_new < self.c_fp_star)

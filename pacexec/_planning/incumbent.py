@@ -1,6 +1,8 @@
 """The incumbent rule, written once: which candidate is FP* (docs/model.md, section 3).
 
-Whole cycles, sliced cycles, refinement slices and the coarse pass all choose FP* by it.
+Every schedule of an episode (whole cycles, sliced cycles, refinement slices) chooses FP* by
+it through :meth:`~pacexec._planning.episode.EpisodeState.best_plan`; the coarse pass by it
+over its coarse costs.
 """
 
 from __future__ import annotations

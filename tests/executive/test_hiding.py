@@ -22,7 +22,8 @@ from pacexec._executive import (
     hiding_commitment,
 )
 from pacexec._model.world import World
-from pacexec._planning.report import CycleReport
+from pacexec._planning.hiding.slicing import SlicedEpisode
+from pacexec._planning.report import CycleReport, Forecast
 
 ROOT = Path(__file__).resolve().parent.parent.parent
 # The paper's corridor with its forced look (scenarios/p040.yaml: detour_now false): the
@@ -208,3 +209,71 @@ class TestCriteria:
         eager = self.report(pending=0, p_star=1.0, min_c_new=60.0, c_exp_next=4.0)
         assert goodwin_commitment(self.view(eager)).case == "goodwin-plan"
         assert STRATEGIES["goodwin"].consistency(self.view(eager)) is None
+
+
+Told = list[tuple[int, float, Forecast[float]]]
+
+
+def same_forecasts(told: Told, expected: Told) -> bool:
+    """``told`` is ``expected`` (the trace's positions and targets are rounded)."""
+
+    def close(a: float | None, b: float | None) -> bool:
+        return a == b or (a is not None and b is not None and math.isclose(a, b, abs_tol=1e-6))
+
+    return len(told) == len(expected) and all(
+        n == m and close(x, y) and close(f.heading, g.heading) and f.speed == g.speed
+        for (n, x, f), (m, y, g) in zip(told, expected, strict=True)
+    )
+
+
+def heading_for(target: float | None) -> Forecast[float]:
+    """The forecast of a robot commanded towards ``target`` (None: to stand)."""
+    return Forecast.standing() if target is None else Forecast(target, DEFAULT.world.v_max)
+
+
+class TestTheForecast:
+    """The executive tells the planner how the robot will move (``robot_heading``)."""
+
+    def told(
+        self, strategy: str | Strategy, p: float, seed: int, monkeypatch: pytest.MonkeyPatch
+    ) -> tuple[Told, list[dict[str, Any]]]:
+        """(episode, position, forecast) of every forecast, and the mission's events."""
+        told: Told = []
+        heading = SlicedEpisode.robot_heading
+
+        def recorded(episode: SlicedEpisode[float], forecast: Forecast[float]) -> None:
+            told.append((episode.number, episode.state.position, forecast))
+            heading(episode, forecast)
+
+        monkeypatch.setattr(SlicedEpisode, "robot_heading", recorded)
+        events, _ = traced(DEFAULT.with_p_passable(p), strategy, seed)
+        return told, events
+
+    @pytest.mark.parametrize(("p", "seed"), [(0.1, 0), (0.4, 1), (0.4, 3), (0.9, 2)])
+    def test_after_each_report_it_acts_on_the_forecast_is_its_motion_target_at_v_max(
+        self, p: float, seed: int, monkeypatch: pytest.MonkeyPatch
+    ) -> None:
+        told, events = self.told("hiding", p, seed, monkeypatch)
+        steered = [
+            (e["episode"], e["x"], heading_for(e["target"]))
+            for e in events
+            if e["event"] == "cycle" and not e["commit"]
+        ]
+        assert steered  # the robot was steered while planning
+        assert same_forecasts(told, steered)
+
+    def test_a_provisional_commitment_forecasts_the_drive_to_the_point_it_observes_at(
+        self, monkeypatch: pytest.MonkeyPatch
+    ) -> None:
+        provisional = dataclasses.replace(
+            STRATEGIES["hiding"], name="hiding-provisional", provisional=True
+        )
+        told, events = self.told(provisional, 0.1, 0, monkeypatch)
+        expected: Told = []
+        for e in events:
+            if e["event"] == "cycle" and (not e["commit"] or e["case"] == "provisional"):
+                expected.append((e["episode"], e["x"], heading_for(e["target"])))
+            elif e["event"] == "commit" and e["case"] not in ("commit-at-once", "exhausted"):
+                expected.append((e["episode"], e["x"], heading_for(e["observe_at"])))
+        assert any(e["event"] == "cycle" and e["case"] == "provisional" for e in events)
+        assert same_forecasts(told, expected)

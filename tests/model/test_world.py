@@ -134,3 +134,24 @@ class TestCosts:
         bounds = improvement_upper_bound(w, np.linspace(w.x0, w.x_star, 21), 0.4)
         assert bool(np.all(bounds >= 0.0))
         assert float(bounds[-1]) == pytest.approx(w.t_obs)
+
+
+class TestTheCorridorsCandidates:
+    """Which grid points a robot would pass on its way (the sliced refinement's order)."""
+
+    def unpassed_after(self, heading: float | None, drive: float) -> list[float]:
+        space = World().candidate_space(21)  # the grid 0, 0.5, ..., 10 m
+        every = np.arange(space.tables.n, dtype=np.intp)
+        kept = space.unpassed_after(3.0, every, heading, drive)
+        return [float(x) for x in space.tables.points[kept]][:4]
+
+    def test_a_robot_heading_on_passes_what_it_drives_over(self) -> None:
+        assert self.unpassed_after(10.0, 1.2) == [4.5, 5.0, 5.5, 6.0]
+        assert self.unpassed_after(10.0, 1.5) == [4.5, 5.0, 5.5, 6.0]  # 4.5 m is reached
+
+    def test_a_robot_stops_at_its_heading(self) -> None:
+        assert self.unpassed_after(3.5, 1.2) == [3.5, 4.0, 4.5, 5.0]
+
+    def test_a_robot_standing_or_heading_back_passes_nothing_more(self) -> None:
+        assert self.unpassed_after(None, 1.2) == [3.0, 3.5, 4.0, 4.5]
+        assert self.unpassed_after(1.0, 1.2) == [3.0, 3.5, 4.0, 4.5]

@@ -12,7 +12,7 @@ from pacexec._clock import run
 from pacexec._model import Belief, World
 from pacexec._planning.hiding.slicing import Refine, SlicedPlanner
 from pacexec._planning.planner import CandidateState
-from pacexec._planning.report import CycleReport
+from pacexec._planning.report import CycleReport, Forecast
 
 from .sliced_support import CASES, DEFAULT, EPS, SETTINGS, belief_at
 
@@ -91,9 +91,12 @@ class TestSlicedRefinement:
                 assert final <= set(r.fss)
                 assert r.c_exp_next > 0
 
-    def order_after_cycle_0(self, p: float, robot: float) -> tuple[CycleReport, list[float]]:
+    def order_after_cycle_0(
+        self, p: float, robot: float, forecast: Forecast[float] | None = None
+    ) -> tuple[CycleReport, list[float]]:
         """The shipped world at ``p`` from x0: the complete cycle-0 report and the order in
-        which cycle 1 refines, the robot at ``robot`` when cycle 1 starts."""
+        which cycle 1 refines, the robot at ``robot`` when cycle 1 starts (moving on as
+        ``forecast`` says, if given)."""
         world = DEFAULT.with_p_passable(p).world
 
         async def main() -> tuple[CycleReport, list[tuple[float, ...]]]:
@@ -103,6 +106,8 @@ class TestSlicedRefinement:
                 report = await ep.__anext__()
             opening = report
             ep.robot_moved(robot)
+            if forecast is not None:
+                ep.robot_heading(forecast)
             report = await ep.__anext__()
             while report.pending:
                 report = await ep.__anext__()
@@ -126,6 +131,27 @@ class TestSlicedRefinement:
         assert order[0] == 6.0
         tau, v = SETTINGS.tau, DEFAULT.world.v_max
         assert v * tau * SETTINGS.n_bins * 10 > (5.5 - 3.725)  # 5.5 m: 80 evaluations, 4 s
+        assert sorted(order) == list(opening.fss)
+
+    @pytest.mark.parametrize(
+        ("forecast", "first"),
+        [
+            (None, 6.0),  # not told: the robot drives on at v_max, as far as it can
+            (Forecast(10.0, 0.5), 6.0),  # told the same: on to x* at v_max
+            (Forecast(4.0, 0.5), 5.0),  # it stops at 4.0 m, before the FSS: p* first
+            (Forecast.standing(), 5.0),
+            (Forecast(3.0, 0.5), 5.0),  # it heads back: it passes nothing
+            (Forecast(10.0, 0.05), 5.0),  # too slow to pass 4.0-5.5 m in their slices
+        ],
+    )
+    def test_the_executives_forecast_says_which_candidates_the_robot_would_pass(
+        self, forecast: Forecast[float] | None, first: float
+    ) -> None:
+        # p 0.1, the robot at 3.725 m (the test above): whether p* (5.0 m) goes first
+        # depends only on whether the robot will pass the candidates before it
+        opening, order = self.order_after_cycle_0(0.1, 3.725, forecast)
+        assert opening.p_star == 5.0
+        assert order[0] == first
         assert sorted(order) == list(opening.fss)
 
     def test_refine_must_be_sliced_or_whole(self) -> None:
