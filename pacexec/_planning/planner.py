@@ -18,6 +18,13 @@ the running loop's clock through :func:`pacexec._clock.compute`, and returns an 
 The report with ``exhausted=True`` (no open node left in any FSS candidate, in particular an
 empty FSS) is the last one: the next ``__anext__`` raises :class:`StopAsyncIteration`.
 
+An episode is one :class:`~pacexec._planning.episode.EpisodeState` and the schedules that
+drive it (:mod:`pacexec._planning.episode`): here whole cycles
+(:class:`~pacexec._planning.episode.WholeCycles`); :class:`~pacexec.SlicedPlanner`'s episodes
+run the same state by other schedules. The executive tells an episode where the robot is
+(:meth:`AnytimeEpisode.robot_moved`) and how it will move on
+(:meth:`AnytimeEpisode.robot_heading`, a :class:`~pacexec._planning.report.Forecast`).
+
 Choices made where docs/model.md leaves room:
 
 - Costs count from the episode's origin, the robot position given to

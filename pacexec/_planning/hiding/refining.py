@@ -17,7 +17,7 @@ with a report after each:
   fall below C_FP* when it is refined.
 - **The finished cycle is the whole one.** The trees of the candidates are independent, so
   refining them one at a time builds the same trees; the last slice recomputes dC over the
-  cycle's candidates and runs the planner's own end-of-cycle code from the cycle's first
+  cycle's candidates and runs the episode's one end-of-cycle code from the cycle's first
   incumbent: same FSS, FP*, C_temp, dC, C_new, evaluations (``tests/planning/
   test_refining.py``).
 - **The order decides only when things are known.** The candidate with the least C_new (the

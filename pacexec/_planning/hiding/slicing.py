@@ -20,7 +20,7 @@ The rules of a slice (exact by construction):
   it is the initial FP*.
 - FP* is recomputed among the evaluated candidates as the whole cycle does it: the smallest x
   with the least C_temp, if strictly cheaper than x*'s plan, else x*. When the last candidate
-  has been evaluated, the report is made by the planner's own end-of-cycle code from the same
+  has been evaluated, the report is made by the episode's one end-of-cycle code from the same
   state, so the finished sliced cycle gives exactly the whole cycle's FSS, FP*, C_temp, dC,
   C_new and report (``tests/planning/test_slicing.py``), and charges exactly the same number of
   evaluations (K x candidates, x* included).
