@@ -69,8 +69,8 @@ def main() -> None:
         counts["slices reported whose choice differs"] += differs["now"]
         return report
 
-    refining.RefinementCycle.next = next_candidate  # type: ignore[method-assign]
-    refining.SlicedRefinement.step = reported_step  # type: ignore[method-assign]
+    refining.RefinementCycle.next = next_candidate  # type: ignore[method-assign, assignment]
+    refining.SlicedRefinement.step = reported_step  # type: ignore[method-assign, assignment]
     began = time.perf_counter()
     missions = 0
     for path in sorted((ROOT / "scenarios").glob("*.yaml")):
