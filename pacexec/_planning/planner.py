@@ -187,10 +187,12 @@ class AnytimeEpisode(Generic[Point]):
 
     @property
     def belief(self) -> Belief:
+        """The belief about the gate the episode plans from."""
         return self.state.belief
 
     @property
     def number(self) -> int:
+        """The episode's number within the mission, from 1."""
         return self.state.number
 
     # -- the protocol ----------------------------------------------------------------------
