@@ -23,7 +23,8 @@ Planning (``pacexec._planning``)
     the protocols :class:`Planner`, :class:`PlanningEpisode` and their :class:`CycleReport`
 Robot (``pacexec._robot``)
     the protocol :class:`Robot`, :class:`SimulatedRobot`, :class:`MapRobot` (on a 2-D map),
-    :class:`FaultyRobot`,
+    :class:`IRSimRobot` (IR-SIM's differential drive on a map, the ``sim`` extra) and its
+    :class:`DriveLimits`, :class:`FaultyRobot`,
     :class:`FaultPlan`, :class:`FaultRule`
 Executive (``pacexec._executive``)
     :class:`Executive`, :class:`Strategy`, :data:`STRATEGIES`, :func:`get_strategy`; the
@@ -151,9 +152,11 @@ from ._planning.optimal2d import clairvoyant_bound as clairvoyant_bound
 from ._planning.optimal2d import optimal_plan2d as optimal_plan2d
 
 # Robot
+from ._robot import DriveLimits as DriveLimits
 from ._robot import FaultPlan as FaultPlan
 from ._robot import FaultRule as FaultRule
 from ._robot import FaultyRobot as FaultyRobot
+from ._robot import IRSimRobot as IRSimRobot
 from ._robot import MapRobot as MapRobot
 from ._robot import Robot as Robot
 from ._robot import SimulatedRobot as SimulatedRobot
@@ -174,6 +177,7 @@ __all__ = [
     "DataSet",
     "DataSetError",
     "DeadlockError",
+    "DriveLimits",
     "EventSink",
     "Executive",
     "ExecutiveSettings",
@@ -182,6 +186,7 @@ __all__ = [
     "FaultyRobot",
     "FileSink",
     "Hold",
+    "IRSimRobot",
     "InjectedFault",
     "KnnPredictor",
     "LivelockError",

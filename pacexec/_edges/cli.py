@@ -87,6 +87,12 @@ def _run_parser() -> _Parser:
         metavar="W",
         help="true gate width [m] (default: the scenario's, or sampled from the prior)",
     )
+    parser.add_argument(
+        "--robot",
+        choices=["ideal", "irsim"],
+        default="ideal",
+        help="on a map: the ideal robot, or IR-SIM's differential drive (needs pacexec[sim])",
+    )
     parser.add_argument("--json", action="store_true", help="print the summary as JSON")
     parser.add_argument("--trace", metavar="FILE", help="write the trace (JSON lines) to FILE")
     parser.add_argument(
@@ -129,6 +135,13 @@ def _run(argv: Sequence[str], out: TextIO) -> int:
             require_pyplot()
         except ImportError as exc:
             raise UsageError(f"--plot: {exc}") from None
+    if args.robot == "irsim":
+        from .._robot.irsim_body import irsim_available  # noqa: PLC0415
+
+        if scenario.world2d is None:
+            raise UsageError("--robot irsim: IR-SIM's robot drives a map (world2d:) only")
+        if not irsim_available():
+            raise UsageError("--robot irsim: IR-SIM is not installed; pip install 'pacexec[sim]'")
     _check_outputs(args, scenario)
     sink = _open_trace(args.trace)
     failed = False  # an output that could not be written: exit status 1
@@ -147,7 +160,7 @@ def _run(argv: Sequence[str], out: TextIO) -> int:
             if log is not None:
                 sinks.append(LoggingSink(log, strategy=name))
             events = Tee(*sinks) if len(sinks) > 1 else sinks[0] if sinks else None
-            mission = Mission(scenario, strategy=name, trace=events)
+            mission = Mission(scenario, strategy=name, trace=events, robot=args.robot)
             try:
                 results.append(run(mission.run(), clock=clock))
             except KeyboardInterrupt:
@@ -260,7 +273,7 @@ def _report(
             # What the text summary says beyond the result, under keys of their own.
             if results[0].strategy in (faults or {}):
                 summaries[0]["faults"] = (faults or {})[results[0].strategy]
-            versus = versus_numbers(results[0], scenario)
+            versus = versus_numbers(results[0], scenario, args.robot)
             if versus is not None:
                 summaries[0]["versus_sequential"] = versus
         document: Any = summaries if args.strategy == "all" else summaries[0]
@@ -268,7 +281,7 @@ def _report(
         return
     if len(results) == 1 and args.strategy != "all":
         print(human(results[0], args.scenario, scenario, faults or {}), file=out)
-        line = versus_sequential(results[0], scenario)
+        line = versus_sequential(results[0], scenario, args.robot)
         if line:
             print(line, file=out)
     else:

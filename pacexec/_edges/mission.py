@@ -13,18 +13,23 @@ from .._clock import run
 from .._executive import EventSink, Executive, MissionResult, Strategy, get_strategy
 from .._model.candidates import PlanningWorld
 from .._planning import Planner, Timing
-from .._robot import FaultyRobot, MapRobot, Robot, SimulatedRobot
+from .._robot import FaultyRobot, IRSimRobot, MapRobot, Robot, SimulatedRobot
 from .scenario import Scenario
 
 __all__ = [
     "Mission",
     "PlannerFactory",
+    "RobotKind",
     "anytime_planner",
     "run_mission",
     "run_mission_sync",
     "sliced_planner_factory",
 ]
 
+
+RobotKind = Literal["ideal", "irsim"]
+"""Which simulated robot drives a map: the ideal :class:`MapRobot` or IR-SIM's
+(:class:`~pacexec._robot.irsim_robot.IRSimRobot`, the ``sim`` extra)."""
 
 PlannerFactory = Callable[[Any, Timing, Scenario], Planner[Any]]
 """Makes the planner of a mission from its world, planner timing and scenario."""
@@ -80,7 +85,8 @@ class Mission:
     ``slicing`` plans with :func:`sliced_planner_factory`, the others with
     :func:`anytime_planner`. The scenario's ``faults:``
     wrap the robot in a :class:`~pacexec.FaultyRobot` (seeded by the plan's seed, else the
-    mission's); :attr:`robot` stays the simulated robot itself.
+    mission's); :attr:`robot` stays the simulated robot itself. ``robot="irsim"`` drives a
+    map with IR-SIM's differential-drive robot instead of the ideal one (docs/robot.md).
     """
 
     def __init__(
@@ -92,6 +98,7 @@ class Mission:
         true_width: float | None = None,
         trace: EventSink | None = None,
         planner: PlannerFactory | None = None,
+        robot: RobotKind = "ideal",
     ) -> None:
         self.scenario = scenario.with_overrides(seed=seed, true_width=true_width)
         self.strategy = get_strategy(self.scenario.strategy if strategy is None else strategy)
@@ -99,16 +106,20 @@ class Mission:
         world: PlanningWorld[Any] = self.scenario.world if on_map is None else on_map
         width, self.width_sampled, noise = self.scenario.random_streams()
         self.true_width = width
-        self.robot: SimulatedRobot | MapRobot = (
-            SimulatedRobot(self.scenario.world, true_width=width, rng=noise)
-            if on_map is None
-            else MapRobot(on_map, true_width=width, rng=noise)
-        )
+        self.robot: SimulatedRobot | MapRobot | IRSimRobot
+        if on_map is None:
+            if robot != "ideal":
+                raise ValueError(f"robot {robot!r} drives a map (world2d:) only")
+            self.robot = SimulatedRobot(self.scenario.world, true_width=width, rng=noise)
+        elif robot == "irsim":
+            self.robot = IRSimRobot(on_map, true_width=width, rng=noise)
+        else:
+            self.robot = MapRobot(on_map, true_width=width, rng=noise)
         self.world = world
         faults = self.scenario.faults
-        robot: Robot[Any] = self.robot
+        driven: Robot[Any] = self.robot
         if faults.rules:
-            robot = FaultyRobot(self.robot, faults, seed=self.scenario.seed)
+            driven = FaultyRobot(self.robot, faults, seed=self.scenario.seed)
         timing = self.strategy.planner_timing or self.scenario.planner.timing
         factory = planner or anytime_planner
         if planner is None and self.strategy.slicing:  # docs/model.md, section 7
@@ -117,7 +128,7 @@ class Mission:
         settings = self.scenario.executive
         self.executive = Executive(
             world,
-            robot,
+            driven,
             self.planner,
             self.strategy,
             trace=trace,
@@ -146,10 +157,17 @@ async def run_mission(
     true_width: float | None = None,
     trace: EventSink | None = None,
     planner: PlannerFactory | None = None,
+    robot: RobotKind = "ideal",
 ) -> MissionResult[Any]:
     """Run one simulated mission of ``scenario`` on the running loop."""
     mission = Mission(
-        scenario, strategy=strategy, seed=seed, true_width=true_width, trace=trace, planner=planner
+        scenario,
+        strategy=strategy,
+        seed=seed,
+        true_width=true_width,
+        trace=trace,
+        planner=planner,
+        robot=robot,
     )
     return await mission.run()
 
@@ -163,9 +181,16 @@ def run_mission_sync(
     true_width: float | None = None,
     trace: EventSink | None = None,
     planner: PlannerFactory | None = None,
+    robot: RobotKind = "ideal",
 ) -> MissionResult[Any]:
     """Run one simulated mission of ``scenario`` on its own loop (``clock``: the scenario's)."""
     mission = run_mission(
-        scenario, strategy=strategy, seed=seed, true_width=true_width, trace=trace, planner=planner
+        scenario,
+        strategy=strategy,
+        seed=seed,
+        true_width=true_width,
+        trace=trace,
+        planner=planner,
+        robot=robot,
     )
     return run(mission, clock=scenario.clock if clock is None else clock)

@@ -94,8 +94,9 @@ def tidy(value: Any) -> Any:
     return value
 
 
-def versus_numbers(result: Any, scenario: Any) -> dict[str, float] | None:
-    """The sequential mission's time on the same world and the time saved (JSON), or None."""
+def versus_numbers(result: Any, scenario: Any, robot: str = "ideal") -> dict[str, float] | None:
+    """The sequential mission's time on the same world (and ``robot``) and the time saved
+    (JSON), or None."""
     if result.strategy == "sequential" or result.outcome != "normal":
         return None
     from .mission import run_mission_sync  # noqa: PLC0415
@@ -104,16 +105,22 @@ def versus_numbers(result: Any, scenario: Any) -> dict[str, float] | None:
     # than given: the Gaussian prior can draw a width <= 0, a closed gate, which a given width
     # may not be.
     given = scenario.true_width
-    baseline = run_mission_sync(scenario, strategy="sequential", clock="virtual", true_width=given)
+    baseline = run_mission_sync(
+        scenario,
+        strategy="sequential",
+        clock="virtual",
+        true_width=given,
+        robot="irsim" if robot == "irsim" else "ideal",
+    )
     if baseline.true_width != result.true_width:  # pragma: no cover - Mission's sampling changed
         raise AssertionError(f"sequential met width {baseline.true_width}, not {result.true_width}")
     saved = baseline.mission_time - result.mission_time
     return {"mission_time": baseline.mission_time, "saved": saved}
 
 
-def versus_sequential(result: Any, scenario: Any) -> str:
+def versus_sequential(result: Any, scenario: Any, robot: str = "ideal") -> str:
     """One line: what the sequential method takes on the same world, and the time saved."""
-    versus = versus_numbers(result, scenario)
+    versus = versus_numbers(result, scenario, robot)
     if versus is None:
         return ""
     return (

@@ -1,0 +1,253 @@
+"""A 2-D robot simulated by IR-SIM: differential drive, acceleration limits, collisions.
+
+:class:`IRSimRobot` speaks the same :class:`~pacexec.Robot` protocol as the ideal
+:class:`~pacexec.MapRobot` and follows the same shortest-path polylines of its
+:class:`~pacexec._model.map2d.world.MapWorld`, but drives them as a real base does: it turns in
+place, speeds up and brakes within its limits and steers along the line with the
+:class:`~.follower.PathFollower`, while IR-SIM integrates its motion and checks it against the
+walls and obstacles. It needs the ``sim`` extra (``pip install 'pacexec[sim]'``).
+
+Time is the running loop's: while a move is under way a task steps the simulation every
+``limits.dt`` seconds (20 Hz by default), ``await asyncio.sleep(dt)`` between steps, so on the
+virtual clock a mission on IR-SIM is as deterministic as one on the ideal robot.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import math
+
+import numpy as np
+
+from .._errors import MotionError, ObservationError
+from .._model.map2d.world import XY, MapWorld, ThroughGate
+from .follower import DriveLimits, PathFollower, predict_duration
+from .irsim_body import IRSimBody
+
+__all__ = ["IRSimRobot"]
+
+#: How much narrower than the map's ``robot_width`` the simulated body is on each side [m].
+CLEARANCE = 0.05
+
+
+class IRSimRobot:
+    """The robot of IR-SIM on a map (see the module's docstring).
+
+    Its body is a disc of diameter ``world.robot_width - 2 clearance``: the map's free space
+    keeps the path's centre ``robot_width / 2`` from every obstacle, so the follower may stray
+    ``clearance`` from the line before it touches one. It starts at the map's start (or
+    ``position``), facing ``heading`` [rad].
+
+    - :meth:`position` answers the point of the path the robot stands for: its projection on
+      the polyline it follows (within millimetres of its pose, :attr:`max_cross_track`), so the
+      executive computes on the map's free space; at the end of a move, the very target it was
+      given (a :class:`~.ThroughGate` included), as :class:`~pacexec.MapRobot` does.
+    - :meth:`move_to` starts a new polyline from there and returns the follower's estimate of
+      the arrival (:func:`~.follower.predict_duration`); the robot keeps its speed and heading
+      into the new move. A gate the robot is too wide for ends the move at the gate's entry.
+    - :meth:`stop` brakes at the drive's limits and answers once the robot stands (within
+      ``v / a_max`` seconds).
+    - A collision stops the robot (IR-SIM's ``stop`` mode) and fails every later call with
+      :class:`~pacexec.MotionError`, which ends the mission in a fault.
+
+    Looks are :class:`~pacexec.MapRobot`'s: ``z = w + e``, ``e ~ N(0, s_j(q)^2)`` from ``rng``.
+    :attr:`breakdown` splits the robot's extra seconds over the ideal robot's
+    ``path length / speed`` into turning in place, speeding up and braking, and the rest of the
+    path following.
+    """
+
+    def __init__(
+        self,
+        world: MapWorld,
+        *,
+        true_width: float,
+        rng: np.random.Generator,
+        limits: DriveLimits | None = None,
+        clearance: float = CLEARANCE,
+        position: XY | None = None,
+        heading: float = 0.0,
+    ) -> None:
+        self._world = world
+        self._true_width = float(true_width)
+        self._rng = rng
+        self.limits = DriveLimits() if limits is None else limits
+        start = world.start_point() if position is None else position
+        radius = world.robot_width / 2.0 - clearance
+        if not radius > 0.0:
+            raise ValueError(f"clearance {clearance!r} leaves no body of width {world.robot_width}")
+        self.body = IRSimBody(
+            world.map2d.spec,
+            radius=radius,
+            pose=(start[0], start[1], heading),
+            limits=self.limits,
+        )
+        self._here: XY = start
+        self._end: XY = start
+        self._follower: PathFollower | None = None
+        self._cruise = 0.0
+        self._arrival: asyncio.Future[XY] | None = None
+        self._driver: asyncio.Task[None] | None = None
+        self._observing = False
+        self._fault: MotionError | None = None
+        self.max_cross_track = 0.0
+        """The largest distance [m] seen between the robot's pose and its path."""
+        self.distance = 0.0
+        """Metres of path driven (progress along the polylines)."""
+        self.moving_time = 0.0
+        """Seconds the simulation stepped."""
+        self.breakdown = {"turning": 0.0, "acceleration": 0.0, "following": 0.0}
+        """Seconds beyond the ideal robot's ``metres / speed``, by cause."""
+
+    @property
+    def world(self) -> MapWorld:
+        """The map the robot drives on."""
+        return self._world
+
+    # -- the Robot protocol --------------------------------------------------------------------
+
+    async def position(self) -> XY:
+        self._check()
+        return self._here
+
+    async def move_to(self, target: XY, speed: float) -> float:
+        if not 0.0 < speed < math.inf:
+            raise ValueError(f"speed must be positive and finite; got {speed!r}")
+        value = self._world.as_point(target)
+        if value is None:
+            raise ValueError(f"expected a point (x, y) of finite floats; got {target!r}")
+        if self._observing:
+            raise RuntimeError("move_to() while observing")
+        self._check()
+        world = self._world
+        blocked = isinstance(value, ThroughGate) and self._true_width <= world.robot_width
+        end = world.exact_point() if blocked else value
+        self._end = end
+        self._cruise = self.limits.cruise(float(speed), world.v_max)
+        polyline = world.path(self._here, end)
+        follower = PathFollower(polyline, self._cruise, self.limits)
+        self._follower = follower
+        now = asyncio.get_running_loop().time()
+        _, _, theta = self.body.pose
+        v, _ = self.body.velocity
+        eta = now + predict_duration(polyline, theta, v, self._cruise, self.limits)
+        if follower.length == 0.0 and self.body.velocity == (0.0, 0.0):
+            self._finish()
+            return now
+        self._start_driving()
+        return eta
+
+    async def stop(self) -> XY:
+        self._check()
+        if self._follower is None:
+            return self._here
+        self._follower.brake()
+        self._end = self._here
+        self._start_driving()
+        return await self.arrived()
+
+    async def arrived(self) -> XY:
+        self._check()
+        if self._arrival is None or self._arrival.done():
+            return self._here
+        # shield: a caller's deadline must not cancel the future other waiters share.
+        return await asyncio.shield(self._arrival)
+
+    async def observe(self, duration: float) -> float:
+        if not 0.0 <= duration < math.inf:
+            raise ValueError(f"duration must be finite and >= 0; got {duration!r}")
+        self._check()
+        if self._follower is not None:
+            raise ObservationError(
+                f"observe() while moving: at {self._here} heading for {self._end}"
+            )
+        here = self._here
+        self._observing = True
+        try:
+            await asyncio.sleep(duration)
+        finally:
+            self._observing = False
+        s = self._world.noise(here)
+        e = float(self._rng.standard_normal())  # always drawn: the stream stays the same
+        if not math.isfinite(s):
+            raise ObservationError(f"the gate is not in sight from {here}")
+        return self._true_width + s * e
+
+    # -- driving -------------------------------------------------------------------------------
+
+    def _check(self) -> None:
+        if self._fault is not None:
+            raise self._fault
+
+    def _start_driving(self) -> None:
+        loop = asyncio.get_running_loop()
+        if self._arrival is None or self._arrival.done():
+            self._arrival = loop.create_future()
+            self._arrival.add_done_callback(_retrieve)
+        if self._driver is None or self._driver.done():
+            self._driver = loop.create_task(self._drive(), name="irsim-robot")
+
+    async def _drive(self) -> None:
+        """Step the simulation every ``dt`` until the move in progress has ended."""
+        dt = self.limits.dt
+        while self._follower is not None:
+            follower = self._follower
+            x, y, theta = self.body.pose
+            v, omega = self.body.velocity
+            command = follower.command(x, y, theta, v, omega)
+            if command.phase == "rest":
+                self._finish()
+                return
+            before = follower.progress
+            await asyncio.sleep(dt)
+            self.body.step(command.v, command.omega)
+            hit = self.body.collision()
+            if hit is not None:
+                self._fail(hit)
+                return
+            if self._follower is not follower:  # redirected while the step ran: it counts there
+                continue
+            x, y, _ = self.body.pose
+            follower.locate(x, y)
+            self._account(command.phase, follower.progress - before, dt)
+            self._here = follower.here()
+            self.max_cross_track = max(
+                self.max_cross_track, math.hypot(x - self._here[0], y - self._here[1])
+            )
+
+    def _account(self, phase: str, progress: float, dt: float) -> None:
+        self.moving_time += dt
+        self.distance += progress
+        extra = dt - progress / self._cruise
+        if phase in ("turn", "brake"):
+            cause = "turning" if phase == "turn" else "acceleration"
+        else:
+            v, _ = self.body.velocity
+            cause = "acceleration" if v < self._cruise - 1e-9 else "following"
+        self.breakdown[cause] += extra
+
+    def _finish(self) -> None:
+        follower = self._follower
+        self._follower = None
+        if follower is not None and not follower.braked:
+            self._here = self._end  # the very target, as the ideal robot's
+            rest = follower.shortfall  # within the tolerance: booked as driven
+            self.distance += rest
+            self.breakdown["following"] -= rest / self._cruise
+        if self._arrival is not None and not self._arrival.done():
+            self._arrival.set_result(self._here)
+
+    def _fail(self, hit: str) -> None:
+        x, y, theta = self.body.pose
+        self._fault = MotionError(
+            f"the IR-SIM robot collided with {hit} at ({x:.3f}, {y:.3f}), heading "
+            f"{math.degrees(theta):.0f} degrees, on its way to {self._end}"
+        )
+        self._follower = None
+        if self._arrival is not None and not self._arrival.done():
+            self._arrival.set_exception(self._fault)
+
+
+def _retrieve(future: asyncio.Future[XY]) -> None:
+    """Mark a failed arrival's exception as seen (the calls raise it themselves)."""
+    if not future.cancelled():
+        future.exception()

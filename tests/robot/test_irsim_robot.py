@@ -1,0 +1,202 @@
+"""IR-SIM's robot behind the Robot protocol (the ``sim`` extra, in ``test`` too): the office
+mission on it and on the ideal robot, the difference in mission time and where it comes from."""
+
+from __future__ import annotations
+
+import asyncio
+import json
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+from pacexec import IRSimRobot, MotionError, ObservationError, Robot, load_scenario, run
+from pacexec._edges.cli import main
+from pacexec._edges.mission import Mission, RobotKind
+from pacexec._robot.follower import DriveLimits, predict_duration
+from pacexec._robot.irsim_body import irsim_available
+from tests.maps import shipped_world
+from tests.support import at, on_virtual_clock
+
+pytestmark = pytest.mark.skipif(
+    not irsim_available(), reason="IR-SIM is not installed: pip install 'pacexec[sim]'"
+)
+
+XY = tuple[float, float]
+MAPS = Path(__file__).resolve().parents[2] / "scenarios" / "maps"
+OFFICE = shipped_world("office")
+LIMITS = DriveLimits()
+V = 0.5
+
+
+def irsim_robot(**kwargs: Any) -> IRSimRobot:
+    return IRSimRobot(OFFICE, true_width=0.9, rng=np.random.default_rng(3), **kwargs)
+
+
+class TestMoves:
+    def test_it_satisfies_the_protocol_and_arrives_exactly_at_its_target(self) -> None:
+        target = (6.0, 4.5)  # straight ahead of the start, facing east
+
+        async def body() -> tuple[float, XY, float, Any]:
+            r = irsim_robot()
+            assert isinstance(r, Robot)
+            eta = await r.move_to(target, V)
+            end = await r.arrived()
+            return eta, end, asyncio.get_running_loop().time(), r
+
+        eta, end, now, r = on_virtual_clock(body)
+
+        length = 4.5
+        assert end == target
+        # Speeding up and braking cost a / 2 v^2 of each: v / (2 a) + v / (2 a brake) seconds.
+        extra = V / (2 * LIMITS.a_max) + V / (2 * LIMITS.a_max * LIMITS.brake)
+        assert now == pytest.approx(length / V + extra, abs=2 * LIMITS.dt)
+        assert eta == pytest.approx(now, abs=2 * LIMITS.dt)
+        assert r.breakdown["turning"] == 0.0
+        assert sum(r.breakdown.values()) == pytest.approx(now - length / V, abs=1e-9)
+
+    def test_a_target_behind_it_is_reached_by_turning_in_place_first(self) -> None:
+        async def body() -> tuple[float, float, Any]:
+            r = irsim_robot(heading=math.pi)  # facing west, the target east
+            eta = await r.move_to((4.0, 4.5), V)
+            await r.arrived()
+            return eta, asyncio.get_running_loop().time(), r
+
+        eta, now, r = on_virtual_clock(body)
+
+        # It stands until it heads within turn_in_place of its way, turning at most omega_max.
+        turn = (math.pi - LIMITS.turn_in_place) / LIMITS.omega_max
+        assert r.breakdown["turning"] >= turn
+        assert now >= 2.5 / V + turn
+        assert abs(now - eta) < 1.0  # the estimate is good to well within the call deadline
+
+    def test_mid_move_it_answers_a_point_of_its_path_and_stop_brakes_there(self) -> None:
+        async def body() -> tuple[XY, XY, float, Any]:
+            r = irsim_robot()
+            await r.move_to((6.0, 4.5), V)
+            await at(4.0)
+            mid = await r.position()
+            stopped = await r.stop()
+            return mid, stopped, asyncio.get_running_loop().time(), r
+
+        mid, stopped, now, r = on_virtual_clock(body)
+
+        assert mid[1] == 4.5
+        assert 1.5 + 1.5 < mid[0] < 1.5 + 2.0  # behind the ideal robot's 2 m (it sped up)
+        assert stopped[0] > mid[0]
+        # The braking distance, and the step under way when the stop came.
+        assert stopped[0] - mid[0] <= V * V / (2 * LIMITS.a_max) + V * LIMITS.dt + 1e-9
+        assert now - 4.0 <= V / LIMITS.a_max + LIMITS.dt
+        assert r.body.velocity == (0.0, 0.0)
+
+    def test_it_does_not_look_while_moving(self) -> None:
+        async def body() -> None:
+            r = irsim_robot()
+            await r.move_to((6.0, 4.5), V)
+            await at(1.0)
+            await r.observe(2.0)
+
+        with pytest.raises(ObservationError, match="while moving"):
+            on_virtual_clock(body)
+
+    def test_a_body_wider_than_the_map_allows_collides_and_the_call_fails(self) -> None:
+        # The map's free space keeps the path 0.35 m from the desks: a 0.6 m radius hits one.
+        async def body() -> None:
+            r = irsim_robot(clearance=-0.25)
+            await r.move_to(OFFICE.destination("detour"), V)
+            await r.arrived()
+
+        with pytest.raises(MotionError, match="collided with obstacle"):
+            on_virtual_clock(body)
+
+
+def test_the_follower_predicts_a_straight_run_as_a_trapezoid() -> None:
+    line = np.array([[0.0, 0.0], [10.0, 0.0]])
+    up, down = V / LIMITS.a_max, V / (LIMITS.a_max * LIMITS.brake)
+    expected = up + down + (10.0 - V * up / 2 - V * down / 2) / V
+    assert predict_duration(line, 0.0, 0.0, V, LIMITS) == pytest.approx(expected)
+
+
+class Calls:
+    """The robot's arrival estimates and the instants its moves really ended."""
+
+    def __init__(self, robot: Any) -> None:
+        self.etas: list[float] = []
+        self.ends: list[tuple[float, float]] = []  # (instant, the last estimate)
+        move_to, arrived = robot.move_to, robot.arrived
+
+        async def timed_move_to(target: XY, speed: float) -> float:
+            eta: float = await move_to(target, speed)
+            self.etas.append(eta)
+            return eta
+
+        async def timed_arrived() -> XY:
+            end: XY = await arrived()
+            self.ends.append((asyncio.get_running_loop().time(), self.etas[-1]))
+            return end
+
+        robot.move_to, robot.arrived = timed_move_to, timed_arrived
+
+
+def office(p: float) -> Any:
+    return load_scenario(MAPS / "office.yaml").with_p_passable(p)
+
+
+def mission(
+    robot: RobotKind, strategy: str, seed: int, p: float = 0.8
+) -> tuple[Any, Any, list[Any]]:
+    events: list[Any] = []
+
+    class Sink:
+        def event(self, name: str, /, **fields: Any) -> None:
+            events.append((name, fields))
+
+    m = Mission(office(p), strategy=strategy, seed=seed, trace=Sink(), robot=robot)
+    calls = Calls(m.robot)
+    result = run(m.run())
+    return result, (m.robot, calls), events
+
+
+@pytest.mark.parametrize(("strategy", "seed"), [("sequential", 0), ("hiding", 1)])
+def test_the_office_mission_on_irsim_takes_longer_by_what_its_drive_explains(
+    strategy: str, seed: int
+) -> None:
+    ideal, _, _ = mission("ideal", strategy, seed)
+    real, (robot, calls), _ = mission("irsim", strategy, seed)
+
+    assert ideal.outcome == real.outcome == "normal"
+    assert real.route == ideal.route
+    assert [o.measurement for o in real.observations] == [o.measurement for o in ideal.observations]
+    assert [o.position for o in real.observations] == [o.position for o in ideal.observations]
+    # The same decisions; the difference is the drive's: turning, speeding up and braking.
+    extra = real.mission_time - ideal.mission_time
+    assert extra > 0.0
+    assert extra == pytest.approx(sum(robot.breakdown.values()), abs=1e-6)
+    assert robot.breakdown["following"] < 0.1 * extra
+    assert robot.max_cross_track < 0.05  # the clearance: no collision
+    # Every move ended well within the executive's deadline (estimate + call_timeout).
+    timeout = office(0.8).executive.call_timeout
+    assert calls.ends
+    assert all(end - eta < 0.5 * timeout for end, eta in calls.ends)
+
+
+def test_two_runs_on_irsim_give_the_same_trace() -> None:
+    first = mission("irsim", "hiding", 2)
+    second = mission("irsim", "hiding", 2)
+    assert first[2] == second[2]
+    assert first[0].mission_time == second[0].mission_time
+
+
+def test_the_cli_runs_a_map_on_irsims_robot(capsys: pytest.CaptureFixture[str]) -> None:
+    office_file = str(MAPS / "office.yaml")
+    assert main([office_file, "--strategy", "sequential", "--json"]) == 0
+    ideal = json.loads(capsys.readouterr().out)
+    assert main([office_file, "--strategy", "sequential", "--robot", "irsim", "--json"]) == 0
+    real = json.loads(capsys.readouterr().out)
+
+    assert real["outcome"] == ideal["outcome"] == "normal"
+    assert real["mission_time"] > ideal["mission_time"]
+    assert main([str(MAPS.parent / "p040.yaml"), "--robot", "irsim"]) == 2
+    assert "drives a map (world2d:) only" in capsys.readouterr().err
