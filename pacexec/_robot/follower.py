@@ -6,18 +6,20 @@ the simulator so that it is plain numpy and testable alone. Every ``dt`` it read
 
 - **where it is**: the robot's progress is the projection of its position on the current
   segment of the polyline; a segment is done when the projection reaches its end.
-- **heading**: the reference is the segment's direction corrected towards the line
-  (``theta_ref = theta_seg - atan(k_cross e)`` for a cross-track error ``e``, Stanley's law at
-  zero speed), and ``omega = k_heading (theta_ref - theta)``, bounded by ``omega_max`` and by
-  ``sqrt(2 alpha_brake |error|)`` so the turn stops on the heading.
+- **heading**: pure pursuit. The reference is the direction to the point ``lookahead`` metres
+  further along the path (never past the next place the robot must stand), and
+  ``omega = max(k_heading |error|, 2 v sin|error| / lookahead)`` towards it, bounded by
+  ``omega_max`` and by ``sqrt(2 alpha_brake |error|)`` so the turn stops on the heading.
 - **turning in place**: with a heading error above ``turn_in_place`` the robot stands and
   turns (``v = 0``); at a vertex whose turn is that sharp, it comes to rest before turning.
-  The shortest paths of a map bend round obstacles only, so a robot that runs a little wide of
-  a gentle bend runs away from the obstacle, never into it.
-- **speed**: ``v = min(v_cmd, sqrt(2 a_brake d), d / dt)`` with ``d`` the distance along the
-  path to the next place it must stand (a sharp vertex, the end), so it brakes in time at
-  ``a_brake`` below the drive's ``a_max`` (the simulator clips every command to what its
-  acceleration limits allow in one step).
+  Gentler bends it drives through at speed: a map's shortest paths bend round obstacles on
+  arcs of radius ``robot_width / 2``, which pure pursuit follows within a few centimetres
+  (the simulated body's clearance covers it).
+- **speed**: ``v = min(v_cmd, sqrt(2 a_brake d), d / dt, omega_max lookahead / (2 sin|error|))``
+  with ``d`` the distance along the path to the next place it must stand (a sharp vertex, the
+  end), so it brakes in time at ``a_brake`` below the drive's ``a_max`` (the simulator clips
+  every command to what its acceleration limits allow in one step), and slows where the
+  pursuit's arc would need more than ``omega_max``.
 
 :func:`predict_duration` is the follower's own estimate of how long a polyline takes
 (trapezoidal speed profiles between standing points, a trapezoidal turn at each), the basis of
@@ -246,6 +248,8 @@ class PathFollower:
         d = max(stand - progress, 0.0)
         decel = lim.a_max * lim.brake
         v_cmd = min(self._cruise, math.sqrt(2.0 * decel * d), d / lim.dt)
+        if error != 0.0:  # no faster than the turn rate can follow the pursuit's arc
+            v_cmd = min(v_cmd, lim.omega_max * lim.lookahead / (2.0 * abs(math.sin(error))))
         return Command(v_cmd, omega_cmd, "drive")
 
     def _at(self, s: float) -> tuple[float, float]:

@@ -44,7 +44,9 @@ class IRSimRobot:
       given (a :class:`~.ThroughGate` included), as :class:`~pacexec.MapRobot` does.
     - :meth:`move_to` starts a new polyline from there and returns the follower's estimate of
       the arrival (:func:`~.follower.predict_duration`); the robot keeps its speed and heading
-      into the new move. A gate the robot is too wide for ends the move at the gate's entry.
+      into the new move, so a new path that turns sharply where the robot is finds it braking
+      on its old heading for up to its braking distance (``v^2 / 2 a_max``, 0.25 m) before it
+      turns. A gate the robot is too wide for ends the move at the gate's entry.
     - :meth:`stop` brakes at the drive's limits and answers once the robot stands (within
       ``v / a_max`` seconds).
     - A collision stops the robot (IR-SIM's ``stop`` mode) and fails every later call with
@@ -204,12 +206,15 @@ class IRSimRobot:
             if hit is not None:
                 self._fail(hit)
                 return
-            if self._follower is not follower:  # redirected while the step ran: it counts there
-                continue
+            current = self._follower
+            if current is None:
+                return
+            if current is not follower:  # redirected while the step ran: its path starts at
+                before = 0.0  # where this step began, so the step counts on it
             x, y, _ = self.body.pose
-            follower.locate(x, y)
-            self._account(command.phase, follower.progress - before, dt)
-            self._here = follower.here()
+            current.locate(x, y)
+            self._account(command.phase, current.progress - before, dt)
+            self._here = current.here()
             self.max_cross_track = max(
                 self.max_cross_track, math.hypot(x - self._here[0], y - self._here[1])
             )

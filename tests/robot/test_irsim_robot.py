@@ -91,6 +91,29 @@ class TestMoves:
         assert now - 4.0 <= V / LIMITS.a_max + LIMITS.dt
         assert r.body.velocity == (0.0, 0.0)
 
+    def test_a_redirect_mid_move_starts_a_new_path_from_where_it_is(self) -> None:
+        first, second = (6.0, 4.5), (5.0, 3.0)
+
+        async def body() -> tuple[XY, XY, IRSimRobot]:
+            r = irsim_robot()
+            await r.move_to(first, V)
+            await at(3.0)
+            await r.move_to(second, V)
+            mid = await r.position()
+            return mid, await r.arrived(), r
+
+        mid, end, r = on_virtual_clock(body)
+
+        assert end == second
+        assert mid[1] == 4.5
+        assert mid[0] < first[0]
+        # Every stepped second is path at v_max or one of the breakdown's extras.
+        assert sum(r.breakdown.values()) == pytest.approx(r.moving_time - r.distance / V)
+        assert r.breakdown["turning"] > 0.0  # it turned towards the second target
+        # The new path turns 34 degrees where the robot is: it overruns, braking, on its old
+        # heading, by less than its braking distance.
+        assert 0.05 < r.max_cross_track < V * V / (2 * LIMITS.a_max)
+
     def test_it_does_not_look_while_moving(self) -> None:
         async def body() -> None:
             r = irsim_robot()
