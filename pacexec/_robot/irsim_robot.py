@@ -206,7 +206,7 @@ class IRSimRobot:
             if hit is not None:
                 self._fail(hit)
                 return
-            current = self._follower
+            current = self._following()  # a stop or a redirect may have come meanwhile
             if current is None:
                 return
             if current is not follower:  # redirected while the step ran: its path starts at
@@ -218,6 +218,9 @@ class IRSimRobot:
             self.max_cross_track = max(
                 self.max_cross_track, math.hypot(x - self._here[0], y - self._here[1])
             )
+
+    def _following(self) -> PathFollower | None:
+        return self._follower
 
     def _account(self, phase: str, progress: float, dt: float) -> None:
         self.moving_time += dt
