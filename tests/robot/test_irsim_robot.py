@@ -223,3 +223,14 @@ def test_the_cli_runs_a_map_on_irsims_robot(capsys: pytest.CaptureFixture[str]) 
     assert real["mission_time"] > ideal["mission_time"]
     assert main([str(MAPS.parent / "p040.yaml"), "--robot", "irsim"]) == 2
     assert "drives a map (world2d:) only" in capsys.readouterr().err
+
+
+def test_the_deadlines_hold_even_at_a_tenth_of_a_second() -> None:
+    # The robot's estimates err late, so arrived() answers before estimate + call_timeout
+    # however short the timeout: the mission runs as with the default 5 s.
+    tight = office(0.8).with_overrides(executive={"call_timeout": 0.1})
+    result = run(Mission(tight, strategy="hiding", seed=2, robot="irsim").run())
+    default, _, _ = mission("irsim", "hiding", 2)
+
+    assert result.outcome == "normal"
+    assert result.mission_time == default.mission_time
