@@ -24,7 +24,8 @@ Planning (``pacexec._planning``)
     :class:`ForecastingEpisode`, an episode told the executive's :class:`Forecast`
 Robot (``pacexec._robot``)
     the protocol :class:`Robot`, :class:`SimulatedRobot`, :class:`MapRobot` (on a 2-D map),
-    :class:`FaultyRobot`,
+    :class:`IRSimRobot` (IR-SIM's differential drive on a map, the ``sim`` extra) and its
+    :class:`DriveLimits`, :class:`FaultyRobot`,
     :class:`FaultPlan`, :class:`FaultRule`
 Executive (``pacexec._executive``)
     :class:`Executive`, :class:`Strategy`, :data:`STRATEGIES`, :func:`get_strategy`; the
@@ -154,9 +155,11 @@ from ._planning.optimal2d import clairvoyant_bound as clairvoyant_bound
 from ._planning.optimal2d import optimal_plan2d as optimal_plan2d
 
 # Robot
+from ._robot import DriveLimits as DriveLimits
 from ._robot import FaultPlan as FaultPlan
 from ._robot import FaultRule as FaultRule
 from ._robot import FaultyRobot as FaultyRobot
+from ._robot import IRSimRobot as IRSimRobot
 from ._robot import MapRobot as MapRobot
 from ._robot import Robot as Robot
 from ._robot import SimulatedRobot as SimulatedRobot
@@ -177,6 +180,7 @@ __all__ = [
     "DataSet",
     "DataSetError",
     "DeadlockError",
+    "DriveLimits",
     "EventSink",
     "Executive",
     "ExecutiveSettings",
@@ -187,6 +191,7 @@ __all__ = [
     "Forecast",
     "ForecastingEpisode",
     "Hold",
+    "IRSimRobot",
     "InjectedFault",
     "KnnPredictor",
     "LivelockError",
