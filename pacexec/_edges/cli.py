@@ -59,7 +59,7 @@ other commands:
   pacexec help [COMMAND]      this help, or a command's
   pacexec schema              print the JSON Schema of scenario files
   pacexec optimal SCENARIO    the optimal plan's expected cost with zero planning time (JSON)
-  pacexec learn --out FILE    learn the improvement predictor's data set
+  pacexec learn --out FILE [SCENARIO ...]   learn the predictor's data set (maps: world2d:)
   pacexec sweep SCENARIO --samples N   every strategy over sampled worlds per p (Fig. 12)
 """
 
@@ -320,27 +320,46 @@ def _learn(argv: Sequence[str], out: TextIO) -> int:
     parser = _Parser(
         prog=f"{PROG} learn",
         description="Learn the improvement predictor's data set (docs/model.md §4) by solving "
-        "planning problems over a grid of scenario parameters, and save it to FILE.",
+        "planning problems, and save it to FILE: over a grid of corridor scenarios, or, given "
+        "world2d: SCENARIOs, over a seeded family of variations of their maps (§11).",
     )
     parser.add_argument("--out", metavar="FILE", required=True, help="where to write the data set")
+    parser.add_argument(
+        "scenarios",
+        metavar="SCENARIO",
+        nargs="*",
+        help="world2d: scenarios whose maps the family varies (none: the corridor's grid)",
+    )
     parser.add_argument("--quick", action="store_true", help="a small grid (for trying it out)")
+    parser.add_argument("--maps", type=int, metavar="N", help="maps to draw (with SCENARIOs)")
+    parser.add_argument("--seed", type=int, metavar="S", help="the maps' seed (with SCENARIOs)")
     parser.add_argument(
         "--workers", type=int, metavar="N", help="processes to use (default: every core)"
     )
     args = parser.parse_args(argv)
     if args.workers is not None and args.workers < 1:
         raise UsageError(f"--workers: must be at least 1, got {args.workers}")
+    for option in ("maps", "seed"):
+        if getattr(args, option) is not None and not args.scenarios:
+            raise UsageError(f"--{option}: only with world2d: SCENARIO files (maps to learn on)")
+    if args.maps is not None and args.maps < 1:
+        raise UsageError(f"--maps: must be at least 1, got {args.maps}")
     from .._planning.predictor import shipped_dataset_path  # noqa: PLC0415
     from .outputs import check_output  # noqa: PLC0415
 
     # Before the work (a full run takes long): a folder, a missing folder, a read-only place;
     # and a data set's name (.npz), so that a typo cannot replace a scenario or anything else.
-    check_output(
-        "--out", args.out, inputs={"the shipped data set": shipped_dataset_path()}, formats=("npz",)
-    )
+    inputs = {"the shipped data set": shipped_dataset_path()}
+    inputs.update({f"the scenario {path}": Path(path) for path in args.scenarios})
+    check_output("--out", args.out, inputs=inputs, formats=("npz",))
+    family = None
+    if args.scenarios:
+        from .learn_maps import map_family  # noqa: PLC0415
+
+        family = map_family(args.scenarios, maps=args.maps, seed=args.seed, quick=args.quick)
     from .._planning.learning.learn import learn_main  # noqa: PLC0415
 
-    return learn_main(Path(args.out), quick=args.quick, workers=args.workers)
+    return learn_main(Path(args.out), quick=args.quick, workers=args.workers, family=family)
 
 
 def _sweep(argv: Sequence[str], out: TextIO) -> int:

@@ -386,10 +386,14 @@ def _validate(document: dict[str, Any], *, source: str | None, strict: bool = Fa
 
 #: The planner settings a learned data set must share with the scenario that uses it.
 DATA_PARAMETERS = ("n_grid", "n_bins")
+#: The same on a map, where the lattice replaces the grid (``pacexec learn SCENARIO ...``).
+MAP_DATA_PARAMETERS = ("n_bins",)
 
 
 def _check_data(scenario: Scenario, source: str | None) -> None:
-    """``planner.data`` must be a readable data set learned for the scenario's parameters."""
+    """``planner.data`` must be a readable data set learned for the scenario's parameters (on
+    a map: learned on the corridor's grid or on maps, with the scenario's n_bins; on the
+    corridor: not learned on maps)."""
     path = scenario.planner.data
     if path is None:
         return
@@ -399,8 +403,17 @@ def _check_data(scenario: Scenario, source: str | None) -> None:
         data = DataSet.load(path)
     except DataSetError as exc:
         raise ScenarioError("planner.data", str(exc), source=source) from None
+    on_maps = data.params.get("world") == "map2d"
+    if on_maps and scenario.world2d is None:
+        raise ScenarioError(
+            "planner.data",
+            f"{path} was learned on 2-D maps; expected a data set learned on the corridor "
+            "(`pacexec learn` without a scenario), or null: the shipped one",
+            source=source,
+        )
     planner = scenario.planner.model_dump()
-    differ = [k for k in DATA_PARAMETERS if data.params.get(k) != planner[k]]
+    keys = MAP_DATA_PARAMETERS if scenario.world2d is not None else DATA_PARAMETERS
+    differ = [k for k in keys if data.params.get(k) != planner[k]]
     if differ:
         learned = ", ".join(f"{k}={data.params.get(k)!r}" for k in differ)
         wanted = ", ".join(f"{k}={planner[k]!r}" for k in differ)

@@ -13,7 +13,20 @@ from typing import Any
 from ..._model.world import World
 from ..settings import PlannerSettings
 
-__all__ = ["DEFAULT_GRID", "QUICK_GRID", "LearnGrid"]
+__all__ = ["DEFAULT_GRID", "QUICK_GRID", "CorridorScenario", "LearnGrid"]
+
+
+@dataclass(frozen=True, slots=True)
+class CorridorScenario:
+    """A scenario of a :class:`LearnGrid`: the world's fields and the start position
+    (picklable: a worker process builds the world)."""
+
+    fields: dict[str, Any]
+    origin: float
+
+    def build(self) -> tuple[World, float, float]:
+        """(world, origin, 1.0: the corridor's nodes are recorded in plain seconds)."""
+        return World.model_validate(self.fields), self.origin, 1.0
 
 
 @dataclass(frozen=True, slots=True)
@@ -57,6 +70,10 @@ class LearnGrid:
             origin = float(grid[round(start * (self.n_grid - 1))])
             out.append((world, origin))
         return out
+
+    def scenarios(self) -> list[CorridorScenario]:
+        """Every scenario as the learning run solves it (:meth:`worlds`, picklable)."""
+        return [CorridorScenario(world.model_dump(), origin) for world, origin in self.worlds()]
 
     @property
     def settings(self) -> PlannerSettings:

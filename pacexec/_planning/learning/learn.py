@@ -14,7 +14,13 @@ core by default, the ``spawn`` start method); each scenario's sample is seeded b
 (``seed``, scenario index) and results are gathered in scenario order, so the data set is the
 same for any number of workers. Progress goes to stderr.
 
-``python -m pacexec learn --out FILE [--quick] [--workers N]`` calls :func:`learn_main`.
+The same pipeline learns on a family of 2-D maps (:class:`.family2d.MapFamily`): any
+:class:`LearnFamily` (its planner settings, its sampling parameters and its scenarios, each a
+picklable :class:`LearnScenario` that builds its world, its origin and the time scale its
+nodes are recorded in) goes through :func:`collect`, :func:`thin` and :func:`learn`.
+
+``python -m pacexec learn --out FILE [--quick] [--workers N] [SCENARIO ...]`` calls
+:func:`learn_main`.
 """
 
 from __future__ import annotations
@@ -22,22 +28,26 @@ from __future__ import annotations
 import multiprocessing
 import os
 import sys
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 
-from ..._model.world import World
+from ..._model.candidates import PlanningWorld
 from ..plans.forest import PlanForest
 from ..predictor import N_P_BINS, DataSet, p_bin
-from .grid import DEFAULT_GRID, QUICK_GRID, LearnGrid
+from ..settings import PlannerSettings
+from .grid import DEFAULT_GRID, QUICK_GRID, CorridorScenario, LearnGrid
 
 __all__ = [
     "DEFAULT_GRID",
     "QUICK_GRID",
+    "CorridorScenario",
+    "LearnFamily",
     "LearnGrid",
+    "LearnScenario",
     "collect",
     "learn",
     "learn_main",
@@ -46,15 +56,54 @@ __all__ = [
 ]
 
 
-def solve_scenario(world: World, origin: float, grid: LearnGrid, index: int) -> DataSet:
-    """Refine every candidate of one scenario to exhaustion; a seeded sample of its nodes."""
+class LearnScenario(Protocol):
+    """One planning problem to learn from, picklable (a worker process builds it)."""
+
+    def build(self) -> tuple[PlanningWorld[Any], Any, float]:
+        """(world, origin, time scale: the nodes' dC_ub and improvement are divided by it)."""
+        ...
+
+
+class LearnFamily(Protocol):
+    """The scenarios a learning run solves and how their nodes are sampled
+    (:class:`LearnGrid`, :class:`.family2d.MapFamily`)."""
+
+    @property
+    def settings(self) -> PlannerSettings: ...
+    @property
+    def max_steps(self) -> int: ...
+    @property
+    def nodes_per_scenario(self) -> int: ...
+    @property
+    def nodes_per_set(self) -> int: ...
+    @property
+    def seed(self) -> int: ...
+    def to_dict(self) -> dict[str, Any]: ...
+    def scenarios(self) -> Sequence[LearnScenario]: ...
+
+
+def solve_scenario(
+    world: PlanningWorld[Any],
+    origin: Any,
+    grid: LearnFamily,
+    index: int,
+    *,
+    time_scale: float = 1.0,
+) -> DataSet:
+    """Refine every candidate of one scenario to exhaustion; a seeded sample of its nodes,
+    dC_ub and improvement divided by ``time_scale``."""
     forest = PlanForest(world, origin, world.prior, settings=grid.settings, archive=False)
     parts: list[DataSet] = []
     for _ in range(grid.max_steps):
         if forest.open_counts().sum() == 0:
             break
         rec = forest.expand()
-        parts.append(DataSet(rec.dc_ub, rec.sigma2, rec.p, rec.improvement))
+        if time_scale == 1.0:
+            parts.append(DataSet(rec.dc_ub, rec.sigma2, rec.p, rec.improvement))
+        else:
+            parts.append(
+                DataSet(rec.dc_ub / time_scale, rec.sigma2, rec.p, rec.improvement / time_scale)
+            )
     nodes = DataSet.concat(parts, {})
     if len(nodes) > grid.nodes_per_scenario:
         rng = np.random.default_rng([grid.seed, index])
@@ -63,13 +112,14 @@ def solve_scenario(world: World, origin: float, grid: LearnGrid, index: int) -> 
     return nodes
 
 
-def _solve(args: tuple[dict[str, Any], float, LearnGrid, int]) -> DataSet:
-    fields, origin, grid, index = args
-    return solve_scenario(World.model_validate(fields), origin, grid, index)
+def _solve(args: tuple[LearnScenario, LearnFamily, int]) -> DataSet:
+    scenario, grid, index = args
+    world, origin, scale = scenario.build()
+    return solve_scenario(world, origin, grid, index, time_scale=scale)
 
 
 def collect(
-    grid: LearnGrid,
+    grid: LearnFamily,
     *,
     workers: int | None = None,
     progress: Callable[[int, int], None] | None = None,
@@ -79,9 +129,7 @@ def collect(
     ``workers`` processes (default: every core; 1 solves in this process); ``progress`` is
     called with (done, total) after each scenario.
     """
-    jobs = [
-        (world.model_dump(), origin, grid, i) for i, (world, origin) in enumerate(grid.worlds())
-    ]
+    jobs = [(scenario, grid, i) for i, scenario in enumerate(grid.scenarios())]
     total = len(jobs)
     n_workers = (os.cpu_count() or 1) if workers is None else workers
     if n_workers < 1:
@@ -104,7 +152,7 @@ def collect(
     return results
 
 
-def thin(nodes: DataSet, grid: LearnGrid) -> DataSet:
+def thin(nodes: DataSet, grid: LearnFamily) -> DataSet:
     """At most ``grid.nodes_per_set`` nodes per p(b) set, a seeded sample, order kept."""
     rng = np.random.default_rng(grid.seed)
     bins = p_bin(nodes.p)
@@ -118,7 +166,7 @@ def thin(nodes: DataSet, grid: LearnGrid) -> DataSet:
 
 
 def learn(
-    grid: LearnGrid = DEFAULT_GRID,
+    grid: LearnFamily = DEFAULT_GRID,
     *,
     workers: int | None = None,
     progress: Callable[[int, int], None] | None = None,
@@ -134,15 +182,23 @@ def _stderr_progress(done: int, total: int) -> None:
         print(f"learn: {done}/{total} scenarios solved", file=sys.stderr, flush=True)
 
 
-def learn_main(out: Path, *, quick: bool = False, workers: int | None = None) -> int:
-    """``python -m pacexec learn --out FILE [--quick] [--workers N]``: build and save a data set.
+def learn_main(
+    out: Path,
+    *,
+    quick: bool = False,
+    workers: int | None = None,
+    family: LearnFamily | None = None,
+) -> int:
+    """``python -m pacexec learn --out FILE [--quick] [--workers N] [SCENARIO ...]``: build
+    and save a data set.
 
-    Solves :data:`DEFAULT_GRID` (or :data:`QUICK_GRID` with ``quick``) on ``workers`` processes
-    (default every core), showing progress on stderr, and writes the data set to ``out``.
-    Returns the exit status (0, or 1 when the file cannot be written).
+    Solves ``family`` (a :class:`.family2d.MapFamily`, the command line's maps), or else
+    :data:`DEFAULT_GRID` (:data:`QUICK_GRID` with ``quick``), on ``workers`` processes (default
+    every core), showing progress on stderr, and writes the data set to ``out``. Returns the
+    exit status (0, or 1 when the file cannot be written).
     """
-    grid = QUICK_GRID if quick else DEFAULT_GRID
-    n = len(grid.worlds())
+    grid: LearnFamily = family if family is not None else QUICK_GRID if quick else DEFAULT_GRID
+    n = len(grid.scenarios())
     print(f"learn: solving {n} scenarios", file=sys.stderr, flush=True)
     data = learn(grid, workers=workers, progress=_stderr_progress)
     try:
