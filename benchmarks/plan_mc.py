@@ -28,7 +28,7 @@ def main(argv: list[str] | None = None) -> int:
     print("| p_passable | claimed C_FP* [s] | MC acting [s] | gap | MC truth at gate [s] | gap |")
     print("|---|---|---|---|---|---|")
     for p in (0.1, 0.25, 0.4, 0.8):
-        world = World(p_passable=p)
+        world = World(p_passable=p, detour_now=False)  # the paper's forced look, as RESULTS.md
         planner = AnytimePlanner(world, settings=PlannerSettings(timing="none"))
         _, episode = run_to_exhaustion(planner, 0.0, world.prior)
         plan = episode.incumbent()

@@ -725,3 +725,4 @@ class TestTheHallwayWithoutLooking:
         )
         assert summary["looking_cost"] == min(summary["candidate_costs"]) > 60.0
         assert summary["candidates"][summary["first_index"]] == summary["first_observation"]
+        assert summary["first_point"] == summary["first_observation"]  # a map's key too

@@ -74,10 +74,13 @@ class OptimalResult:
     """|optimal_cost - coarse_cost| / optimal_cost, a conservative relative error estimate."""
 
     def to_dict(self) -> dict[str, object]:
-        """A JSON-ready dictionary of every field."""
+        """A JSON-ready dictionary of every field; ``first_point`` repeats
+        ``first_observation`` under the key a map's optimum uses too
+        (:meth:`~pacexec.OptimalResult2D.to_dict`), so one reader serves both worlds."""
         return {
             "optimal_cost": self.optimal_cost,
             "first_observation": self.first_observation,
+            "first_point": self.first_observation,
             "first_index": self.first_index,
             "hallway_first": self.hallway_first,
             "detour_now": self.detour_now,

@@ -27,6 +27,7 @@ def backup_trees(
     k_bins: int,
     chosen: BoolArray | None,
     gain_floor: float,
+    safe_kill: bool = False,
 ) -> None:
     """Back costs up the trees of the ``chosen`` candidates, revise choices and liveness.
 
@@ -68,6 +69,7 @@ def backup_trees(
                 e_sorted[e_cut[level] : e_cut[level + 1]],
                 k_bins=k_bins,
                 gain_floor=gain_floor,
+                safe_kill=safe_kill,
             )
         for level in range(top + 1):  # top-down
             a = a_sorted[a_cut[level] : a_cut[level + 1]]
@@ -87,6 +89,7 @@ def _backup_level(  # noqa: PLR0917 (the level's rows, positionally as they are 
     *,
     k_bins: int,
     gain_floor: float,
+    safe_kill: bool,
 ) -> None:
     child = alts.child[a]
     q = alts.const[a] + alts.punk[a] * nodes.cost[child]
@@ -115,7 +118,9 @@ def _backup_level(  # noqa: PLR0917 (the level's rows, positionally as they are 
         v_alt = np.repeat(value[idx], na[has])
         ch_alt = np.repeat(choice[idx], na[has])
         s_reach = np.repeat(nodes.reach[states.node[st[idx]]] * states.weight[st[idx]], na[has])
-        gain = v_alt - refined
+        # the kill test: what the alternative may still become, predicted or bounded below
+        may = alts.const[a] + alts.punk[a] * nodes.floor[child] if safe_kill else refined
+        gain = v_alt - may
         worth = (gain > 0.0) & (s_reach * gain > gain_floor)
         alts.live[a] = live & ((ch_alt == a) | worth)
     states.value[st] = value

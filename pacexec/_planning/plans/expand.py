@@ -76,6 +76,7 @@ def expand_chunk(
     *,
     predict: Predict,
     bound: Predict | None = None,
+    safe_kill: bool = False,
     min_reach: float,
     gain_floor: float,
     max_nodes: int,
@@ -137,7 +138,8 @@ def expand_chunk(
             s2[may],
         )
     pred = predict(act, f_r, p_bar_r, s2, reach_r)
-    gain = ev.best[pair] - cost_r + punk_r * pred
+    may_gain = np.maximum(dc_upper_bound(t, act, f_r, p_bar_r), 0.0) if safe_kill else pred
+    gain = ev.best[pair] - cost_r + punk_r * may_gain
     score = pair_reach[pair] * gain
     worth = ~is_choice[rows] & (gain > 0.0) & (score > gain_floor)
     budget = max_nodes - nodes.cand.size - int(np.count_nonzero(is_choice[rows]))
@@ -212,6 +214,7 @@ def expand_chunk(
             pred=pred,
             state0=np.full(n_kept, -1, dtype=np.intp),
             cost=f_r.copy(),
+            floor=f_r - dc_upper_bound(t, act, f_r, p_bar_r),
             dcp=pred.copy(),
             active=np.ones(n_kept, dtype=bool),
             in_sol=np.zeros(n_kept, dtype=bool),

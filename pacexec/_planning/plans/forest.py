@@ -211,6 +211,7 @@ class PlanForest(Generic[Point]):
         predictor: ImprovementPredictor | None = None,
         min_gain: float = DEFAULT_MIN_GAIN,
         max_nodes: int = DEFAULT_MAX_NODES,
+        safe_kill: bool = False,
     ) -> None:
         settings = PlannerSettings() if settings is None else settings
         check_belief(belief)
@@ -226,6 +227,9 @@ class PlanForest(Generic[Point]):
         self.min_gain = float(min_gain)
         #: A guard on memory: once the forest holds this many nodes it expands no more.
         self.max_nodes = int(max_nodes)
+        #: Alternatives die only when a lower bound of their cost cannot win (else: when their
+        #: predicted one-step improvement cannot).
+        self.safe_kill = bool(safe_kill)
         #: Predicts open nodes' one-step improvement for the alternatives' rule.
         self.predictor: ImprovementPredictor = (
             UpperBoundPredictor(0.0) if predictor is None else predictor
@@ -284,6 +288,7 @@ class PlanForest(Generic[Point]):
             pred=pred,
             state0=np.full(n_root, -1, dtype=np.intp),
             cost=f_node.copy(),
+            floor=f_node - dc_upper_bound(t, noisy, f_node, p_bar),
             dcp=pred.copy(),
             active=np.ones(n_root, dtype=bool),
             in_sol=np.ones(n_root, dtype=bool),
@@ -412,7 +417,8 @@ class PlanForest(Generic[Point]):
                     self._alts,
                     sel[lo:hi],
                     predict=self._predict,
-                    bound=bound,
+                    bound=None if self.safe_kill else bound,
+                    safe_kill=self.safe_kill,
                     min_reach=self.min_reach,
                     gain_floor=self._gain_floor,
                     max_nodes=self.max_nodes,
@@ -448,6 +454,7 @@ class PlanForest(Generic[Point]):
             k_bins=self._t.k_bins,
             chosen=chosen,
             gain_floor=self._gain_floor,
+            safe_kill=self.safe_kill,
         )
         c_new = self._root_const + self._root_punk * nodes.cost[: self._root_const.size]
         self.c_temp[:-1] = np.minimum(self.c_temp[:-1], c_new)
