@@ -2,9 +2,10 @@
 
 Usage: ``.venv/bin/python benchmarks/regime_map.py [--samples 200] [--workers 2]
 [--tau 0.0005 0.001 0.002 0.005 0.01 0.02 0.05 0.1] [--p 0.05:0.95:0.1]
-[--strategies parallel sequential hiding]``
+[--strategies parallel sequential hiding] [--scenario FILE]``
 
-For every tau, one sweep of ``scenarios/p040.yaml`` with that tau (``pacexec sweep``'s
+For every tau, one sweep of the scenario (default ``scenarios/p040.yaml``; a ``world2d:`` map
+works too, its optimum the 2-D reference) with that tau (``pacexec sweep``'s
 machinery: common random numbers, the same worlds at every tau and p, resumable in
 ``benchmarks/out/regime/tau_<tau>``), then, per (tau, p), the paired saving
 ``sequential - strategy`` with its 95 % CI and every strategy's ratio to the optimal reference
@@ -51,6 +52,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--tau", type=float, nargs="+", default=list(TAUS))
     parser.add_argument("--p", default="0.05:0.95:0.1")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--scenario", default=str(ROOT / "scenarios" / "p040.yaml"))
     parser.add_argument("--strategies", nargs="+", default=["parallel", "sequential", "hiding"])
     parser.add_argument("--out", default=str(ROOT / "benchmarks" / "out" / "regime"))
     parser.add_argument("--csv", default=str(ROOT / "benchmarks" / "figures" / "regime_map.csv"))
@@ -59,7 +61,7 @@ def main(argv: list[str] | None = None) -> int:
     strategies = tuple(args.strategies)
     if "sequential" not in strategies:
         parser.error("the map is of savings over sequential: include it")
-    base = load_scenario(ROOT / "scenarios" / "p040.yaml")
+    base = load_scenario(args.scenario)
     p_values = parse_p_range(args.p)
     runner = process_pool_runner(args.workers)
     print(f"regime map: {machine()}; N = {args.samples}, seed {args.seed}")

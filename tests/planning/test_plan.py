@@ -352,6 +352,41 @@ class TestRevision:
         assert forest.predicted_improvement(some)[~some].tolist() == [0.0] * int((~some).sum())
 
 
+class TestSafeKill:
+    """``PlanForest(safe_kill=True)``: an alternative dies only when a lower bound of its cost
+    (the gate's truth known at its point) cannot beat its state's best."""
+
+    @settings(max_examples=20, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+    @given(world=worlds(), plan_settings=planner_settings(min_bins=3))
+    def test_every_nodes_floor_stays_at_or_below_its_cost(
+        self, world: World, plan_settings: PlannerSettings
+    ) -> None:
+        """A node's cost is what a plan from it achieves, never below the best any plan can;
+        a floor above it would not be a lower bound."""
+        forest = PlanForest(
+            world, world.x0, world.prior, settings=plan_settings, safe_kill=True, **ALT
+        )
+        for _ in range(4):
+            nodes = forest._nodes
+            assert np.all(nodes.floor <= nodes.cost + 1e-9 * np.abs(nodes.cost))
+            forest.expand()
+
+    @pytest.mark.parametrize("p", [0.1, 0.25, 0.4])
+    def test_it_keeps_every_alternative_the_predicted_rule_keeps(self, p: float) -> None:
+        w = World(p_passable=p, detour_now=False)
+        s = PlannerSettings(n_grid=11, n_bins=4)
+        predicted = PlanForest(w, 0.0, w.prior, settings=s, **ALT)
+        safe = PlanForest(w, 0.0, w.prior, settings=s, safe_kill=True, **ALT)
+        predicted.expand()
+        safe.expand()
+        # the first expansion creates the same states in the same order: compare per state
+        kept = np.bincount(predicted._alts.state, minlength=predicted._states.node.size)
+        kept_safe = np.bincount(safe._alts.state, minlength=safe._states.node.size)
+        assert kept.size == kept_safe.size
+        assert np.all(kept_safe >= kept)
+        assert kept_safe.sum() > kept.sum()
+
+
 class TestMonteCarlo:
     """The claimed cost of a plan agrees with seeded Monte Carlo missions that follow it.
 
