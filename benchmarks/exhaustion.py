@@ -1,7 +1,6 @@
 """Refinement run to exhaustion (no commitment) against the optimal reference.
 
-Usage: ``.venv/bin/python benchmarks/exhaustion.py [--mc N] [--ks 4,8,16] [--quick] [--hallway]
-[--safe-kill]``
+Usage: ``.venv/bin/python benchmarks/exhaustion.py [--mc N] [--ks 4,8,16] [--quick] [--hallway]``
 
 For the default world with p_passable 0.1, 0.25, 0.4, 0.8, and for further worlds that differ
 in sigma0, the vision noise, t_obs, v_max and the detour length, one planning episode from x0
@@ -16,9 +15,7 @@ when a gap exceeds 0.5 % or a first point lies more than one grid step from the 
 
 Every world keeps the paper's forced look (``detour_now`` false), as the table in
 benchmarks/RESULTS.md does; ``--hallway`` allows the hallway without looking in the planner
-and in the optimum alike. ``--safe-kill`` runs the forests with ``PlanForest(safe_kill=True)``:
-an alternative dies only when a lower bound of its cost (the gate's truth known at its point)
-cannot beat the state's best, instead of its predicted one-step improvement.
+and in the optimum alike.
 """
 
 from __future__ import annotations
@@ -66,9 +63,6 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--hallway", action="store_true", help="allow the hallway without looking (detour_now)"
     )
-    parser.add_argument(
-        "--safe-kill", action="store_true", help="alternatives die on a lower bound only"
-    )
     args = parser.parse_args(argv)
     ks = [int(k) for k in args.ks.split(",")]
     predictor = default_predictor()
@@ -86,9 +80,7 @@ def main(argv: list[str] | None = None) -> int:
         err = abs(opt.error_estimate or 0.0)
         for k in ks:
             settings = PlannerSettings(n_bins=k, timing="none")
-            planner = AnytimePlanner(
-                world, predictor, settings=settings, forest_options={"safe_kill": args.safe_kill}
-            )
+            planner = AnytimePlanner(world, predictor, settings=settings)
             began = time.perf_counter()
             reports, episode = run_to_exhaustion(planner, world.x0, world.prior)
             wall = time.perf_counter() - began

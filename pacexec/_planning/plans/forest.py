@@ -71,13 +71,11 @@ Known limit: an alternative dies once its predicted *one-step* improvement canno
 best, so plans that pay off only after long chains of looks (cheap, precise looks: t_obs 1 s,
 or vision a = 0.005) are still found short of the optimum (+0.7 % and +2.5 % in
 ``benchmarks/exhaustion.py``); the paper's FSS criterion has the same myopia at the root.
-``safe_kill=True`` replaces the prediction in that test by a lower bound of what the
-alternative can still become (its child's cost with the gate's truth known at its point,
-p pass(x') + (1 - p) detour(x'), :func:`.kernel.dc_upper_bound`'s informed cost, kept per node
-as ``floor``): no alternative that could still win dies. It keeps far more alternatives, and
-lockstep refinement grows each of them as deep as the plan, so within the node guard it ends
-shallower and no closer to the optimum (benchmarks/RESULTS.md, "A safe kill rule"); it is not
-the default.
+``safe_kill=True`` puts a lower bound of what the alternative can still become in place of
+the prediction (its child's cost with the gate's truth known at its point, p pass(x') + (1 - p)
+detour(x'), kept per node as ``floor``): nothing that could still win dies. It keeps far more
+alternatives, lockstep refinement grows each as deep as the plan, and within the node guard
+it ends shallower, no nearer the optimum (benchmarks/safe_kill.py); so it is not the default.
 Revision never raises a cost: each q only falls (its child's cost only falls), the chosen
 alternative is always live, and a node's cost is min(previous, backed-up) so rounding cannot
 raise it either. Everything is vectorised per tree level (levels = refinement depth);
@@ -307,6 +305,11 @@ class PlanForest(Generic[Point]):
         self._open: IntArray = np.flatnonzero(reach >= self.min_reach)
 
     # -- bookkeeping ---------------------------------------------------------------------
+
+    @property
+    def node_count(self) -> int:
+        """Nodes (open or expanded) in every tree of the forest."""
+        return int(self._nodes.cand.size)
 
     @property
     def n_candidates(self) -> int:
