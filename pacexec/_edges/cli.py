@@ -96,6 +96,12 @@ def _run_parser() -> _Parser:
         "pacexec[plot])",
     )
     parser.add_argument(
+        "--animate",
+        metavar="FILE.gif",
+        help="on a world2d: map, play the missions as an animated GIF, a frame per report "
+        "(needs pacexec[plot])",
+    )
+    parser.add_argument(
         "-v",
         "--verbose",
         action="store_true",
@@ -122,13 +128,20 @@ def _run(argv: Sequence[str], out: TextIO) -> int:
     scenario = scenario.with_overrides(seed=args.seed, true_width=args.true_width)
     names = list(STRATEGIES) if args.strategy == "all" else [args.strategy or scenario.strategy]
     clock = args.clock or scenario.clock
-    if args.plot:
+    for option, wanted in (("--plot", args.plot), ("--animate", args.animate)):
+        if not wanted:
+            continue
         from .plot import require_pyplot  # noqa: PLC0415
 
         try:
             require_pyplot()
         except ImportError as exc:
-            raise UsageError(f"--plot: {exc}") from None
+            raise UsageError(f"{option}: {exc}") from None
+    if args.animate and scenario.map_world is None:
+        raise UsageError(
+            f"--animate: plays a mission on a world2d: map; {args.scenario} is a corridor "
+            "(--plot draws its time-distance chart)"
+        )
     _check_outputs(args, scenario)
     sink = _open_trace(args.trace)
     failed = False  # an output that could not be written: exit status 1
@@ -171,29 +184,50 @@ def _run(argv: Sequence[str], out: TextIO) -> int:
         print(f"{PROG}: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
     _report(results, args, scenario, out, faults)
-    if args.plot:
-        from .plot import plot_missions  # noqa: PLC0415
-        from .plot_map import plot_map_missions  # noqa: PLC0415
-
-        p = scenario.world.p_passable if scenario.map_world is None else None
-        title = f"{Path(args.scenario).name}" + (f" (p_passable {p:g})" if p is not None else "")
-        try:
-            on_map = scenario.map_world
-            chart = (
-                plot_missions(results, scenario.world, args.plot, title=title)
-                if on_map is None
-                else plot_map_missions(results, on_map, args.plot, title=title)
-            )
-        except OSError as exc:
-            failed = True
-            print(f"{PROG}: --plot: {_failed_write(args.plot, exc)}", file=sys.stderr)
-        else:
-            _wrote("the chart", chart, f"{len(results)} mission{'s' if len(results) != 1 else ''}")
+    failed = _draw(results, args, scenario) or failed
     for r in results:
         if r.outcome != "normal":  # the summary has it too; stderr says it in one line
             print(f"{PROG}: {r.strategy} mission: {r.outcome}: {r.cause}", file=sys.stderr)
     normal = all(r.outcome == "normal" for r in results)
     return EXIT_OK if normal and not failed else EXIT_FAILURE
+
+
+def _draw(results: list[Any], args: argparse.Namespace, scenario: Any) -> bool:
+    """Write ``--plot``'s chart and ``--animate``'s GIF; True when one could not be written."""
+    if not (args.plot or args.animate):
+        return False
+    from .plot import plot_missions  # noqa: PLC0415
+    from .plot_map import cycle_zero_c_new, plot_map_missions  # noqa: PLC0415
+
+    on_map = scenario.map_world
+    p = scenario.world.p_passable if on_map is None else None
+    title = f"{Path(args.scenario).name}" + (f" (p_passable {p:g})" if p is not None else "")
+    missions = f"{len(results)} mission{'s' if len(results) != 1 else ''}"
+    c_new = None if on_map is None else cycle_zero_c_new(scenario)
+    failed = False
+    if args.plot:
+        try:
+            chart = (
+                plot_missions(results, scenario.world, args.plot, title=title)
+                if on_map is None
+                else plot_map_missions(results, on_map, args.plot, title=title, c_new=c_new)
+            )
+        except OSError as exc:
+            failed = True
+            print(f"{PROG}: --plot: {_failed_write(args.plot, exc)}", file=sys.stderr)
+        else:
+            _wrote("the chart", chart, missions)
+    if args.animate and on_map is not None:
+        from .animate_map import animate_map_missions  # noqa: PLC0415
+
+        try:
+            gif = animate_map_missions(results, on_map, args.animate, title=title, c_new=c_new)
+        except OSError as exc:
+            failed = True
+            print(f"{PROG}: --animate: {_failed_write(args.animate, exc)}", file=sys.stderr)
+        else:
+            _wrote("the animation", gif, missions)
+    return failed
 
 
 def _check_outputs(args: argparse.Namespace, scenario: Any) -> None:
@@ -203,9 +237,12 @@ def _check_outputs(args: argparse.Namespace, scenario: Any) -> None:
     inputs = {"the scenario": args.scenario, "planner.data": scenario.planner.data}
     if args.trace:
         check_output("--trace", args.trace, inputs=inputs)
+    inputs["the --trace file"] = args.trace
     if args.plot:
-        inputs["the --trace file"] = args.trace
         check_output("--plot", args.plot, inputs=inputs, formats=PLOT_FORMATS)
+        inputs["the --plot file"] = args.plot
+    if args.animate:
+        check_output("--animate", args.animate, inputs=inputs, formats=("gif",))
 
 
 def _failed_write(path: str, exc: OSError) -> str:
