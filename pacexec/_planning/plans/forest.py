@@ -71,6 +71,11 @@ Known limit: an alternative dies once its predicted *one-step* improvement canno
 best, so plans that pay off only after long chains of looks (cheap, precise looks: t_obs 1 s,
 or vision a = 0.005) are still found short of the optimum (+0.7 % and +2.5 % in
 ``benchmarks/exhaustion.py``); the paper's FSS criterion has the same myopia at the root.
+``safe_kill=True`` puts a lower bound of what the alternative can still become in place of
+the prediction (its child's cost with the gate's truth known at its point, p pass(x') + (1 - p)
+detour(x'), kept per node as ``floor``): nothing that could still win dies. It keeps far more
+alternatives, lockstep refinement grows each as deep as the plan, and within the node guard
+it ends shallower, no nearer the optimum (benchmarks/safe_kill.py); so it is not the default.
 Revision never raises a cost: each q only falls (its child's cost only falls), the chosen
 alternative is always live, and a node's cost is min(previous, backed-up) so rounding cannot
 raise it either. Everything is vectorised per tree level (levels = refinement depth);
@@ -197,7 +202,8 @@ class PlanForest(Generic[Point]):
     module docstring); the planner passes its own. The default, ``UpperBoundPredictor(0.0)``
     (dC = 0), keeps no alternative: greedy trees, every state's best point chosen once (the
     learning phase's trees, which need no learned predictor). ``archive=False`` only forbids
-    :meth:`plan` (the tree itself is always kept: revision needs it).
+    :meth:`plan` (the tree itself is always kept: revision needs it). ``safe_kill`` lets
+    alternatives die only on a lower bound of their cost (the module docstring's known limit).
     """
 
     def __init__(
@@ -211,6 +217,7 @@ class PlanForest(Generic[Point]):
         predictor: ImprovementPredictor | None = None,
         min_gain: float = DEFAULT_MIN_GAIN,
         max_nodes: int = DEFAULT_MAX_NODES,
+        safe_kill: bool = False,
     ) -> None:
         settings = PlannerSettings() if settings is None else settings
         check_belief(belief)
@@ -226,6 +233,9 @@ class PlanForest(Generic[Point]):
         self.min_gain = float(min_gain)
         #: A guard on memory: once the forest holds this many nodes it expands no more.
         self.max_nodes = int(max_nodes)
+        #: Alternatives die only when a lower bound of their cost cannot win (else: when their
+        #: predicted one-step improvement cannot).
+        self.safe_kill = bool(safe_kill)
         #: Predicts open nodes' one-step improvement for the alternatives' rule.
         self.predictor: ImprovementPredictor = (
             UpperBoundPredictor(0.0) if predictor is None else predictor
@@ -284,6 +294,7 @@ class PlanForest(Generic[Point]):
             pred=pred,
             state0=np.full(n_root, -1, dtype=np.intp),
             cost=f_node.copy(),
+            floor=f_node - dc_upper_bound(t, noisy, f_node, p_bar),
             dcp=pred.copy(),
             active=np.ones(n_root, dtype=bool),
             in_sol=np.ones(n_root, dtype=bool),
@@ -294,6 +305,11 @@ class PlanForest(Generic[Point]):
         self._open: IntArray = np.flatnonzero(reach >= self.min_reach)
 
     # -- bookkeeping ---------------------------------------------------------------------
+
+    @property
+    def node_count(self) -> int:
+        """Nodes (open or expanded) in every tree of the forest."""
+        return int(self._nodes.cand.size)
 
     @property
     def n_candidates(self) -> int:
@@ -412,7 +428,8 @@ class PlanForest(Generic[Point]):
                     self._alts,
                     sel[lo:hi],
                     predict=self._predict,
-                    bound=bound,
+                    bound=None if self.safe_kill else bound,
+                    safe_kill=self.safe_kill,
                     min_reach=self.min_reach,
                     gain_floor=self._gain_floor,
                     max_nodes=self.max_nodes,
@@ -448,6 +465,7 @@ class PlanForest(Generic[Point]):
             k_bins=self._t.k_bins,
             chosen=chosen,
             gain_floor=self._gain_floor,
+            safe_kill=self.safe_kill,
         )
         c_new = self._root_const + self._root_punk * nodes.cost[: self._root_const.size]
         self.c_temp[:-1] = np.minimum(self.c_temp[:-1], c_new)
