@@ -135,7 +135,7 @@ from ..settings import PlannerSettings
 from .backup import backup_trees
 from .expand import expand_chunk, prediction_bound
 from .kernel import Tables, dc_upper_bound, root_nodes
-from .rows import AltRows, NodeRows, StateRows, empty_rows
+from .rows import AltRows, StateRows, empty_rows, root_rows
 from .tree import Plan, PlanBin, PlanHallway, PlanObservation, PlanUnknown, export_plan
 
 __all__ = [
@@ -278,27 +278,10 @@ class PlanForest(Generic[Point]):
         self._root_const = c_temp[:-1] - split.p_unknown * f_node
         reach = split.p_unknown
         pred = self._predict(noisy, f_node, p_bar, s_post, reach)
-        n_root = noisy.size
-        self._nodes = NodeRows(
-            cand=np.arange(n_root, dtype=np.intp),
-            xi=noisy.copy(),
-            mu=mu,
-            sigma=sig,
-            s_post=s_post,
-            d=d,
-            r=r,
-            reach=reach,
-            f=f_node,
-            p_bar=p_bar,
-            depth=np.zeros(n_root, dtype=np.intp),
-            pred=pred,
-            state0=np.full(n_root, -1, dtype=np.intp),
-            cost=f_node.copy(),
-            floor=f_node - dc_upper_bound(t, noisy, f_node, p_bar),
-            dcp=pred.copy(),
-            active=np.ones(n_root, dtype=bool),
-            in_sol=np.ones(n_root, dtype=bool),
-        )
+        self._nodes = root_rows(
+            noisy, mu=mu, sigma=sig, s_post=s_post, d=d, r=r, reach=reach, f=f_node,
+            p_bar=p_bar, pred=pred, floor=f_node - dc_upper_bound(t, noisy, f_node, p_bar),
+        )  # fmt: skip
         self._states = empty_rows(StateRows)
         self._alts = empty_rows(AltRows)
         #: Rows of the expandable open nodes (open, under live alternatives, reach >= min).

@@ -14,7 +14,7 @@ from typing import Any, TypeVar
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["AltRows", "NodeRows", "StateRows", "empty_rows", "extend_rows"]
+__all__ = ["AltRows", "NodeRows", "StateRows", "empty_rows", "extend_rows", "root_rows"]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.intp]
@@ -119,3 +119,22 @@ def empty_rows(kind: type[_R]) -> _R:
         dtype = np.intp if f.name in ints else bool if f.name in bools else np.float64
         args[f.name] = np.empty(0, dtype=dtype)
     return kind(**args)
+
+
+def root_rows(xi: IntArray, *, pred: FloatArray, f: FloatArray, **columns: FloatArray) -> NodeRows:
+    """The root nodes of a forest, one a noisy first look at candidate index ``xi[c]``: open,
+    at depth 0, in the plan, their cost their F; ``columns`` are the other float columns."""
+    n = xi.size
+    return NodeRows(
+        cand=np.arange(n, dtype=np.intp),
+        xi=xi.copy(),
+        f=f,
+        depth=np.zeros(n, dtype=np.intp),
+        pred=pred,
+        state0=np.full(n, -1, dtype=np.intp),
+        cost=f.copy(),
+        dcp=pred.copy(),
+        active=np.ones(n, dtype=bool),
+        in_sol=np.ones(n, dtype=bool),
+        **columns,
+    )
