@@ -1,12 +1,15 @@
-"""Helpers shared by the benchmark scripts: the machine they ran on, small PNGs."""
+"""Helpers shared by the benchmark scripts: the machine they ran on, small PNGs, t intervals."""
 
 from __future__ import annotations
 
 import io
+import math
 import os
 import platform
 from pathlib import Path
 from typing import Any
+
+import numpy as np
 
 
 def machine() -> str:
@@ -28,3 +31,15 @@ def save_png(fig: Any, path: Path, *, dpi: int = 110) -> Path:
     with Image.open(buffer) as image:
         image.convert("RGB").quantize(colors=128).save(path, optimize=True)
     return path
+
+
+def half_width(values: Any, level: float = 0.95) -> float:
+    """The t-based half-width of the ``level`` confidence interval of the mean of ``values``
+    (Student's t with n - 1 degrees of freedom, so it holds at every n; nan below n = 2)."""
+    from scipy.stats import t as student
+
+    array = np.asarray(values, dtype=np.float64)
+    n = len(array)
+    if n < 2:
+        return math.nan
+    return float(student.ppf(0.5 + level / 2, n - 1) * np.std(array, ddof=1) / math.sqrt(n))

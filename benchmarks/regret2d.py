@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import math
 import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
@@ -25,8 +24,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import numpy as np
-from _common import machine
-from scipy.stats import t as student
+from _common import half_width, machine
 
 from pacexec import run
 from pacexec._edges.mission import Mission
@@ -52,11 +50,6 @@ def one_world(args: tuple[str, float, int, list[float]]) -> list[tuple[float, fl
         result = run(Mission(scenario, strategy=strategy, seed=seed).run())
         out.append((result.mission_time, result.idle_time))
     return out
-
-
-def half_width(values: np.ndarray) -> float:
-    n = len(values)
-    return float(student.ppf(0.975, n - 1) * np.std(values, ddof=1) / math.sqrt(n))
 
 
 def main() -> int:

@@ -31,7 +31,9 @@ Executive (``pacexec._executive``)
     :class:`Verdict`, :func:`paper_commitment`, :func:`sequential_commitment`,
     :func:`free_commitment`, :func:`hiding_commitment`, :func:`goodwin_commitment`,
     :func:`towards_target_min`, :func:`stand_still`, :func:`towards_p_star`,
-    :func:`towards_fp_star_goodwin`; the results :class:`MissionResult`, :class:`Observation`,
+    :func:`towards_fp_star_goodwin`; criteria that choose their own target
+    (:class:`TargetCriterion`): :class:`ExpectedGain`, :class:`Clusters`, :class:`Stand`; the
+    results :class:`MissionResult`, :class:`Observation`,
     :class:`CycleRecord`; the :class:`EventSink` protocol its events go to
 Edges (``pacexec._edges``)
     :class:`Scenario`, :func:`load_scenario`, :func:`parse_scenario`, :func:`scenario_schema`,
@@ -101,15 +103,19 @@ from ._errors import UnsupportedOnVirtualClock as UnsupportedOnVirtualClock
 
 # Executive
 from ._executive import STRATEGIES as STRATEGIES
+from ._executive import Clusters as Clusters
 from ._executive import Commitment as Commitment
 from ._executive import Consistency as Consistency
 from ._executive import CycleRecord as CycleRecord
 from ._executive import CycleView as CycleView
 from ._executive import EventSink as EventSink
 from ._executive import Executive as Executive
+from ._executive import ExpectedGain as ExpectedGain
 from ._executive import MissionResult as MissionResult
 from ._executive import Observation as Observation
+from ._executive import Stand as Stand
 from ._executive import Strategy as Strategy
+from ._executive import TargetCriterion as TargetCriterion
 from ._executive import Verdict as Verdict
 from ._executive import assess as assess
 from ._executive import free_commitment as free_commitment
@@ -166,6 +172,7 @@ __all__ = [
     "Belief",
     "Classification",
     "ClockError",
+    "Clusters",
     "Commitment",
     "Consistency",
     "CycleRecord",
@@ -177,6 +184,7 @@ __all__ = [
     "EventSink",
     "Executive",
     "ExecutiveSettings",
+    "ExpectedGain",
     "FaultPlan",
     "FaultRule",
     "FaultyRobot",
@@ -208,7 +216,9 @@ __all__ = [
     "ScenarioError",
     "SimulatedRobot",
     "SlicedPlanner",
+    "Stand",
     "Strategy",
+    "TargetCriterion",
     "Tee",
     "ThroughGate",
     "Trace",

@@ -10,6 +10,7 @@ from collections.abc import Sequence
 from typing import Any
 
 __all__ = [
+    "dithering",
     "human",
     "position",
     "table",
@@ -57,6 +58,18 @@ def route_text(result: Any) -> str:
     return str(result.route)
 
 
+def dithering(result: Any) -> str:
+    """The two measures of dithering: heading reversals, and the search path against the
+    shortest path to the last look (:mod:`pacexec._executive.dithering`)."""
+    turns = plural(result.heading_reversals, "heading reversal")
+    if math.isnan(result.search_shortest):
+        return f"{turns}; no look ({result.search_path:.2f} m driven)"
+    return (
+        f"{turns}; {result.search_path:.2f} m to the last look, shortest "
+        f"{result.search_shortest:.2f} m (x{result.search_path_ratio:.3f})"
+    )
+
+
 def human(result: Any, name: str, scenario: Any, faults: dict[str, str]) -> str:
     lines = [
         f"{name}: strategy {result.strategy}, {result.clock} clock, seed {result.seed}",
@@ -69,6 +82,7 @@ def human(result: Any, name: str, scenario: Any, faults: dict[str, str]) -> str:
         f"  planning   {result.planning_time:.2f} s in {plural(result.cycles, 'cycle')}, "
         f"{plural(result.episodes, 'episode')}; "
         f"distance {result.distance:.2f} m",
+        f"  dithering  {dithering(result)}",
     ]
     if result.strategy in faults:
         lines.append(f"  faults     {faults[result.strategy]}")

@@ -31,3 +31,7 @@ from .strategies import STRATEGY_NAMES as STRATEGY_NAMES
 from .strategies import Strategy as Strategy
 from .strategies import StrategyName as StrategyName
 from .strategies import get_strategy as get_strategy
+from .targeting import Clusters as Clusters
+from .targeting import ExpectedGain as ExpectedGain
+from .targeting import Stand as Stand
+from .targeting import TargetCriterion as TargetCriterion

@@ -63,7 +63,7 @@ from .._model.world import Belief
 from .._planning.report import CycleReport, Planner, PlanningEpisode
 from .._robot.protocol import Robot
 from .channel import Channel, Finished, pump
-from .criteria import CycleView, Verdict, assess
+from .criteria import CycleView, Verdict
 from .events import (
     EventSink,
     NullSink,
@@ -341,7 +341,7 @@ class Executive(Generic[Point]):
         await self._motion.drive(self.world.destination("detour"), reason="detour")
 
     def _assess(self, report: CycleReport[Point], position: Point) -> CycleView[Point]:
-        return assess(report, position, self.world, regret=self.strategy.regret)
+        return self.strategy.assess(report, position, self.world)
 
     def _log_cycle(self, view: CycleView[Point], verdict: Verdict, target: Point | None) -> None:
         self._books.cycle_log.append(cycle_record(view, verdict, target, self._now()))

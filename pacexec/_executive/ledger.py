@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 from typing import Generic, Literal
 
 from .._model.space import Point, WorldModel
+from .dithering import measure_dithering
 from .results import CycleRecord, MissionResult, Observation, Outcome, Route, RouteReason
 
 __all__ = ["Ledger", "Move"]
@@ -146,6 +147,9 @@ class Ledger(Generic[Point]):
         path = list(self.path)
         if not path or path[-1][0] < now:
             path.append((now, self.position))
+        dithering = measure_dithering(
+            self.world, path, [a for a, _ in self.looks], [o.position for o in self.observations]
+        )
         return MissionResult(
             strategy=strategy,
             clock=clock,
@@ -166,6 +170,9 @@ class Ledger(Generic[Point]):
             observations=tuple(self.observations),
             route=self.route,
             route_reason=self.route_reason,
+            heading_reversals=dithering.heading_reversals,
+            search_path=dithering.search_path,
+            search_shortest=dithering.search_shortest,
             path=tuple(path),
             cycle_log=tuple(self.cycle_log),
         )

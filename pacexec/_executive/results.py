@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Any, Generic, Literal
 
 from .._model.classification import Classification
 from .._model.space import Point, Route
+from .dithering import path_ratio
 
 __all__ = ["CycleRecord", "MissionResult", "Observation", "Outcome", "Route", "RouteReason"]
 
@@ -94,9 +96,24 @@ class MissionResult(Generic[Point]):
     route_reason: RouteReason | None = None
     """Why the robot took ``route`` (:data:`RouteReason`): ``hallway-now`` when it took the
     hallway without looking; None if the mission did not get that far."""
+    heading_reversals: int = 0
+    """Turns of more than 90 degrees on the way to the last look (the search path; the whole
+    path with no look): a measure of dithering (:mod:`pacexec._executive.dithering`)."""
+    search_path: float = 0.0
+    """The length of that search path [m]."""
+    search_shortest: float = math.nan
+    """The shortest path from the start to where the robot finally looked [m]; ``nan`` when
+    it never looked. ``search_path / search_shortest`` (:attr:`search_path_ratio`) is the other
+    measure of dithering."""
     path: tuple[tuple[float, Point], ...] = field(repr=False)
     """(time, position) waypoints of the robot; shortest paths between them."""
     cycle_log: tuple[CycleRecord[Point], ...] = field(repr=False)
+
+    @property
+    def search_path_ratio(self) -> float:
+        """The search path over the shortest path to the last look: 1 when the robot drove no
+        farther than it had to; ``nan`` with no look (:mod:`pacexec._executive.dithering`)."""
+        return path_ratio(self.search_path, self.search_shortest)
 
     def summary(self) -> dict[str, Any]:
         """A JSON-ready summary (everything but the path and the cycle log)."""
@@ -120,4 +137,13 @@ class MissionResult(Generic[Point]):
             "observations": [o.as_dict() for o in self.observations],
             "route": self.route,
             "route_reason": self.route_reason,
+            "heading_reversals": self.heading_reversals,
+            "search_path": self.search_path,
+            "search_shortest": _number(self.search_shortest),
+            "search_path_ratio": _number(self.search_path_ratio),
         }
+
+
+def _number(value: float) -> float | None:
+    """A float for JSON: None for nan and inf (JSON has neither)."""
+    return value if math.isfinite(value) else None

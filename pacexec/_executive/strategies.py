@@ -28,10 +28,14 @@ import math
 from dataclasses import dataclass
 from typing import Literal, get_args
 
+from .._model.space import Point, WorldModel
+from .._planning.report import CycleReport
 from .._planning.settings import Timing
 from .criteria import (
     Commitment,
     Consistency,
+    CycleView,
+    assess,
     free_commitment,
     goodwin_commitment,
     hiding_commitment,
@@ -42,6 +46,7 @@ from .criteria import (
     towards_p_star,
     towards_target_min,
 )
+from .targeting import retarget
 
 __all__ = [
     "DEFAULT_STRATEGY",
@@ -111,6 +116,15 @@ class Strategy:
     def __post_init__(self) -> None:
         if not (math.isfinite(self.regret) and self.regret >= 0.0):
             raise ValueError(f"a strategy's regret must be a finite number >= 0; got {self.regret}")
+
+    def assess(
+        self, report: CycleReport[Point], position: Point, world: WorldModel[Point]
+    ) -> CycleView[Point]:
+        """The view of ``report`` both criteria read: :func:`~pacexec.assess` with this
+        strategy's regret, its target_min and D_to_min those of the consistency criterion
+        when that chooses its own target (a :class:`~pacexec.TargetCriterion`:
+        :func:`~pacexec._executive.targeting.retarget`)."""
+        return retarget(assess(report, position, world, regret=self.regret), self.consistency)
 
     def check_planner(self, planner: object) -> None:
         """Raise ValueError, naming both, unless ``planner`` gives what this strategy needs.

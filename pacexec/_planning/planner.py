@@ -356,11 +356,13 @@ class AnytimeEpisode(Generic[Point]):
             min_c_new = float(c_new[star])
         else:
             p_star, min_c_new = None, math.inf
+        members = np.flatnonzero(self._fss)
         return CycleReport(
             episode=self.number,
             cycle=self._cycle,
             origin=self.origin,
-            fss=tuple(self._point(int(c)) for c in np.flatnonzero(self._fss)),
+            fss=tuple(self._point(int(c)) for c in members),
+            c_new=tuple(np.where(np.isin(members, scored), c_new[members], math.inf).tolist()),
             p_star=p_star,
             min_c_new=min_c_new,
             c_fp_star=self._c_fp,

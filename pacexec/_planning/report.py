@@ -65,6 +65,10 @@ class CycleReport(Generic[Point]):
     (docs/model.md, section 10; only in a world that allows it). Its first step is the hallway's
     direction, so while it is FP* the strict consistency criterion holds the robot where every
     FSS point and the hallway are still on its way."""
+    c_new: tuple[float, ...] = ()
+    """C_new of each FSS point, in ``fss``'s order [s]; ``inf`` for a member a sliced cycle 0
+    has not evaluated yet. Empty from a planner that does not say (the criteria that weigh
+    candidates by it then fall back to p* alone)."""
 
 
 @runtime_checkable

@@ -191,6 +191,16 @@ class MapWorld:
             return self._pass_length(a)
         return self.map2d.distance(_plain(a), _plain(b))
 
+    def distances(self, sources: Sequence[XY], targets: Sequence[XY]) -> FloatArray:
+        """(N, M): d(p, q) for every source p and target q, every gate closed (one vectorised
+        query: the map's tables where the targets are key points)."""
+        if not sources or not targets:
+            return np.zeros((len(sources), len(targets)))
+        return self.map2d.distances(
+            np.asarray([_plain_pair(p) for p in sources], dtype=np.float64),
+            np.asarray([_plain_pair(q) for q in targets], dtype=np.float64),
+        )
+
     def path(self, a: XY, b: XY) -> FloatArray:
         """The polyline (k, 2) from ``a`` to ``b`` whose length is :meth:`distance`."""
         if isinstance(b, ThroughGate) and not isinstance(a, ThroughGate):

@@ -1,0 +1,244 @@
+"""Consistency criteria on the 2-D maps, paired: strict, bounded regret, expected gain, clusters,
+stand (issue 19).
+
+Run it as ``python benchmarks/criteria2d.py`` (``--help`` for the options). For each map and p
+it samples N worlds (seeds 0..N-1: the same true widths and measurement noise for every
+strategy, as ``regret2d.py`` and a sweep pair them) and runs ``sequential`` and five
+strategies that are ``hiding`` (both of its levers: the sliced first cycle and planning while
+acting) with another consistency criterion:
+
+- ``strict``: ``hiding`` itself (docs/model.md section 11);
+- ``regret-0.5``: ``Strategy.regret`` = 0.5 m (one lattice spacing);
+- ``expected-gain``: :class:`pacexec.ExpectedGain` (its defaults);
+- ``clusters``: :class:`pacexec.Clusters` (its defaults: link 1 m, regret 0.5 m,
+  hysteresis 0.5);
+- ``stand``: :class:`pacexec.Stand`, no motion while planning.
+
+It prints, per map, p and strategy: the mean mission time with its 95 % half-width (t), its
+ratio to the 2-D optimum (:func:`pacexec.optimal_plan2d` under the scenario's ``detour_now``),
+the mean idle time, the paired saving over ``sequential`` with its 95 % half-width (t, n - 1
+degrees of freedom), and the two measures of dithering of ``MissionResult``: heading reversals
+a mission and the search path over the shortest path to the last look. It writes the table as
+a CSV and draws it (``--csv``, ``--plot``). Every parameter was chosen before the run.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import dataclasses
+import math
+import os
+import sys
+import time
+from concurrent.futures import Future, ProcessPoolExecutor
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+import numpy as np
+from _common import half_width, machine, save_png
+
+from pacexec import Clusters, ExpectedGain, Stand, run
+from pacexec._edges.mission import Mission
+from pacexec._edges.optimal_summary import scenario_optimal_cost
+from pacexec._edges.scenario import load_scenario
+from pacexec._executive import STRATEGIES, Strategy
+
+ROOT = Path(__file__).resolve().parents[1]
+MAPS = {
+    "office": ROOT / "benchmarks/scenarios/office_look.yaml",
+    "corner": ROOT / "benchmarks/scenarios/corner_look.yaml",
+}
+NAMES = ["sequential", "strict", "regret-0.5", "expected-gain", "clusters", "stand"]
+FIELDS = ["mission", "idle", "reversals", "search", "shortest"]
+
+
+def strategies() -> list[Strategy]:
+    """The strategies compared, in :data:`NAMES`' order (fresh criteria: they keep state)."""
+    hiding = STRATEGIES["hiding"]
+    return [
+        STRATEGIES["sequential"],
+        dataclasses.replace(hiding, name="strict"),
+        dataclasses.replace(hiding, name="regret-0.5", regret=0.5),
+        dataclasses.replace(hiding, name="expected-gain", consistency=ExpectedGain()),
+        dataclasses.replace(hiding, name="clusters", consistency=Clusters()),
+        dataclasses.replace(hiding, name="stand", consistency=Stand()),
+    ]
+
+
+def one_world(args: tuple[str, float, int]) -> list[tuple[float, float, int, float, float]]:
+    path, p, seed = args
+    scenario = load_scenario(path).with_p_passable(p)
+    out = []
+    for strategy in strategies():
+        r = run(Mission(scenario, strategy=strategy, seed=seed).run())
+        out.append(
+            (r.mission_time, r.idle_time, r.heading_reversals, r.search_path, r.search_shortest)
+        )
+    return out
+
+
+def optimum(args: tuple[str, float]) -> float:
+    path, p = args
+    return scenario_optimal_cost(load_scenario(path).with_p_passable(p))
+
+
+def recorded_optimum(name: str, p: float) -> float | None:
+    """The optimum the sweep of ``name``'s map recorded at ``p`` (RESULTS.md, "Every strategy
+    on the office map" and "round the corner": the same :func:`scenario_optimal_cost`), or
+    None when it has no row for ``p``."""
+    path = ROOT / f"benchmarks/figures/map2d_{name}_look.csv"
+    if not path.exists():
+        return None
+    with path.open(encoding="utf-8") as rows:
+        for row in csv.DictReader(rows):
+            if math.isclose(float(row["p"]), p, abs_tol=1e-9):
+                return float(row["optimal_cost"])
+    return None
+
+
+def rows_of(name: str, p: float, best: float, data: np.ndarray) -> list[dict[str, float | str]]:
+    """The table's rows of one map and p; ``data`` is (N, strategies, FIELDS)."""
+    rows: list[dict[str, float | str]] = []
+    base = data[:, 0, 0]
+    for k, strategy in enumerate(NAMES):
+        times, idle, rev = data[:, k, 0], data[:, k, 1], data[:, k, 2]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ratio = data[:, k, 3] / data[:, k, 4]
+        finite = ratio[np.isfinite(ratio)]
+        saved = base - times
+        rows.append(
+            {
+                "map": name,
+                "p": p,
+                "strategy": strategy,
+                "n": len(times),
+                "optimum": best,
+                "mission": float(times.mean()),
+                "mission_hw": half_width(times),
+                "ratio": float(times.mean() / best),
+                "ratio_hw": half_width(times) / best,
+                "idle": float(idle.mean()),
+                "saved": float(saved.mean()) if k else 0.0,
+                "saved_hw": half_width(saved) if k else 0.0,
+                "reversals": float(rev.mean()),
+                "reversals_max": float(rev.max()),
+                "search_ratio": float(finite.mean()) if len(finite) else math.nan,
+                "search_excess": float(np.mean(data[:, k, 3] - data[:, k, 4])),
+            }
+        )
+    return rows
+
+
+def show(rows: list[dict[str, float | str]]) -> None:
+    first = rows[0]
+    print(f"\n{first['map']} p {first['p']:g}: optimum {first['optimum']:.2f} s, N = {first['n']}")
+    print(
+        f"  {'strategy':14s} {'mission [s]':>16s} {'/ optimum':>9s} {'idle [s]':>9s}"
+        f" {'saved vs sequential [s]':>24s} {'reversals':>9s} {'path/shortest':>13s}"
+    )
+    for row in rows:
+        saved = f"{row['saved']:8.2f} +- {row['saved_hw']:5.2f}"
+        if row["strategy"] == "sequential":
+            saved = ""
+        print(
+            f"  {row['strategy']:14s} {row['mission']:8.2f} +- {row['mission_hw']:5.2f}"
+            f" {row['ratio']:9.4f} {row['idle']:9.2f} {saved:>24s}"
+            f" {row['reversals']:9.2f} {row['search_ratio']:13.4f}"
+        )
+
+
+def plot(rows: list[dict[str, float | str]], path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    maps = list(dict.fromkeys(str(r["map"]) for r in rows))
+    panels = [
+        ("ratio", "mission / 2-D optimum"),
+        ("idle", "idle [s]"),
+        ("reversals", "heading reversals a mission"),
+    ]
+    fig, axes = plt.subplots(len(maps), 3, figsize=(13, 3.6 * len(maps)), squeeze=False)
+    for i, name in enumerate(maps):
+        for j, (key, label) in enumerate(panels):
+            ax = axes[i][j]
+            for strategy in NAMES:
+                if key == "ratio" and strategy == "sequential":
+                    continue
+                mine = [r for r in rows if r["map"] == name and r["strategy"] == strategy]
+                ps = [float(r["p"]) for r in mine]
+                ys = [float(r[key]) for r in mine]
+                if key == "ratio":
+                    err = [float(r["ratio_hw"]) for r in mine]
+                    ax.errorbar(ps, ys, yerr=err, marker="o", ms=3, capsize=2, label=strategy)
+                else:
+                    ax.plot(ps, ys, marker="o", ms=3, label=strategy)
+            if key == "ratio":
+                ax.axhline(1.05, color="grey", lw=0.8, ls="--")
+                ax.axhline(1.03, color="grey", lw=0.8, ls=":")
+            ax.set_title(f"{name}: {label}")
+            ax.set_xlabel("p (prior probability the gate is passable)")
+            ax.grid(alpha=0.3)
+        axes[i][0].legend(fontsize=7)
+    fig.tight_layout()
+    save_png(fig, path)
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--maps", nargs="+", default=list(MAPS), choices=list(MAPS))
+    parser.add_argument("--p", type=float, nargs="+", default=[0.1, 0.5, 0.9])
+    parser.add_argument("--samples", type=int, default=40)
+    parser.add_argument(
+        "--compute-optima",
+        action="store_true",
+        help="solve the 2-D optimum at each p (20-40 s of CPU each) instead of reading it from "
+        "the maps' sweep CSVs, benchmarks/figures/map2d_*_look.csv",
+    )
+    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--csv", type=Path, default=ROOT / "benchmarks/figures/criteria2d.csv")
+    parser.add_argument("--plot", type=Path, default=ROOT / "benchmarks/figures/criteria2d.png")
+    args = parser.parse_args()
+    print(f"machine: {machine()}")
+    print(f"N = {args.samples} worlds per map and p (seeds 0..N-1), p {args.p}")
+    began, cpu = time.perf_counter(), time.process_time()
+    table: list[dict[str, float | str]] = []
+    with ProcessPoolExecutor(args.workers) as pool:
+        optima: dict[tuple[str, float], Future[float]] = {}
+        for m in args.maps:
+            for p in args.p:
+                known = None if args.compute_optima else recorded_optimum(m, p)
+                if known is None:
+                    optima[(m, p)] = pool.submit(optimum, (str(MAPS[m]), p))
+                else:
+                    done: Future[float] = Future()
+                    done.set_result(known)
+                    optima[(m, p)] = done
+        for name in args.maps:
+            for p in args.p:
+                tasks = [(str(MAPS[name]), p, seed) for seed in range(args.samples)]
+                data = np.asarray(list(pool.map(one_world, tasks)), dtype=np.float64)
+                rows = rows_of(name, p, optima[(name, p)].result(), data)
+                show(rows)
+                table += rows
+    children = sum(os.times()[2:4])  # the workers, once the pool has joined them
+    args.csv.parent.mkdir(parents=True, exist_ok=True)
+    with args.csv.open("w", newline="", encoding="utf-8") as out:
+        writer = csv.DictWriter(out, fieldnames=list(table[0]))
+        writer.writeheader()
+        writer.writerows(table)
+    plot(table, args.plot)
+    print(f"\nwrote {args.csv} and {args.plot}")
+    print(
+        f"{time.perf_counter() - began:.0f} s wall, "
+        f"{children + time.process_time() - cpu:.0f} s of CPU (this process and its workers)"
+    )
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

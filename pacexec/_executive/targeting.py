@@ -1,0 +1,304 @@
+"""Consistency criteria that choose their own target: expected gain, clusters, stand (issue 19).
+
+The paper's strict criterion and bounded regret (:func:`~pacexec.towards_target_min`,
+``Strategy.regret``) head for the target_min that :func:`~pacexec.assess` computes. The
+criteria here choose the target themselves, and the commitment criterion must see that choice:
+D_to_min is "the distance the criterion lets the robot travel". So each is a
+:class:`TargetCriterion`: :meth:`Strategy.assess <pacexec.Strategy.assess>` replaces the view's
+target_min, D_to_min and penalty by the criterion's (:func:`retarget`) before the commitment
+criterion reads it, and the executive then heads where the criterion said (the answer is kept
+for the report it was given, so a criterion with memory is asked once a report).
+
+All three work on the corridor too (its points are floats; nothing there is ever a cluster
+apart, so :class:`Clusters` is bounded regret over the whole FSS). The built-in strategies use
+none of them.
+
+**Which candidate the planner will choose** (:func:`choice_weights`). The members are the FSS
+points the planner has scored (a sliced cycle 0's unevaluated ones are left out: the coarse
+pass evaluates the likely region first, and the rest is the far side of a unimodal C_temp),
+each with its C_new, and FP*'s first point (or the hallway's end while FP* is the hallway) with
+C_FP*. The weight of a member is the probability that it has the least final cost when each
+final cost is its C_new plus independent Gumbel noise of scale s: the softmax
+``exp(-(C - min C_new) / s)``, the closed form of that argmin (a Gaussian spread gives nearly
+the same, without one). The planner's own prediction sets s: every member's C_new lies
+between min C_new and C_FP*, the gap the planner still predicts it may close, and s is
+``spread`` times that gap (0.5: a member at the FSS's edge is e^2, about 7 times, less likely
+than p*). Chosen before any run, not tuned. A report without C_new (a planner that does not
+give them) weighs p* alone.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.sparse import csr_matrix
+from scipy.sparse.csgraph import connected_components
+
+from .criteria import CycleView
+
+__all__ = [
+    "Clusters",
+    "ExpectedGain",
+    "Stand",
+    "TargetCriterion",
+    "choice_weights",
+    "retarget",
+]
+
+FloatArray = NDArray[np.float64]
+
+#: A motion must gain more than this [m of expected progress] to be worth starting.
+_GAIN_TOLERANCE = 1e-6
+
+
+class TargetCriterion:
+    """A consistency criterion that chooses its target and tells the commitment criterion.
+
+    Subclasses implement :meth:`target`. Calling the criterion returns the target for the
+    report of the view (asked once a report: the answer is kept until the next report).
+    """
+
+    def __init__(self) -> None:
+        self._asked: tuple[int, Any] | None = None
+        self._answer: Any | None = None
+
+    def target(self, view: CycleView[Any]) -> Any | None:
+        """The point to head for during the next cycle, or None to stand."""
+        raise NotImplementedError
+
+    def __call__(self, view: CycleView[Any], /) -> Any | None:
+        key = (id(view.report), view.position)
+        if self._asked is None or self._asked[0] != key[0] or self._asked[1] != key[1]:
+            self._answer = self.target(view)
+            self._asked = key
+        return self._answer
+
+
+def retarget(view: CycleView[Any], consistency: object) -> CycleView[Any]:
+    """``view`` with target_min, D_to_min and the penalty of ``consistency``'s choice when it
+    is a :class:`TargetCriterion` (standing: D_to_min 0); else ``view`` unchanged."""
+    if not isinstance(consistency, TargetCriterion):
+        return view
+    chosen = consistency(view)
+    target = view.position if chosen is None else chosen
+    d_to = view.world.distance(view.position, target) if chosen is not None else 0.0
+    return dataclasses.replace(
+        view,
+        target_min=target,
+        d_to_min=d_to,
+        penalty=max(view.d_all - d_to, 0.0) / view.v_max,
+    )
+
+
+def choice_weights(
+    view: CycleView[Any], *, spread: float = 0.5, unscored: bool = False
+) -> tuple[list[Any], FloatArray]:
+    """The members the planner may choose and how likely each is (the module docstring);
+    with ``unscored`` the FSS members not scored yet too, with weight 0."""
+    report, world = view.report, view.world
+    points: list[Any] = []
+    costs: list[float] = []
+    if len(report.c_new) == len(report.fss):
+        for point, cost in zip(report.fss, report.c_new, strict=True):
+            if unscored or math.isfinite(cost):
+                points.append(point)
+                costs.append(cost)
+    elif report.p_star is not None:
+        points.append(report.p_star)
+        costs.append(report.min_c_new)
+    first = world.destination("detour") if report.fp_star_hallway else report.fp_star_first
+    if math.isfinite(report.c_fp_star):
+        points.append(first)
+        costs.append(report.c_fp_star)
+    if not points:
+        return [], np.zeros(0)
+    c = np.asarray(costs, dtype=np.float64)
+    scored = np.isfinite(c)
+    if not np.any(scored):
+        return points, np.zeros(len(points))
+    least = float(np.min(c[scored]))
+    gap = max(report.c_fp_star - least, 0.0) if math.isfinite(report.c_fp_star) else 0.0
+    scale = max(spread * gap, 1e-9)
+    w = np.where(scored, np.exp(-(np.where(scored, c, least) - least) / scale), 0.0)
+    return points, w / np.sum(w)
+
+
+def distance_matrix(world: Any, sources: Sequence[Any], targets: Sequence[Any]) -> FloatArray:
+    """(N, M) path distances: the world's vectorised ``distances`` when it has one."""
+    batch = getattr(world, "distances", None)
+    if callable(batch):
+        return np.asarray(batch(list(sources), list(targets)), dtype=np.float64)
+    return np.asarray(
+        [[world.distance(a, b) for b in targets] for a in sources], dtype=np.float64
+    ).reshape(len(sources), len(targets))
+
+
+class Stand(TargetCriterion):
+    """No motion while planning: the sequential method's action with whatever commitment
+    criterion the strategy pairs it with (D_to_min is 0, so the paper's case 1 never holds and
+    case 2-a weighs the gain against standing through the whole next cycle)."""
+
+    def target(self, view: CycleView[Any]) -> Any | None:
+        return None
+
+
+class ExpectedGain(TargetCriterion):
+    """Head for the motion with the most expected progress towards where the robot will look.
+
+    A motion to m, d(r, m) <= D_all, gains the drive it hides behind planning minus the extra
+    path it costs the candidate finally chosen; with the weights w_c of
+    :func:`choice_weights`, its expected gain is ``sum_c w_c (d(r, c) - d(m, c))`` metres
+    (= d(r, m) - E[d(r, m) + d(m, c) - d(r, c)]: time saved minus expected extra path, times
+    v_max). The motions tried: stand; the strict target_min, however far (it costs no
+    candidate anything, so its whole way counts as gain); and, towards each of the
+    ``directions`` likeliest members, the points 1/3, 2/3 and all of the way it could drive
+    this cycle (min(D_all, d(r, c))). The best one is taken if it gains anything, else stand.
+    """
+
+    def __init__(self, *, spread: float = 0.5, directions: int = 6) -> None:
+        super().__init__()
+        self.spread = spread
+        self.directions = directions
+
+    def target(self, view: CycleView[Any]) -> Any | None:
+        points, w = choice_weights(view, spread=self.spread)
+        if not points:
+            return None
+        world, r = view.world, view.position
+        order = np.argsort(-w, kind="stable")[: self.directions]
+        from_r = distance_matrix(world, [r], points)[0]
+        motions: list[Any] = [view.target_min]
+        for i in order:
+            total = float(from_r[i])
+            if not math.isfinite(total) or total <= 0.0:
+                continue
+            reach = min(view.d_all, total)
+            motions += [world.along(r, points[i], f * reach, total) for f in (1 / 3, 2 / 3, 1)]
+        to = distance_matrix(world, motions, points)
+        gains = np.where(np.isfinite(to), from_r[None, :] - to, -math.inf) @ w
+        best = int(np.argmax(gains))
+        if gains[best] <= _GAIN_TOLERANCE or world.same_point(motions[best], r):
+            return None
+        return motions[best]
+
+
+class Clusters(TargetCriterion):
+    """Split the candidates by path distance; head for p*'s cluster when being wrong is cheap.
+
+    The FSS and FP*'s first point fall into clusters: the connected parts of the graph
+    joining two members whose path distance is at most ``link`` (1 m: two lattice spacings of
+    the shipped maps); the members not scored yet belong to the FSS and shape its clusters,
+    with weight 0 (:func:`choice_weights`). Within a cluster the robot may head for the
+    bounded-regret target of its members
+    (:meth:`~pacexec._model.space.WorldModel.consistent_target` with ``regret``; 0.5 m, one
+    lattice spacing), towards p* when p* is in it; over all the members
+    the same gives m_all. Heading for cluster K's target m_K rather than m_all lets the robot
+    drive ``min(D_all, d(r, m_K)) - min(D_all, d(r, m_all))`` farther this cycle: the time it
+    would otherwise stand. Its expected cost of being wrong is the extra path it costs every
+    member outside K, weighted: ``sum_{c not in K} w_c (d(r, m_K) + d(m_K, c) - d(r, c))``. The
+    robot heads for m_K when that cost is below the standing time, else for m_all (often r:
+    it stands).
+
+    **Hysteresis**: the cluster chosen is held while its anchor (its likeliest member when it
+    was chosen) is still a member, until p*'s cluster is more likely by the factor
+    ``1 + hysteresis`` (0.5); only then does the robot switch. The memory is per episode: a
+    new episode (or mission) starts afresh. One instance serves one mission at a time.
+    """
+
+    def __init__(
+        self,
+        *,
+        link: float = 1.0,
+        regret: float = 0.5,
+        hysteresis: float = 0.5,
+        spread: float = 0.5,
+    ) -> None:
+        super().__init__()
+        self.link = link
+        self.regret = regret
+        self.hysteresis = hysteresis
+        self.spread = spread
+        self._episode: tuple[int, Any, int, int] | None = None
+        self._anchor: Any | None = None
+
+    def target(self, view: CycleView[Any]) -> Any | None:
+        points, w = choice_weights(view, spread=self.spread, unscored=True)
+        report, world, r = view.report, view.world, view.position
+        self._forget_other_episodes(view)
+        if not points or not np.any(w > 0.0):
+            return None
+        labels = self.clusters(world, points)
+        star = self._star(view, points, w)
+        chosen = self._held(labels, points, w, labels[star])
+        inside = labels == chosen
+        m_all = self._target_of(view, points, w, np.ones_like(inside))
+        if bool(np.all(inside)):
+            return None if world.same_point(m_all, r) else m_all
+        m_k = self._target_of(view, points, w, inside)
+        d = distance_matrix(world, [r, m_k], points)
+        d_rk = world.distance(r, m_k)
+        wrong = float(np.sum(w[~inside] * (d_rk + d[1, ~inside] - d[0, ~inside])))
+        standing = min(view.d_all, d_rk) - min(view.d_all, world.distance(r, m_all))
+        if report.fp_star_hallway and not inside[-1]:
+            wrong = math.inf  # never drive off the hallway FP* for a look's cluster
+        go = m_k if wrong < standing else m_all
+        return None if world.same_point(go, r) else go
+
+    def clusters(self, world: Any, points: Sequence[Any]) -> NDArray[np.intp]:
+        """The cluster label of each point: single linkage by path distance at ``link``."""
+        d = distance_matrix(world, points, points)
+        near = np.isfinite(d) & (np.minimum(d, d.T) <= self.link)
+        _, labels = connected_components(csr_matrix(near.astype(np.int8)), directed=False)
+        return np.asarray(labels, dtype=np.intp)
+
+    def _star(self, view: CycleView[Any], points: Sequence[Any], w: FloatArray) -> int:
+        p_star = view.report.p_star
+        for i, point in enumerate(points):
+            if p_star is not None and view.world.same_point(point, p_star):
+                return i
+        return int(np.argmax(w))
+
+    def _held(
+        self, labels: NDArray[np.intp], points: Sequence[Any], w: FloatArray, star_label: int
+    ) -> int:
+        """The cluster to head for: the held one unless p*'s is clearly likelier."""
+        weight = np.bincount(labels, weights=w)
+        held = next((int(labels[i]) for i, p in enumerate(points) if p == self._anchor), None)
+        if held is None or weight[star_label] > (1.0 + self.hysteresis) * weight[held]:
+            held = star_label
+            members = np.flatnonzero(labels == held)
+            self._anchor = points[int(members[np.argmax(w[members])])]
+        return held
+
+    def _target_of(
+        self,
+        view: CycleView[Any],
+        points: Sequence[Any],
+        w: FloatArray,
+        inside: NDArray[np.bool_],
+    ) -> Any:
+        chosen = [p for p, keep in zip(points, inside, strict=True) if keep]
+        heaviest = chosen[int(np.argmax(w[inside]))]
+        p_star = view.report.p_star
+        towards = p_star if p_star is not None and p_star in chosen else heaviest
+        # the hallway FP*'s member (the last) is its direction: the world's hallway rule
+        hallway = view.report.fp_star_hallway and bool(inside[-1])
+        if hallway:
+            chosen = chosen[:-1]
+            towards = None if towards == heaviest and heaviest not in chosen else towards
+        return view.world.consistent_target(
+            view.position, chosen, towards, hallway=hallway, regret=self.regret
+        )
+
+    def _forget_other_episodes(self, view: CycleView[Any]) -> None:
+        report = view.report
+        key = (report.episode, report.origin, report.cycle, -report.pending)
+        last = self._episode
+        if last is None or last[:2] != key[:2] or last[2:] > key[2:]:
+            self._anchor = None
+        self._episode = key
