@@ -166,24 +166,25 @@ def plot(rows: list[dict[str, float | str]], path: Path) -> None:
     for i, name in enumerate(maps):
         for j, (key, label) in enumerate(panels):
             ax = axes[i][j]
-            for strategy in NAMES:
+            for k, strategy in enumerate(NAMES):
                 if key == "ratio" and strategy == "sequential":
                     continue
+                style = {"color": f"C{k}", "marker": "o", "ms": 3, "label": strategy}
                 mine = [r for r in rows if r["map"] == name and r["strategy"] == strategy]
                 ps = [float(r["p"]) for r in mine]
                 ys = [float(r[key]) for r in mine]
                 if key == "ratio":
                     err = [float(r["ratio_hw"]) for r in mine]
-                    ax.errorbar(ps, ys, yerr=err, marker="o", ms=3, capsize=2, label=strategy)
+                    ax.errorbar(ps, ys, yerr=err, capsize=2, **style)
                 else:
-                    ax.plot(ps, ys, marker="o", ms=3, label=strategy)
+                    ax.plot(ps, ys, **style)
             if key == "ratio":
                 ax.axhline(1.05, color="grey", lw=0.8, ls="--")
                 ax.axhline(1.03, color="grey", lw=0.8, ls=":")
             ax.set_title(f"{name}: {label}")
             ax.set_xlabel("p (prior probability the gate is passable)")
             ax.grid(alpha=0.3)
-        axes[i][0].legend(fontsize=7)
+        axes[i][1].legend(fontsize=7)
     fig.tight_layout()
     save_png(fig, path)
 
@@ -202,7 +203,18 @@ def main() -> int:
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--csv", type=Path, default=ROOT / "benchmarks/figures/criteria2d.csv")
     parser.add_argument("--plot", type=Path, default=ROOT / "benchmarks/figures/criteria2d.png")
+    parser.add_argument(
+        "--replot", action="store_true", help="only draw --plot again from the table in --csv"
+    )
     args = parser.parse_args()
+    if args.replot:
+        with args.csv.open(encoding="utf-8") as saved:
+            drawn: list[dict[str, float | str]] = [
+                {k: v if k in ("map", "strategy") else float(v) for k, v in row.items()}
+                for row in csv.DictReader(saved)
+            ]
+        plot(drawn, args.plot)
+        return 0
     print(f"machine: {machine()}")
     print(f"N = {args.samples} worlds per map and p (seeds 0..N-1), p {args.p}")
     began, cpu = time.perf_counter(), time.process_time()
