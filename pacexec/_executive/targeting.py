@@ -64,7 +64,9 @@ class TargetCriterion:
     """
 
     def __init__(self) -> None:
-        self._asked: tuple[int, Any] | None = None
+        self._asked: tuple[object, Any] | None = None
+        """The report (held, so that no later report can take its id) and the position last
+        asked about."""
         self._answer: Any | None = None
 
     def target(self, view: CycleView[Any]) -> Any | None:
@@ -72,10 +74,10 @@ class TargetCriterion:
         raise NotImplementedError
 
     def __call__(self, view: CycleView[Any], /) -> Any | None:
-        key = (id(view.report), view.position)
-        if self._asked is None or self._asked[0] != key[0] or self._asked[1] != key[1]:
+        asked = self._asked
+        if asked is None or asked[0] is not view.report or asked[1] != view.position:
             self._answer = self.target(view)
-            self._asked = key
+            self._asked = (view.report, view.position)
         return self._answer
 
 

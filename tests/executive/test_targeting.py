@@ -194,3 +194,22 @@ class TestThePlannerGivesEachCNew:
         slices, _, _, _, _ = sliced_cycle(world, world.x0, world.prior)
         partial = next(s for s in slices if s.pending > 0 and s.p_star is not None)
         assert sum(math.isinf(c) for c in partial.c_new) == partial.pending
+
+
+class TestAskedOnceAReport:
+    def test_the_commitment_s_view_and_the_executive_s_question_share_one_answer(self) -> None:
+        class Counting(Stand):
+            asked = 0
+
+            def target(self, view: CycleView) -> Any | None:
+                Counting.asked += 1
+                return None
+
+        criterion = Counting()
+        strategy = Strategy("counting", criterion, paper_commitment)
+        r = report()
+        seen = strategy.assess(r, 0.0, WORLD)
+        criterion(seen)
+        assert Counting.asked == 1
+        criterion(strategy.assess(dataclasses.replace(r), 0.0, WORLD))  # a new report
+        assert Counting.asked == 2
