@@ -76,7 +76,7 @@ from .ledger import Ledger
 from .looking import observe_here
 from .motion import Motion
 from .preparing import Preparing
-from .results import MissionResult, Outcome, RouteReason
+from .results import NOT_TRACED, MissionResult, Outcome, RouteReason
 from .robot_calls import RobotCalls
 from .strategies import DEFAULT_STRATEGY, Strategy, get_strategy
 
@@ -379,7 +379,7 @@ class Executive(Generic[Point]):
     def _finish(self, outcome: Outcome, cause: str | None) -> MissionResult[Point]:
         self._books.close_move(self._books.position, self._now())
         result = self._result = self._build(outcome, cause)
-        self._event("end", **{k: v for k, v in result.summary().items() if k != "observations"})
+        self._event("end", **{k: v for k, v in result.summary().items() if k not in NOT_TRACED})
         return result
 
     def _build(self, outcome: Outcome, cause: str | None) -> MissionResult[Point]:

@@ -10,7 +10,15 @@ from .._model.classification import Classification
 from .._model.space import Point, Route
 from .dithering import path_ratio
 
-__all__ = ["CycleRecord", "MissionResult", "Observation", "Outcome", "Route", "RouteReason"]
+__all__ = [
+    "NOT_TRACED",
+    "CycleRecord",
+    "MissionResult",
+    "Observation",
+    "Outcome",
+    "Route",
+    "RouteReason",
+]
 
 Outcome = Literal["normal", "cancelled", "fault", "error"]
 RouteReason = Literal["passable", "impassable", "blocked", "hallway-now"]
@@ -142,6 +150,13 @@ class MissionResult(Generic[Point]):
             "search_shortest": _number(self.search_shortest),
             "search_path_ratio": _number(self.search_path_ratio),
         }
+
+
+NOT_TRACED = frozenset(
+    {"observations", "heading_reversals", "search_path", "search_shortest", "search_path_ratio"}
+)
+"""The summary's keys the trace's ``end`` event leaves out: the observations have their own
+events, and the measures of dithering are read off the path the ``move`` events give."""
 
 
 def _number(value: float) -> float | None:

@@ -29,6 +29,10 @@ TINY = str(ROOT / "scenarios" / "tiny.yaml")
 
 SUMMARY_KEYS = {
     "scenario",
+    "heading_reversals",
+    "search_path",
+    "search_shortest",
+    "search_path_ratio",
     "strategy",
     "clock",
     "seed",
@@ -72,6 +76,7 @@ class TestRun:
             "route",
             "mission",
             "planning",
+            "dithering",
             "versus",
         ]
         assert lines[-1].startswith("  versus     sequential takes ")

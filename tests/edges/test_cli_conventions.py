@@ -63,7 +63,7 @@ class TestSummary:
         )
         # The late second command is the drive through the gate, sent where the robot stands
         # after its look: it waits for it.
-        assert lines[6] == (
+        assert lines[7] == (
             "  faults     3 injected (observe #1, #2 raise; move_to #2 delay) cost +0.50 s: "
             "motion +0.00, observation +0.00, idle +0.00, waiting +0.50 (31.40 s without them)"
         )
