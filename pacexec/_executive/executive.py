@@ -63,7 +63,7 @@ from .._model.world import Belief
 from .._planning.report import CycleReport, ForecastingEpisode, Planner, PlanningEpisode
 from .._robot.protocol import Robot
 from .channel import Channel, Finished, pump
-from .criteria import CycleView, Verdict, assess
+from .criteria import CycleView, Verdict
 from .events import (
     EventSink,
     NullSink,
@@ -76,7 +76,7 @@ from .ledger import Ledger
 from .looking import observe_here
 from .motion import Motion
 from .preparing import Preparing
-from .results import MissionResult, Outcome, RouteReason
+from .results import NOT_TRACED, MissionResult, Outcome, RouteReason
 from .robot_calls import RobotCalls
 from .strategies import DEFAULT_STRATEGY, Strategy, get_strategy
 
@@ -350,7 +350,7 @@ class Executive(Generic[Point]):
             episode.robot_heading(self._motion.forecast(target))
 
     def _assess(self, report: CycleReport[Point], position: Point) -> CycleView[Point]:
-        return assess(report, position, self.world, regret=self.strategy.regret)
+        return self.strategy.assess(report, position, self.world)
 
     def _log_cycle(self, view: CycleView[Point], verdict: Verdict, target: Point | None) -> None:
         self._books.cycle_log.append(cycle_record(view, verdict, target, self._now()))
@@ -388,7 +388,7 @@ class Executive(Generic[Point]):
     def _finish(self, outcome: Outcome, cause: str | None) -> MissionResult[Point]:
         self._books.close_move(self._books.position, self._now())
         result = self._result = self._build(outcome, cause)
-        self._event("end", **{k: v for k, v in result.summary().items() if k != "observations"})
+        self._event("end", **{k: v for k, v in result.summary().items() if k not in NOT_TRACED})
         return result
 
     def _build(self, outcome: Outcome, cause: str | None) -> MissionResult[Point]:

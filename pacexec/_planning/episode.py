@@ -303,11 +303,13 @@ class EpisodeState(Generic[Point]):
         else:
             p_star, min_c_new = None, math.inf
         hallway = self.is_hallway(self.fp_star)
+        members = np.flatnonzero(self.fss)
         return CycleReport(
             episode=self.number,
             cycle=self.cycle,
             origin=self.origin,
-            fss=tuple(self.point(int(c)) for c in np.flatnonzero(self.fss)),
+            fss=tuple(self.point(int(c)) for c in members),
+            c_new=tuple(np.where(np.isin(members, scored), c_new[members], math.inf).tolist()),
             p_star=p_star,
             min_c_new=min_c_new,
             c_fp_star=self.c_fp_star,
