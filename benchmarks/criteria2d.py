@@ -15,8 +15,9 @@ acting) with another consistency criterion:
 - ``stand``: :class:`pacexec.Stand`, no motion while planning.
 
 It prints, per map, p and strategy: the mean mission time with its 95 % half-width (t), its
-ratio to the 2-D optimum (:func:`pacexec.optimal_plan2d` under the scenario's ``detour_now``),
-the mean idle time, the paired saving over ``sequential`` with its 95 % half-width (t, n - 1
+ratio to the 2-D optimum (the stratified mean by the gate's truth, as a sweep's, over
+:func:`pacexec.optimal_plan2d` under the scenario's ``detour_now``), the mean idle time, the
+paired saving over ``sequential`` and over ``strict`` with their 95 % half-widths (t, n - 1
 degrees of freedom), and the two measures of dithering of ``MissionResult``: heading reversals
 a mission and the search path over the shortest path to the last look. It writes the table as
 a CSV and draws it (``--csv``, ``--plot``). Every parameter was chosen before the run.
@@ -44,6 +45,7 @@ from pacexec import Clusters, ExpectedGain, Stand, run
 from pacexec._edges.mission import Mission
 from pacexec._edges.optimal_summary import scenario_optimal_cost
 from pacexec._edges.scenario import load_scenario
+from pacexec._edges.sweep.confidence import MeanCI
 from pacexec._executive import STRATEGIES, Strategy
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -52,7 +54,7 @@ MAPS = {
     "corner": ROOT / "benchmarks/scenarios/corner_look.yaml",
 }
 NAMES = ["sequential", "strict", "regret-0.5", "expected-gain", "clusters", "stand"]
-FIELDS = ["mission", "idle", "reversals", "search", "shortest"]
+FIELDS = ["mission", "idle", "reversals", "search", "shortest", "passable"]
 
 
 def strategies() -> list[Strategy]:
@@ -68,15 +70,18 @@ def strategies() -> list[Strategy]:
     ]
 
 
-def one_world(args: tuple[str, float, int]) -> list[tuple[float, float, int, float, float]]:
+def one_world(args: tuple[str, float, int]) -> list[tuple[float, ...]]:
     path, p, seed = args
     scenario = load_scenario(path).with_p_passable(p)
-    out = []
+    out: list[tuple[float, ...]] = []
     for strategy in strategies():
         r = run(Mission(scenario, strategy=strategy, seed=seed).run())
+        world = scenario.map_world or scenario.world
+        passable = r.true_width is not None and r.true_width > world.robot_width
         out.append(
-            (r.mission_time, r.idle_time, r.heading_reversals, r.search_path, r.search_shortest)
-        )
+            (r.mission_time, r.idle_time, r.heading_reversals, r.search_path, r.search_shortest,
+             float(passable))
+        )  # fmt: skip
     return out
 
 
@@ -109,6 +114,9 @@ def rows_of(name: str, p: float, best: float, data: np.ndarray) -> list[dict[str
             ratio = data[:, k, 3] / data[:, k, 4]
         finite = ratio[np.isfinite(ratio)]
         saved = base - times
+        # the sweeps' estimator: strata by the gate's truth, whose probability p is known
+        strat = MeanCI.stratified(times.tolist(), (data[:, k, 5] > 0.5).tolist(), p)
+        than_strict = data[:, 1, 0] - times  # paired by world, as the saving over sequential
         rows.append(
             {
                 "map": name,
@@ -118,11 +126,13 @@ def rows_of(name: str, p: float, best: float, data: np.ndarray) -> list[dict[str
                 "optimum": best,
                 "mission": float(times.mean()),
                 "mission_hw": half_width(times),
-                "ratio": float(times.mean() / best),
-                "ratio_hw": half_width(times) / best,
+                "ratio": strat.mean / best,
+                "ratio_hw": strat.half_width / best,
                 "idle": float(idle.mean()),
                 "saved": float(saved.mean()) if k else 0.0,
                 "saved_hw": half_width(saved) if k else 0.0,
+                "vs_strict": float(than_strict.mean()) if k > 1 else 0.0,
+                "vs_strict_hw": half_width(than_strict) if k > 1 else 0.0,
                 "reversals": float(rev.mean()),
                 "reversals_max": float(rev.max()),
                 "search_ratio": float(finite.mean()) if len(finite) else math.nan,
@@ -137,15 +147,19 @@ def show(rows: list[dict[str, float | str]]) -> None:
     print(f"\n{first['map']} p {first['p']:g}: optimum {first['optimum']:.2f} s, N = {first['n']}")
     print(
         f"  {'strategy':14s} {'mission [s]':>16s} {'/ optimum':>9s} {'idle [s]':>9s}"
-        f" {'saved vs sequential [s]':>24s} {'reversals':>9s} {'path/shortest':>13s}"
+        f" {'saved vs sequential [s]':>24s} {'saved vs strict [s]':>20s} {'reversals':>9s}"
+        f" {'path/shortest':>13s}"
     )
     for row in rows:
         saved = f"{row['saved']:8.2f} +- {row['saved_hw']:5.2f}"
         if row["strategy"] == "sequential":
             saved = ""
+        than_strict = f"{row['vs_strict']:7.2f} +- {row['vs_strict_hw']:5.2f}"
+        if row["strategy"] in ("sequential", "strict"):
+            than_strict = ""
         print(
             f"  {row['strategy']:14s} {row['mission']:8.2f} +- {row['mission_hw']:5.2f}"
-            f" {row['ratio']:9.4f} {row['idle']:9.2f} {saved:>24s}"
+            f" {row['ratio']:9.4f} {row['idle']:9.2f} {saved:>24s} {than_strict:>20s}"
             f" {row['reversals']:9.2f} {row['search_ratio']:13.4f}"
         )
 

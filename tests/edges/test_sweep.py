@@ -17,7 +17,7 @@ import pytest
 from scipy import stats
 
 import pacexec._edges.sweep.spec as sweep_spec
-from pacexec import load_scenario, run_mission_sync
+from pacexec import load_scenario, parse_scenario, run_mission_sync
 from pacexec._edges.cli import main
 from pacexec._edges.sweep import (
     MeanCI,
@@ -228,6 +228,21 @@ class TestAggregate:
         table = format_table([point], spec.strategies)
         assert "time saved over sequential [s], paired ± 95% CI" in table
         assert "mean idle time [s] (robot standing while planning)" in table
+
+    def test_on_a_map_the_strata_follow_the_maps_robot_width(self) -> None:
+        """A world of width 0.6 m is passable for a map's 0.5 m robot (the corridor's default
+        robot, 0.7 m, would call it impassable)."""
+        text = (ROOT / "scenarios" / "maps" / "office.yaml").read_text()
+        assert "  robot_width: 0.7\n" in text
+        on_map = parse_scenario(text.replace("  robot_width: 0.7\n", "  robot_width: 0.5\n"))
+        assert on_map.world.robot_width == 0.7
+        spec = SweepSpec(on_map, (0.2,), 2, strategies=("sequential",))
+        results = [result_of(0.2, 0, 0.6, sequential=40.0), result_of(0.2, 1, 0.4, sequential=90.0)]
+
+        [point] = aggregate(spec, results, {0.2: 30.0})
+
+        assert point.controlled["sequential"].strata == (1, 1)
+        assert point.controlled["sequential"].mean == pytest.approx(0.2 * 40.0 + 0.8 * 90.0)
 
     def test_the_default_spec_runs_the_paper_s_four(self) -> None:
         spec = SweepSpec(SCENARIO, (0.2,), 1)
