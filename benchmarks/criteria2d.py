@@ -52,6 +52,9 @@ ROOT = Path(__file__).resolve().parents[1]
 MAPS = {
     "office": ROOT / "benchmarks/scenarios/office_look.yaml",
     "corner": ROOT / "benchmarks/scenarios/corner_look.yaml",
+    # not a map: the corridor of scenarios/default.yaml (the hallway allowed), for the same
+    # criteria on a line (--maps corridor)
+    "corridor": ROOT / "scenarios/default.yaml",
 }
 NAMES = ["sequential", "strict", "regret-0.5", "expected-gain", "clusters", "stand"]
 FIELDS = ["mission", "idle", "reversals", "search", "shortest", "passable"]
@@ -205,7 +208,7 @@ def plot(rows: list[dict[str, float | str]], path: Path) -> None:
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--maps", nargs="+", default=list(MAPS), choices=list(MAPS))
+    parser.add_argument("--maps", nargs="+", default=["office", "corner"], choices=list(MAPS))
     parser.add_argument("--p", type=float, nargs="+", default=[0.1, 0.5, 0.9])
     parser.add_argument("--samples", type=int, default=40)
     parser.add_argument(
