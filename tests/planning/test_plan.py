@@ -21,6 +21,7 @@ from pacexec._model import (
 )
 from pacexec._planning import PlanForest, PlannerSettings
 from pacexec._planning.plans.forest import PlanHallway, PlanObservation
+from pacexec._planning.plans.kernel import informed_cost
 from pacexec._planning.plans.reference import (
     reference_candidate_costs,
     reference_plan_cost,
@@ -354,21 +355,23 @@ class TestRevision:
 
 class TestSafeKill:
     """``PlanForest(safe_kill=True)``: an alternative dies only when a lower bound of its cost
-    (the gate's truth known at its point) cannot beat its state's best."""
+    (:func:`informed_cost`: the gate's truth known at its point) cannot beat its state's
+    best."""
 
     @settings(max_examples=20, deadline=None, suppress_health_check=[HealthCheck.too_slow])
     @given(world=worlds(), plan_settings=planner_settings(min_bins=3))
-    def test_every_nodes_floor_stays_at_or_below_its_cost(
+    def test_every_nodes_bound_stays_at_or_below_its_cost(
         self, world: World, plan_settings: PlannerSettings
     ) -> None:
         """A node's cost is what a plan from it achieves, never below the best any plan can;
-        a floor above it would not be a lower bound."""
+        a bound above it would not be a lower bound."""
         forest = PlanForest(
             world, world.x0, world.prior, settings=plan_settings, safe_kill=True, **ALT
         )
         for _ in range(4):
             nodes = forest._nodes
-            assert np.all(nodes.floor <= nodes.cost + 1e-9 * np.abs(nodes.cost))
+            floor = informed_cost(forest._t, nodes.xi, nodes.p_bar)
+            assert np.all(floor <= nodes.cost + 1e-9 * np.abs(nodes.cost))
             forest.expand()
 
     @pytest.mark.parametrize("p", [0.1, 0.25, 0.4])

@@ -10,6 +10,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
+from .kernel import Tables, informed_cost
 from .rows import AltRows, NodeRows, StateRows
 
 __all__ = ["backup_trees"]
@@ -27,7 +28,7 @@ def backup_trees(
     k_bins: int,
     chosen: BoolArray | None,
     gain_floor: float,
-    safe_kill: bool = False,
+    bounds: Tables | None = None,
 ) -> None:
     """Back costs up the trees of the ``chosen`` candidates, revise choices and liveness.
 
@@ -38,7 +39,9 @@ def backup_trees(
     cost); dC(node) = sum_j w_j (value_j - min(x*, q - punk dC(child) over live
     alternatives)). Then top-down: which nodes lie under live alternatives (refined next)
     and under chosen ones (the plans). Only nodes under live alternatives can change (a
-    dead alternative never lives again), so only they are visited.
+    dead alternative never lives again), so only they are visited. With ``bounds`` (the
+    world's tables; ``PlanForest(safe_kill=True)``) the test puts the child's
+    :func:`~.kernel.informed_cost`, a lower bound, in place of q - punk dC(child).
     """
     dirty = (nodes.state0 >= 0) & nodes.active
     if chosen is not None:
@@ -69,7 +72,7 @@ def backup_trees(
                 e_sorted[e_cut[level] : e_cut[level + 1]],
                 k_bins=k_bins,
                 gain_floor=gain_floor,
-                safe_kill=safe_kill,
+                bounds=bounds,
             )
         for level in range(top + 1):  # top-down
             a = a_sorted[a_cut[level] : a_cut[level + 1]]
@@ -89,7 +92,7 @@ def _backup_level(  # noqa: PLR0917 (the level's rows, positionally as they are 
     *,
     k_bins: int,
     gain_floor: float,
-    safe_kill: bool,
+    bounds: Tables | None,
 ) -> None:
     child = alts.child[a]
     q = alts.const[a] + alts.punk[a] * nodes.cost[child]
@@ -118,8 +121,14 @@ def _backup_level(  # noqa: PLR0917 (the level's rows, positionally as they are 
         v_alt = np.repeat(value[idx], na[has])
         ch_alt = np.repeat(choice[idx], na[has])
         s_reach = np.repeat(nodes.reach[states.node[st[idx]]] * states.weight[st[idx]], na[has])
-        # the kill test: what the alternative may still become, predicted or bounded below
-        may = alts.const[a] + alts.punk[a] * nodes.floor[child] if safe_kill else refined
+        # the kill test: what the alternative may still become, predicted, or bounded below
+        # with the world's ``bounds`` (the safe rule: the child's cost with the truth known)
+        may = (
+            refined
+            if bounds is None
+            else alts.const[a]
+            + alts.punk[a] * informed_cost(bounds, nodes.xi[child], nodes.p_bar[child])
+        )
         gain = v_alt - may
         worth = (gain > 0.0) & (s_reach * gain > gain_floor)
         alts.live[a] = live & ((ch_alt == a) | worth)

@@ -214,7 +214,6 @@ def expand_chunk(
             pred=pred,
             state0=np.full(n_kept, -1, dtype=np.intp),
             cost=f_r.copy(),
-            floor=f_r - dc_upper_bound(t, act, f_r, p_bar_r),
             dcp=pred.copy(),
             active=np.ones(n_kept, dtype=bool),
             in_sol=np.zeros(n_kept, dtype=bool),

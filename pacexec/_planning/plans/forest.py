@@ -73,7 +73,7 @@ or vision a = 0.005) are still found short of the optimum (+0.7 % and +2.5 % in
 ``benchmarks/exhaustion.py``); the paper's FSS criterion has the same myopia at the root.
 ``safe_kill=True`` puts a lower bound of what the alternative can still become in place of
 the prediction (its child's cost with the gate's truth known at its point, p pass(x') + (1 - p)
-detour(x'), kept per node as ``floor``): nothing that could still win dies. It keeps far more
+detour(x'), :func:`.kernel.informed_cost`): nothing that could still win dies. It keeps far more
 alternatives, lockstep refinement grows each as deep as the plan, and within the node guard
 it ends shallower, no nearer the optimum (benchmarks/safe_kill.py); so it is not the default.
 Revision never raises a cost: each q only falls (its child's cost only falls), the chosen
@@ -280,7 +280,7 @@ class PlanForest(Generic[Point]):
         pred = self._predict(noisy, f_node, p_bar, s_post, reach)
         self._nodes = root_rows(
             noisy, mu=mu, sigma=sig, s_post=s_post, d=d, r=r, reach=reach, f=f_node,
-            p_bar=p_bar, pred=pred, floor=f_node - dc_upper_bound(t, noisy, f_node, p_bar),
+            p_bar=p_bar, pred=pred,
         )  # fmt: skip
         self._states = empty_rows(StateRows)
         self._alts = empty_rows(AltRows)
@@ -448,7 +448,7 @@ class PlanForest(Generic[Point]):
             k_bins=self._t.k_bins,
             chosen=chosen,
             gain_floor=self._gain_floor,
-            safe_kill=self.safe_kill,
+            bounds=self._t if self.safe_kill else None,
         )
         c_new = self._root_const + self._root_punk * nodes.cost[: self._root_const.size]
         self.c_temp[:-1] = np.minimum(self.c_temp[:-1], c_new)

@@ -285,8 +285,14 @@ def node_feasible(
 
 def dc_upper_bound(t: Tables, xi: IntArray, f: FloatArray, p_bar: FloatArray) -> FloatArray:
     """dC_ub of open nodes at candidate indices ``xi``: F - (p pass(x) + (1 - p) detour(x))."""
-    informed = p_bar * t.pass_[xi] + (1.0 - p_bar) * t.detour[xi]
-    return np.asarray(f - informed, dtype=np.float64)
+    return np.asarray(f - informed_cost(t, xi, p_bar), dtype=np.float64)
+
+
+def informed_cost(t: Tables, xi: IntArray, p_bar: FloatArray) -> FloatArray:
+    """p pass(x) + (1 - p) detour(x): a node's cost with the gate's truth known at its point, a
+    lower bound of every plan from it (travel obeys the triangle inequality, a look only adds
+    t_obs)."""
+    return np.asarray(p_bar * t.pass_[xi] + (1.0 - p_bar) * t.detour[xi], dtype=np.float64)
 
 
 def safe_ratio(num: FloatArray, den: FloatArray) -> FloatArray:

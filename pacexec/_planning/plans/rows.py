@@ -39,7 +39,6 @@ class NodeRows:
     pred: FloatArray  # predicted one-step improvement (0 when closed by min_reach)
     state0: IntArray  # first of its K states once expanded, else -1
     cost: FloatArray  # backed-up cost (F while open)
-    floor: FloatArray  # a lower bound of its cost: the gate's truth known at its point
     dcp: FloatArray  # predicted improvement of the next step of its subtree
     active: BoolArray  # reachable from the root through live alternatives
     in_sol: BoolArray  # reachable through chosen alternatives (part of the current plan)
