@@ -213,9 +213,22 @@ def checked_rows(text: str) -> list[tuple[str, str, str]]:
 
 
 def evaluated(code: str) -> object:
-    """What the code says: ``code`` evaluated with pacexec's public names in scope."""
+    """What the code says: ``code`` evaluated with pacexec's public names in scope.
+
+    A private module the expression names (``pacexec._planning.learning.family2d.X``) is
+    imported first, so the answer does not depend on what other tests happened to import."""
+    import importlib
+
     import pacexec
 
+    for dotted in re.findall(r"\bpacexec(?:\.\w+)+", code):
+        parts = dotted.split(".")
+        for end in range(len(parts), 1, -1):  # the longest prefix that is a module
+            try:
+                importlib.import_module(".".join(parts[:end]))
+            except ImportError:
+                continue
+            break
     scope: dict[str, object] = {name: getattr(pacexec, name) for name in pacexec.__all__}
     scope["pacexec"] = pacexec
     return eval(code, scope)  # the docs' own expressions, nothing from outside
