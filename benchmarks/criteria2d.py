@@ -57,6 +57,7 @@ MAPS = {
     "corridor": ROOT / "scenarios/default.yaml",
 }
 NAMES = ["sequential", "strict", "regret-0.5", "expected-gain", "clusters", "stand"]
+STRICT = NAMES.index("strict")
 FIELDS = ["mission", "idle", "reversals", "search", "shortest", "passable"]
 
 
@@ -79,8 +80,7 @@ def one_world(args: tuple[str, float, int]) -> list[tuple[float, ...]]:
     out: list[tuple[float, ...]] = []
     for strategy in strategies():
         r = run(Mission(scenario, strategy=strategy, seed=seed).run())
-        world = scenario.map_world or scenario.world
-        passable = r.true_width is not None and r.true_width > world.robot_width
+        passable = r.true_width is not None and r.true_width > scenario.robot_width
         out.append(
             (r.mission_time, r.idle_time, r.heading_reversals, r.search_path, r.search_shortest,
              float(passable))
@@ -119,7 +119,7 @@ def rows_of(name: str, p: float, best: float, data: np.ndarray) -> list[dict[str
         saved = base - times
         # the sweeps' estimator: strata by the gate's truth, whose probability p is known
         strat = MeanCI.stratified(times.tolist(), (data[:, k, 5] > 0.5).tolist(), p)
-        than_strict = data[:, 1, 0] - times  # paired by world, as the saving over sequential
+        than_strict = data[:, STRICT, 0] - times  # paired by world, as the saving over seq.
         rows.append(
             {
                 "map": name,
@@ -134,8 +134,8 @@ def rows_of(name: str, p: float, best: float, data: np.ndarray) -> list[dict[str
                 "idle": float(idle.mean()),
                 "saved": float(saved.mean()) if k else 0.0,
                 "saved_hw": half_width(saved) if k else 0.0,
-                "vs_strict": float(than_strict.mean()) if k > 1 else 0.0,
-                "vs_strict_hw": half_width(than_strict) if k > 1 else 0.0,
+                "vs_strict": float(than_strict.mean()) if k > STRICT else 0.0,
+                "vs_strict_hw": half_width(than_strict) if k > STRICT else 0.0,
                 "reversals": float(rev.mean()),
                 "reversals_max": float(rev.max()),
                 "search_ratio": float(finite.mean()) if len(finite) else math.nan,

@@ -25,7 +25,7 @@ from .._model.map2d import MapWorld
 from .map_state import MomentOfMission, frame_times, legs, moment
 from .outputs import AtomicOutput
 from .plot import require_matplotlib
-from .plot_map import OUTCOME_MARK, draw_map, legend_handles
+from .plot_map import draw_looks, draw_map, legend_handles
 
 __all__ = ["DEFAULT_MAX_FRAMES", "animate_map_missions"]
 
@@ -113,11 +113,7 @@ def _draw_frame(
             ax.plot(*record.target, "x", color="tab:red", markersize=8, mew=2, zorder=4)
     line = now.travelled
     ax.plot(line[:, 0], line[:, 1], "-", color=(0.1, 0.5, 0.9), lw=1.6, zorder=3)
-    for look in now.looks:
-        ax.plot(*look.position, "*", color="tab:orange", markersize=11, markeredgecolor="k",
-                zorder=4)  # fmt: skip
-        ax.annotate(OUTCOME_MARK[look.classification], look.position, xytext=(5, -9),
-                    textcoords="offset points", fontsize=8, weight="bold")  # fmt: skip
+    draw_looks(ax, now.looks)
     ax.plot(*now.position, "o", color="tab:blue", markersize=7, markeredgecolor="k", zorder=5)
     if now.ended:
         state = "end"

@@ -46,11 +46,8 @@ def legs(result: MissionResult[XY], world: MapWorld) -> list[Leg]:
     for i, ((t0, a), (t1, b)) in enumerate(pairs):
         last = i == len(pairs) - 1
         target = world.destination("gate") if last and result.route == "gate" else b
-        line = (
-            np.asarray(world.path(a, target), dtype=np.float64)
-            if world.distance(a, b) > 0.0 or target != b
-            else np.asarray([a, b], dtype=np.float64)
-        )
+        # a leg that stood still is its one point twice (no path search for it)
+        line = np.asarray(world.path(a, target) if a != target else [a, b], dtype=np.float64)
         length = float(np.sum(np.hypot(*np.diff(line, axis=0).T)))
         out.append(Leg(t0, t1, line, length))
     return out

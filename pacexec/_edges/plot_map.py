@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 
 from .._clock import run
-from .._executive import MissionResult
+from .._executive import MissionResult, Observation
 from .._model.belief import prob_passable
 from .._model.map2d import MapWorld
 from .map_state import legs
@@ -28,7 +28,10 @@ from .outputs import save_figure
 from .plot import require_matplotlib
 from .scenario import Scenario
 
-__all__ = ["OUTCOME_MARK", "cycle_zero_c_new", "draw_map", "map_figure", "plot_map_missions"]
+__all__ = [
+    "OUTCOME_MARK", "cycle_zero_c_new", "draw_looks", "draw_map", "map_figure",
+    "plot_map_missions",
+]  # fmt: skip
 
 XY = tuple[float, float]
 #: The letter beside a look's star: what it concluded (the paper's Fig. 4).
@@ -86,7 +89,10 @@ def map_figure(
     matplotlib = require_matplotlib()
     columns = min(3, max(1, len(results)))
     rows = math.ceil(max(1, len(results)) / columns)
-    figure = matplotlib.figure.Figure(figsize=(5.2 * columns, 4.2 * rows + 0.9))
+    legend_rows = 2 if columns > 1 else 3  # one panel: a narrower legend, a row more
+    below = 0.35 + 0.2 * legend_rows  # inches: the legend under the panels
+    height = 4.2 * rows + 0.5 + below
+    figure = matplotlib.figure.Figure(figsize=(max(5.2 * columns, 7.0), height))
     axes = figure.subplots(rows, columns, squeeze=False)
     for ax in axes.ravel()[len(results) :]:
         ax.set_visible(False)
@@ -96,14 +102,16 @@ def map_figure(
         shading = draw_map(ax, world, p_passable=p_prior, c_new=c_new)
         _draw_fss(ax, result)
         _draw_path(ax, result, world)
-        _draw_looks(ax, result)
+        draw_looks(ax, result.observations)
         ax.set_title(
             f"{result.strategy}: {result.mission_time:.1f} s, {result.route or '-'}", fontsize=9
         )
-    figure.legend(handles=legend_handles(c_new is not None), loc="lower center", ncol=5,
+    handles = legend_handles(c_new is not None)
+    figure.legend(handles=handles, loc="lower center", ncol=math.ceil(len(handles) / legend_rows),
                   fontsize=8, frameon=False)  # fmt: skip
     right = 0.88 if shading is not None else 0.97
-    figure.subplots_adjust(bottom=0.1 + 0.12 / rows, top=0.9 if title else 0.95, right=right)
+    figure.subplots_adjust(bottom=below / height, top=1 - (0.6 if title else 0.3) / height,
+                           right=right)  # fmt: skip
     if shading is not None:  # a bar of its own beside the panels
         bar = figure.colorbar(shading, cax=figure.add_axes((0.9, 0.3, 0.012, 0.5)))
         bar.set_label("C_new at the end of cycle 0 [s]", fontsize=8)
@@ -207,8 +215,9 @@ def _draw_path(ax: Any, result: MissionResult[XY], world: MapWorld) -> None:
     ax.plot(*result.path[-1][1], "D", color="tab:purple", markersize=5)
 
 
-def _draw_looks(ax: Any, result: MissionResult[XY]) -> None:
-    for look in result.observations:
+def draw_looks(ax: Any, looks: Sequence[Observation[XY]]) -> None:
+    """A star at each look, with the letter of its outcome (:data:`OUTCOME_MARK`)."""
+    for look in looks:
         ax.plot(*look.position, "*", color="tab:orange", markersize=11, markeredgecolor="k",
                 zorder=4)  # fmt: skip
         ax.annotate(OUTCOME_MARK[look.classification], look.position, xytext=(5, -9),

@@ -30,14 +30,14 @@ def position(point: Any, unit: str = "") -> str:
 
 def width_line(result: Any, scenario: Any) -> str:
     how = "given" if scenario.true_width is not None else "sampled from the prior"
-    world = scenario.world if scenario.map_world is None else scenario.map_world
-    truth = "passable" if result.true_width > world.robot_width else "impassable"
+    width = scenario.robot_width
+    truth = "passable" if result.true_width > width else "impassable"
     closed = ""
     if result.true_width <= 0.0:  # the Gaussian prior can draw one (docs/model.md)
         closed = ": a width <= 0 drawn from the prior is a closed gate"
     return (
         f"true gate width {result.true_width:.3f} m ({how}; {truth} for a "
-        f"{world.robot_width:g} m robot{closed})"
+        f"{width:g} m robot{closed})"
     )
 
 

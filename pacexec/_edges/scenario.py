@@ -143,6 +143,12 @@ class Scenario(BaseModel):
         world = self.map_world
         return self.world.prior if world is None else world.prior
 
+    @property
+    def robot_width(self) -> float:
+        """The robot's width W in the scenario's world [m]: a gate wider than it is passable."""
+        world = self.map_world
+        return self.world.robot_width if world is None else world.robot_width
+
     @model_validator(mode="after")
     def _check_limits(self) -> Self:
         problems = _limit_problems(self)

@@ -86,8 +86,7 @@ def aggregate(
     for p in spec.p_values:
         at_p = [r for r in ordered if r.p == p]
         times = {s: MeanCI.of(r.mission(s).mission_time for r in at_p) for s in spec.strategies}
-        on_map = spec.scenario.map_world  # a map has a robot width of its own
-        width = (spec.scenario.world if on_map is None else on_map).robot_width
+        width = spec.scenario.robot_width
         passable = [r.true_width > width for r in at_p]
         controlled = {
             s: MeanCI.stratified((r.mission(s).mission_time for r in at_p), passable, p)
