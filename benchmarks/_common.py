@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+import csv
 import io
 import math
 import os
 import platform
+import time
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -43,3 +46,22 @@ def half_width(values: Any, level: float = 0.95) -> float:
     if n < 2:
         return math.nan
     return float(student.ppf(0.5 + level / 2, n - 1) * np.std(array, ddof=1) / math.sqrt(n))
+
+
+def write_rows(path: Path, rows: Sequence[Mapping[str, Any]]) -> None:
+    """Write ``rows`` (dicts with the same keys, in order) to the CSV file ``path``."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with path.open("w", newline="", encoding="utf-8") as out:
+        writer = csv.DictWriter(out, fieldnames=list(rows[0]))
+        writer.writeheader()
+        writer.writerows(rows)
+
+
+def print_cost(began: float, cpu: float) -> None:
+    """Print the wall time since ``began`` (``time.perf_counter()``) and the CPU time since
+    ``cpu`` (``time.process_time()``) of this process and its joined workers."""
+    children = sum(os.times()[2:4])  # the workers, once their pool has joined them
+    print(
+        f"{time.perf_counter() - began:.0f} s wall, "
+        f"{children + time.process_time() - cpu:.0f} s of CPU (this process and its workers)"
+    )

@@ -31,10 +31,19 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--samples", type=int, default=500)
     parser.add_argument("--p", default="0.1,0.15,0.2,0.25,0.3,0.4")
+    parser.add_argument(
+        "--scenario",
+        type=Path,
+        default=ROOT / "scenarios" / "p040.yaml",
+        help="the world (default: the paper's, forced to look; a sweep sets p)",
+    )
     args = parser.parse_args(argv)
-    scenario = load_scenario(ROOT / "scenarios" / "p040.yaml")
+    scenario = load_scenario(args.scenario)
     variant = sliced_planner_factory(confirm="likely")
-    print(f"confirm variant: N = {args.samples} worlds per p, seed 0; {machine()}\n")
+    print(
+        f"confirm variant on {args.scenario.name}: N = {args.samples} worlds per p, seed 0; "
+        f"{machine()}\n"
+    )
     print("| p | hiding idle [s] | variant idle [s] | hiding mission [s] | variant mission [s] "
           "| saved by the variant [s] | missions looking elsewhere |")  # fmt: skip
     print("|---|---|---|---|---|---|---|")

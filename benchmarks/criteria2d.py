@@ -29,7 +29,6 @@ import argparse
 import csv
 import dataclasses
 import math
-import os
 import sys
 import time
 from concurrent.futures import Future, ProcessPoolExecutor
@@ -39,7 +38,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import numpy as np
-from _common import half_width, machine, save_png
+from _common import half_width, machine, print_cost, save_png, write_rows
 
 from pacexec import Clusters, ExpectedGain, Stand, run
 from pacexec._edges.mission import Mission
@@ -76,9 +75,21 @@ def strategies() -> list[Strategy]:
 
 def one_world(args: tuple[str, float, int]) -> list[tuple[float, ...]]:
     path, p, seed = args
+    return run_world(path, p, seed, NAMES)
+
+
+def run_world(
+    path: str, p: float, seed: int, names: list[str], tau: float | None = None
+) -> list[tuple[float, ...]]:
+    """The :data:`FIELDS` of each strategy of ``names`` (of :data:`NAMES`) in one world, with
+    the planner's tau set to ``tau`` (None: the scenario's)."""
     scenario = load_scenario(path).with_p_passable(p)
+    if tau is not None:
+        scenario = scenario.with_overrides(planner={**scenario.planner.model_dump(), "tau": tau})
     out: list[tuple[float, ...]] = []
     for strategy in strategies():
+        if strategy.name not in names:
+            continue
         r = run(Mission(scenario, strategy=strategy, seed=seed).run())
         passable = r.true_width is not None and r.true_width > scenario.robot_width
         out.append(
@@ -254,18 +265,10 @@ def main() -> int:
                 rows = rows_of(name, p, optima[(name, p)].result(), data)
                 show(rows)
                 table += rows
-    children = sum(os.times()[2:4])  # the workers, once the pool has joined them
-    args.csv.parent.mkdir(parents=True, exist_ok=True)
-    with args.csv.open("w", newline="", encoding="utf-8") as out:
-        writer = csv.DictWriter(out, fieldnames=list(table[0]))
-        writer.writeheader()
-        writer.writerows(table)
+    write_rows(args.csv, table)
     plot(table, args.plot)
     print(f"\nwrote {args.csv} and {args.plot}")
-    print(
-        f"{time.perf_counter() - began:.0f} s wall, "
-        f"{children + time.process_time() - cpu:.0f} s of CPU (this process and its workers)"
-    )
+    print_cost(began, cpu)
     return 0
 
 

@@ -59,6 +59,10 @@ class CycleView(Generic[Point]):
     settled: bool
     """The FSS is empty or holds only FP*'s first observation point (FP* a look): nothing left
     to decide."""
+    came_from: Point | None = None
+    """Where the robot's last move began (it heads away from there, also once it stands);
+    None before it first moved or when nobody said. A criterion that weighs turning round
+    reads it."""
 
     @property
     def v_max(self) -> float:
@@ -88,12 +92,15 @@ def assess(
     world: WorldModel[Point],
     *,
     regret: float = 0.0,
+    came_from: Point | None = None,
 ) -> CycleView[Point]:
     """Size up a report for a robot at ``position`` (the quantities of sections 5 and 8).
 
     ``regret`` [m] is the consistency criterion's allowance: target_min is the farthest point
     that costs no member of S more than that in extra path (0: the strict criterion;
-    :meth:`~pacexec._model.space.WorldModel.consistent_target`), and D_to_min the way to it."""
+    :meth:`~pacexec._model.space.WorldModel.consistent_target`), and D_to_min the way to it.
+    ``came_from`` is where the robot's last move began (None: it has not moved), kept in the
+    view."""
     v_max = world.v_max
     hallway = report.fp_star_hallway
     # S: the FSS and FP*; FP*'s first step is a look at its point, or the hallway's direction
@@ -117,6 +124,7 @@ def assess(
         d_all=d_all,
         penalty=penalty,
         settled=settled,
+        came_from=came_from,
     )
 
 

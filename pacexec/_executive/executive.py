@@ -350,7 +350,7 @@ class Executive(Generic[Point]):
             episode.robot_heading(self._motion.forecast(target))
 
     def _assess(self, report: CycleReport[Point], position: Point) -> CycleView[Point]:
-        return self.strategy.assess(report, position, self.world)
+        return self.strategy.assess(report, position, self.world, came_from=self._motion.came_from)
 
     def _log_cycle(self, view: CycleView[Point], verdict: Verdict, target: Point | None) -> None:
         self._books.cycle_log.append(cycle_record(view, verdict, target, self._now()))

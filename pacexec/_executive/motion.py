@@ -39,6 +39,9 @@ class Motion(Generic[Point]):
         self.now = now
         self.v_max = v_max
         self.target: Point | None = None
+        self.came_from: Point | None = None
+        """Where the robot's last move began (None before it first moved): its heading is
+        away from there, also once it stands."""
         self.t0 = 0.0
         """The loop time at which the mission began (arrival times come on the loop's clock)."""
 
@@ -64,6 +67,7 @@ class Motion(Generic[Point]):
             self.sink.event("stop", x=x, reason=reason)
             return
         self.target = target
+        self.came_from = x
         eta = await self.calls.move_to(target, self.v_max) - self.t0
         now = self.now()
         # The old move drove on while the command was on its way (a slow link, a late answer).

@@ -118,13 +118,19 @@ class Strategy:
             raise ValueError(f"a strategy's regret must be a finite number >= 0; got {self.regret}")
 
     def assess(
-        self, report: CycleReport[Point], position: Point, world: WorldModel[Point]
+        self,
+        report: CycleReport[Point],
+        position: Point,
+        world: WorldModel[Point],
+        *,
+        came_from: Point | None = None,
     ) -> CycleView[Point]:
         """The view of ``report`` both criteria read: :func:`~pacexec.assess` with this
-        strategy's regret, its target_min and D_to_min those of the consistency criterion
-        when that chooses its own target (a :class:`~pacexec.TargetCriterion`:
-        :func:`~pacexec._executive.targeting.retarget`)."""
-        return retarget(assess(report, position, world, regret=self.regret), self.consistency)
+        strategy's regret (and ``came_from``, where the robot's last move began), its target_min and
+        D_to_min those of the consistency criterion when that chooses its own target (a
+        :class:`~pacexec.TargetCriterion`: :func:`~pacexec._executive.targeting.retarget`)."""
+        view = assess(report, position, world, regret=self.regret, came_from=came_from)
+        return retarget(view, self.consistency)
 
     def check_planner(self, planner: object) -> None:
         """Raise ValueError, naming both, unless ``planner`` gives what this strategy needs.

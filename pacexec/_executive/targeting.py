@@ -130,6 +130,34 @@ def choice_weights(
     return points, w / np.sum(w)
 
 
+#: The first step [m] along a motion that :func:`turns_round` looks at.
+_STEP = 1e-3
+
+
+def turns_round(view: CycleView[Any], motions: Sequence[Any]) -> FloatArray:
+    """1.0 for each motion whose first step turns the robot round (by more than 90 degrees
+    from its heading, away from ``view.came_from``), else 0.0 (all 0 before it first moved).
+
+    The first step s, a millimetre along the motion's path, turns the robot round when it
+    takes it back towards where its last move began: d(s, came_from) < d(r, came_from) (to
+    first order the change is |s - r| cos of the angle from the heading; path distances, so
+    a map's walls count as they should).
+    """
+    world, r, came_from = view.world, view.position, view.came_from
+    out = np.zeros(len(motions))
+    if came_from is None:
+        return out
+    behind = world.distance(came_from, r)
+    if not behind > _STEP:
+        return out
+    for i, m in enumerate(motions):
+        total = world.distance(r, m)
+        if math.isfinite(total) and total > _STEP:
+            step = world.along(r, m, _STEP, total)
+            out[i] = float(world.distance(came_from, step) < behind - 0.5 * _STEP)
+    return out
+
+
 def distance_matrix(world: Any, sources: Sequence[Any], targets: Sequence[Any]) -> FloatArray:
     """(N, M) path distances: the world's vectorised ``distances`` when it has one."""
     batch = getattr(world, "distances", None)
@@ -160,19 +188,41 @@ class ExpectedGain(TargetCriterion):
     candidate anything, so its whole way counts as gain); and, towards each of the
     ``directions`` likeliest members, the points 1/3, 2/3 and all of the way it could drive
     this cycle (min(D_all, d(r, c))). The best one is taken if it gains anything, else stand.
+    While FP* is the hallway its member is weighed but not headed for: driving off along the
+    hallway is committing to it, which the commitment criterion decides (the planner prices
+    every look from the episode's origin, so heading away would make them dearer unseen).
+
+    **Turning round** costs ``reversal`` metres of gain: a motion whose first step turns the
+    robot by more than 90 degrees from its heading, back towards where its last move began
+    (:attr:`CycleView.came_from <pacexec.CycleView.came_from>`; :func:`turns_round`), must
+    gain that much more than standing. The default, 1 m, is
+    what turning round costs a differential drive like IR-SIM's (pi at 1.5 rad/s, about 2.1 s,
+    plus braking; 1 m at 0.5 m/s); the ideal robot turns for free, but a criterion that backs
+    up for a few centimetres of expected gain flips between near-equal candidates (dithering:
+    :attr:`MissionResult.heading_reversals <pacexec.MissionResult.heading_reversals>`), which
+    no real robot should do. 0 turns it off.
     """
 
-    def __init__(self, *, spread: float = 0.5, directions: int = 6) -> None:
+    def __init__(self, *, spread: float = 0.5, directions: int = 6, reversal: float = 1.0) -> None:
         super().__init__()
+        if not reversal >= 0.0:
+            raise ValueError(f"reversal must be >= 0 metres; got {reversal!r}")
         self.spread = spread
         self.directions = directions
+        self.reversal = reversal
 
     def target(self, view: CycleView[Any]) -> Any | None:
         points, w = choice_weights(view, spread=self.spread)
         if not points:
             return None
         world, r = view.world, view.position
-        order = np.argsort(-w, kind="stable")[: self.directions]
+        directions = w.copy()
+        if view.report.fp_star_hallway:
+            # the hallway's member (the last) is weighed but never headed for: driving off
+            # along it is the commitment's to decide, not motion that hides planning
+            directions[-1] = -math.inf
+        ranked = np.argsort(-directions, kind="stable")
+        order = [int(i) for i in ranked if directions[i] > -math.inf][: self.directions]
         from_r = distance_matrix(world, [r], points)[0]
         motions: list[Any] = [view.target_min]
         for i in order:
@@ -183,6 +233,8 @@ class ExpectedGain(TargetCriterion):
             motions += [world.along(r, points[i], f * reach, total) for f in (1 / 3, 2 / 3, 1)]
         to = distance_matrix(world, motions, points)
         gains = np.where(np.isfinite(to), from_r[None, :] - to, -math.inf) @ w
+        if self.reversal > 0.0:
+            gains -= self.reversal * turns_round(view, motions)
         best = int(np.argmax(gains))
         if gains[best] <= _GAIN_TOLERANCE or world.same_point(motions[best], r):
             return None

@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from pathlib import Path
 
 import pytest
 
-from pacexec import World, load_scenario, run_mission_sync
+from pacexec import ExpectedGain, World, load_scenario, run_mission_sync
+from pacexec._executive import STRATEGIES
 from pacexec._executive.dithering import (
     Dithering,
     heading_reversals,
@@ -79,3 +81,19 @@ class TestInAMission:
         assert summary["heading_reversals"] == result.heading_reversals == 0
         assert summary["search_path"] == pytest.approx(2.5)
         assert summary["search_path_ratio"] == pytest.approx(1.0)
+
+    @pytest.mark.slow
+    def test_expected_gain_turns_round_on_the_office_map_only_when_turning_is_free(
+        self,
+    ) -> None:
+        # issue 19's case: at p 0.9 on office_look it drove 7.5 cm past (6.0, 4.5), backed up
+        # when p* became that point, then drove on to look from (6.5, 4.5): two reversals
+        scenario = load_scenario(ROOT / "benchmarks/scenarios/office_look.yaml")
+        scenario = scenario.with_p_passable(0.9)
+        hiding = STRATEGIES["hiding"]
+        reversals = {}
+        for cost in (0.0, 1.0):
+            strategy = dataclasses.replace(hiding, consistency=ExpectedGain(reversal=cost))
+            result = run_mission_sync(scenario, strategy=strategy, seed=0)
+            reversals[cost] = result.heading_reversals
+        assert reversals == {0.0: 2, 1.0: 0}

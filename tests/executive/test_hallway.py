@@ -8,6 +8,7 @@ import pytest
 
 from pacexec import World, load_scenario, run_mission_sync
 from pacexec._executive.criteria import assess
+from pacexec._planning.hiding.coarse import coarse_evaluations
 from pacexec.testing import cycle_report
 from tests.support import WORLD
 
@@ -80,6 +81,19 @@ class TestShippedScenarios:
         result = run_mission_sync(DEFAULT.with_p_passable(0.05), strategy=strategy, seed=3)
         assert result.route_reason == "hallway-now"
         assert result.observations == ()
+
+    def test_hiding_stands_two_slices_before_it_takes_the_hallway(self) -> None:
+        # the robot's own point with the coarse pass, then the coarse pass's incumbent: once
+        # that look does not beat the hallway, the hallway is trusted (issue 23)
+        scenario = DEFAULT.with_p_passable(0.1)
+        settings = scenario.planner
+        n_noisy = scenario.world.candidate_space(settings.n_grid).first_looks(5.0).size - 1
+        evaluations = 2 * settings.n_bins + coarse_evaluations(settings, n_noisy)
+        result = run_mission_sync(scenario, strategy="hiding", seed=0)
+        assert result.route_reason == "hallway-now"
+        assert result.idle_time == pytest.approx(settings.tau * evaluations)
+        hallway = scenario.world.l_detour / scenario.world.v_max
+        assert result.mission_time == pytest.approx(hallway + settings.tau * evaluations)
 
     def test_the_forced_look_never_takes_it(self) -> None:
         scenario = DEFAULT.with_p_passable(0.05)

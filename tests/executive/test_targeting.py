@@ -25,7 +25,7 @@ from pacexec import (
     towards_target_min,
 )
 from pacexec._executive import STRATEGIES
-from pacexec._executive.targeting import choice_weights
+from pacexec._executive.targeting import choice_weights, turns_round
 from pacexec._planning.report import CycleReport
 from tests.maps import shipped_world
 from tests.planning.sliced_support import DEFAULT, sliced_cycle, whole_cycle
@@ -122,6 +122,14 @@ class TestExpectedGain:
             extra = world.distance(r0, got) + world.distance(got, c) - world.distance(r0, c)
             assert extra == pytest.approx(0.0, abs=1e-6)
 
+    def test_never_heads_off_along_the_hallway_fp_star(self) -> None:
+        # FP* the hallway, no look scored yet: its member is all there is to weigh, but
+        # driving off along it is the commitment's call, so the robot stands
+        r = report(fss=(2.0, 10.0), c_new=(math.inf, math.inf), p_star=None,
+                   min_c_new=math.inf, fp_star_hallway=True, fp_star_first=0.0,
+                   c_fp_star=60.0)  # fmt: skip
+        assert ExpectedGain()(view(r)) is None
+
     def test_the_commitment_sees_the_distance_it_chose(self) -> None:
         strategy = Strategy("eg", ExpectedGain(), paper_commitment)
         r = report(fss=(2.0, 30.0), c_new=(79.9, 70.0), p_star=30.0, fp_star_first=30.0,
@@ -129,6 +137,40 @@ class TestExpectedGain:
         seen = strategy.assess(r, 0.0, WORLD)
         assert seen.d_to_min == pytest.approx(5.0)
         assert seen.target_min == pytest.approx(5.0)
+
+
+class TestTurningRound:
+    def test_a_step_back_towards_where_the_last_move_began_turns_round(self) -> None:
+        seen = assess(report(), 5.0, WORLD, came_from=2.0)
+        assert list(turns_round(seen, [4.0, 7.0, 5.0])) == [1.0, 0.0, 0.0]
+
+    def test_before_the_robot_first_moved_nothing_turns_round(self) -> None:
+        assert list(turns_round(view(report(), 5.0), [4.0, 7.0])) == [0.0, 0.0]
+
+    def test_on_a_map_it_reads_the_map_s_path_distances(self) -> None:
+        world: Any = shipped_world("office")
+        ahead = (6.0, 4.5)
+        r = report(origin=(1.5, 4.5), fss=(ahead,), c_new=(70.0,), p_star=ahead,
+                   fp_star_first=ahead)  # fmt: skip
+        here: Any = (3.0, 4.5)
+        back: Any = (1.5, 4.5)
+        seen = assess(r, here, world, came_from=back)
+        assert list(turns_round(seen, [(2.0, 4.5), (5.0, 4.5)])) == [1.0, 0.0]
+
+    def test_expected_gain_backs_up_for_a_few_centimetres_only_if_turning_is_free(
+        self,
+    ) -> None:
+        # issue 19's office case: the robot drove 7.5 cm past 6.0 m towards FP*'s 6.5 m, and
+        # p* is now 6.0 m behind it; backing up gains less than turning round costs
+        r = report(fss=(6.0, 6.5), c_new=(70.0, 70.05), p_star=6.0, fp_star_first=6.5,
+                   c_fp_star=70.1, c_exp_next=2.0)  # fmt: skip
+        seen = assess(r, 6.075, WORLD, came_from=2.0)
+        assert ExpectedGain(reversal=0.0)(seen) == pytest.approx(6.0)
+        assert ExpectedGain()(seen) is None
+
+    def test_a_negative_reversal_cost_is_refused(self) -> None:
+        with pytest.raises(ValueError, match="reversal"):
+            ExpectedGain(reversal=-1.0)
 
 
 class TestClusters:

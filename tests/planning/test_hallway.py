@@ -10,12 +10,13 @@ import pytest
 from pacexec import PlannerSettings, World
 from pacexec._clock import run
 from pacexec._model.world import detour_cost
+from pacexec._planning.hiding.coarse import coarse_evaluations, hallway_holds
 from pacexec._planning.optimal import optimal_plan
 from pacexec._planning.planner import AnytimePlanner, run_to_exhaustion
 from pacexec._planning.plans.forest import PlanForest, PlanHallway, PlanObservation
 from pacexec._planning.plans.reference import reference_plan_cost, simulate_plan
 
-from .sliced_support import belief_at, sliced_cycle, whole_cycle
+from .sliced_support import SETTINGS, belief_at, sliced_cycle, whole_cycle
 
 FREE = PlannerSettings(timing="none")
 
@@ -123,3 +124,34 @@ class TestSlicedFirstCycle:
             assert getattr(last, name) == getattr(whole, name), name
         assert ep_s.candidates() == ep_w.candidates()
         assert ep_s.incumbent() == ep_w.incumbent()
+
+    def test_while_the_hallway_holds_the_coarse_pass_runs_in_the_first_slice(self) -> None:
+        # scenarios/default.yaml's world at p 0.1: the hallway now (60 s) beats x*'s feasible
+        # plan, so no look has freed the robot yet and the guess is needed at once
+        world = World(p_passable=0.4, x0=5.0)
+        belief = belief_at(world, 0.1, 0.2)
+        space = world.candidate_space(SETTINGS.n_grid)
+        assert hallway_holds(world, space, world.x0, belief)
+        slices, *_ = sliced_cycle(world, world.x0, belief)
+        n_noisy = space.first_looks(world.x0).size - 1
+        first = SETTINGS.tau * (SETTINGS.n_bins + coarse_evaluations(SETTINGS, n_noisy))
+        assert slices[0].cycle_time == pytest.approx(first)
+        assert slices[0].fp_star_hallway
+        assert not slices[0].fp_star_bracketed  # the likely incumbent is not evaluated yet
+        # the second slice evaluates it; it does not beat the hallway, and that settles
+        # whether a look still can, without bracketing the best look
+        assert slices[1].fp_star_hallway
+        assert slices[1].fp_star_bracketed
+        assert slices[1].cycle_time == pytest.approx(SETTINGS.tau * SETTINGS.n_bins)
+
+    def test_where_x_star_s_plan_beats_the_hallway_the_coarse_pass_waits(self) -> None:
+        world = World(p_passable=0.4, x0=5.0)
+        belief = belief_at(world, 0.9, 0.2)
+        assert not hallway_holds(world, world.candidate_space(SETTINGS.n_grid), 5.0, belief)
+        slices, *_ = sliced_cycle(world, 5.0, belief)
+        assert slices[0].cycle_time == pytest.approx(SETTINGS.tau * SETTINGS.n_bins)
+
+    def test_the_forced_look_never_holds_the_robot_for_the_hallway(self) -> None:
+        world = World(p_passable=0.4, x0=5.0, detour_now=False)
+        belief = belief_at(world, 0.05, 0.2)
+        assert not hallway_holds(world, world.candidate_space(SETTINGS.n_grid), 5.0, belief)

@@ -19,7 +19,7 @@ from ..._model.space import Point
 from ..incumbent import keep_incumbent
 from ..settings import PlannerSettings
 
-__all__ = ["coarse_costs", "coarse_evaluations", "coarse_incumbent"]
+__all__ = ["coarse_costs", "coarse_evaluations", "coarse_incumbent", "hallway_holds"]
 
 T = TypeVar("T")
 FloatArray = NDArray[np.float64]
@@ -44,9 +44,7 @@ def coarse_costs(
     v_max, t_obs = world.v_max, world.t_obs
     p = float(prob_passable(world, belief.mu, belief.sigma))
     pass_star, detour_star = t.pass_[-1], t.detour[-1]
-    f_root = float(
-        space.exact_distance_from(origin) / v_max + t_obs + p * pass_star + (1.0 - p) * detour_star
-    )
+    f_root = _root_feasible(world, space, origin, p)
     if noisy.size == 0:
         return first, np.array([f_root])
     out = look_outcomes(world.robot_width, world.k, belief.mu, belief.sigma, t.noise[noisy])
@@ -68,6 +66,30 @@ def coarse_incumbent(
     than x*, else x*."""
     first, cost = coarse_costs(world, space, origin, belief)
     return int(first[keep_incumbent(cost, np.ones(first.size, dtype=bool), first.size - 1)])
+
+
+def hallway_holds(
+    world: PlanningWorld[Point], space: CandidateSpace[Point], origin: Point, belief: Belief
+) -> bool:
+    """Whether the hallway now from ``origin`` is strictly cheaper than x*'s feasible plan.
+
+    Both are known in closed form before anything is evaluated, so this is the root's FP*
+    (docs/model.md, section 9): when it holds, the hallway is FP* when cycle 0 starts, and the
+    strict criterion lets the robot move nowhere until a look beats it.
+    """
+    if not world.detour_now:
+        return False
+    p = float(prob_passable(world, belief.mu, belief.sigma))
+    return space.hallway_time(origin) < _root_feasible(world, space, origin, p)
+
+
+def _root_feasible(
+    world: PlanningWorld[Point], space: CandidateSpace[Point], origin: Point, p: float
+) -> float:
+    """x*'s feasible plan from ``origin``: drive to x*, observe exactly, act on p [s]."""
+    t = space.tables
+    travel = space.exact_distance_from(origin) / world.v_max
+    return float(travel + world.t_obs + p * t.pass_[-1] + (1.0 - p) * t.detour[-1])
 
 
 def coarse_evaluations(settings: PlannerSettings, candidates: int) -> int:

@@ -80,7 +80,7 @@ from ..plans.forest import PlanForest
 from ..predictor import ImprovementPredictor
 from ..report import CycleReport
 from ..settings import PlannerSettings
-from .coarse import coarse_evaluations, coarse_incumbent
+from .coarse import coarse_evaluations, coarse_incumbent, hallway_holds
 from .refining import SlicedRefinement
 
 if TYPE_CHECKING:
@@ -230,6 +230,7 @@ class SlicedFirstCycle(Generic[Point]):
         """First observation points in the order they were evaluated."""
         self._evaluated: BoolArray = np.empty(0, dtype=bool)
         self._likely: int | None = None  # the likely incumbent (the coarse pass's, the hint's)
+        self._coarse_slice = -1  # the slice that runs the coarse pass (-1: none)
         self._leftover = 0  # evaluations of x*'s budget still to charge (with the last slice)
         self._whole: WholeCycles[Point] = WholeCycles()
 
@@ -244,8 +245,14 @@ class SlicedFirstCycle(Generic[Point]):
         if not first:
             state.drop_passed()
         remaining = n_candidates - 1 if first else int(np.count_nonzero(~self._evaluated))
-        # the coarse pass runs in the slice that needs the guess: the second one
-        coarse = self.slices == 1 and self.hint is None and self.guess == "coarse"
+        if first and self.hint is None and self.guess == "coarse":
+            # While the hallway holds the robot, evaluating the nearest candidate frees it only
+            # if that look beats the hallway; the guess is needed as soon, so it runs at once.
+            hallway = hallway_holds(state.world, state.space, state.origin, state.belief)
+            self._coarse_slice = 0 if hallway else 1
+        # the coarse pass runs in the slice that needs the guess: the second one, or the first
+        # while the hallway is the root's FP*
+        coarse = self.slices == self._coarse_slice
         extra = coarse_evaluations(settings, n_candidates - 1) if coarse else 0
         if coarse:
             self._leftover = max(k - extra, 0)
@@ -269,12 +276,14 @@ class SlicedFirstCycle(Generic[Point]):
                 if self.hint is not None:
                     self._likely = nearest_to(forest, state.space, self.hint)
                 found.append(self._next(state, True))
-            elif coarse:
+            if coarse:
                 likely = coarse_incumbent(state.world, state.space, state.origin, state.belief)
                 found.append(forest_index(state.the_forest(), likely))
 
         charged = await state.charge(work, settings.tau * evaluations)
         if first:
+            if coarse:
+                self._likely = found[1]
             self._evaluate(state, found[0])
         elif coarse:
             self._likely = found[0]
@@ -352,13 +361,26 @@ class SlicedFirstCycle(Generic[Point]):
         inc = state.best_plan(self._known(state), state.the_forest().n_candidates - 1)
         pending = int(np.count_nonzero(~self._evaluated))
         rest = settings.tau * (settings.n_bins * pending + self._leftover)
-        # With the hallway as FP* the question is whether a look can still beat it: the best
-        # look evaluated must be bracketed (a local minimum of C_temp), as FP* would be.
-        looks = self._best_look(state) if state.is_hallway(inc) else inc
         return state.mid_report(
             inc, self._evaluated, charged, pending=pending, rest=rest,
-            bracketed=self._bracketed(state, looks),
+            bracketed=self._confirmed(state, inc),
         )  # fmt: skip
+
+    def _confirmed(self, state: EpisodeState[Point], inc: int) -> bool:
+        """Whether a partial report may call FP* (index ``inc``) bracketed.
+
+        A look is bracketed when its grid neighbours are evaluated (``confirm="likely"``: also
+        when it is the likely incumbent). With the hallway as FP* the question is whether any
+        look can still beat it: once the likely incumbent (the coarse pass's argmin, or the
+        hint) is evaluated and has not, the likeliest look has had its chance, whatever
+        ``confirm`` says; before that, the best look evaluated must be bracketed.
+        """
+        if not state.is_hallway(inc):
+            return self._bracketed(state, inc)
+        likely = self._likely
+        if likely is not None and bool(self._evaluated[likely]):
+            return True
+        return self._bracketed(state, self._best_look(state))
 
 
 # -- the world's geometry, by candidate of an episode's forest --------------------------------
