@@ -90,8 +90,9 @@ def _run_parser() -> _Parser:
     parser.add_argument(
         "--robot",
         choices=["ideal", "irsim"],
-        default="ideal",
-        help="on a map: the ideal robot, or IR-SIM's differential drive (needs pacexec[sim])",
+        default=None,
+        help="on a map: the ideal robot, or IR-SIM's differential drive (needs pacexec[sim]) "
+        "(default: the scenario's)",
     )
     parser.add_argument("--json", action="store_true", help="print the summary as JSON")
     parser.add_argument("--trace", metavar="FILE", help="write the trace (JSON lines) to FILE")
@@ -148,13 +149,16 @@ def _run(argv: Sequence[str], out: TextIO) -> int:
             f"--animate: plays a mission on a world2d: map; {args.scenario} is a corridor "
             "(--plot draws its time-distance chart)"
         )
+    asked = "--robot irsim" if args.robot is not None else f"{args.scenario}: robot: irsim"
+    if args.robot is None:
+        args.robot = scenario.robot  # validated: irsim only on a map
     if args.robot == "irsim":
         from .._robot.irsim_body import irsim_available  # noqa: PLC0415
 
         if scenario.world2d is None:
             raise UsageError("--robot irsim: IR-SIM's robot drives a map (world2d:) only")
         if not irsim_available():
-            raise UsageError("--robot irsim: IR-SIM is not installed; pip install 'pacexec[sim]'")
+            raise UsageError(f"{asked}: IR-SIM is not installed; pip install 'pacexec[sim]'")
     _check_outputs(args, scenario)
     sink = _open_trace(args.trace)
     failed = False  # an output that could not be written: exit status 1

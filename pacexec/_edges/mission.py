@@ -14,7 +14,7 @@ from .._executive import EventSink, Executive, MissionResult, Strategy, get_stra
 from .._model.candidates import PlanningWorld
 from .._planning import Planner, Timing
 from .._robot import FaultyRobot, IRSimRobot, MapRobot, Robot, SimulatedRobot
-from .scenario import Scenario
+from .scenario import RobotKind, Scenario
 
 __all__ = [
     "Mission",
@@ -26,10 +26,6 @@ __all__ = [
     "sliced_planner_factory",
 ]
 
-
-RobotKind = Literal["ideal", "irsim"]
-"""Which simulated robot drives a map: the ideal :class:`MapRobot` or IR-SIM's
-(:class:`~pacexec._robot.irsim_robot.IRSimRobot`, the ``sim`` extra)."""
 
 PlannerFactory = Callable[[Any, Timing, Scenario], Planner[Any]]
 """Makes the planner of a mission from its world, planner timing and scenario."""
@@ -86,7 +82,8 @@ class Mission:
     :func:`anytime_planner`. The scenario's ``faults:``
     wrap the robot in a :class:`~pacexec.FaultyRobot` (seeded by the plan's seed, else the
     mission's); :attr:`robot` stays the simulated robot itself. ``robot="irsim"`` drives a
-    map with IR-SIM's differential-drive robot instead of the ideal one (docs/robot.md).
+    map with IR-SIM's differential-drive robot instead of the ideal one (docs/robot.md);
+    None: the scenario's ``robot``.
     """
 
     def __init__(
@@ -98,7 +95,7 @@ class Mission:
         true_width: float | None = None,
         trace: EventSink | None = None,
         planner: PlannerFactory | None = None,
-        robot: RobotKind = "ideal",
+        robot: RobotKind | None = None,
     ) -> None:
         self.scenario = scenario.with_overrides(seed=seed, true_width=true_width)
         self.strategy = get_strategy(self.scenario.strategy if strategy is None else strategy)
@@ -107,6 +104,7 @@ class Mission:
         width, self.width_sampled, noise = self.scenario.random_streams()
         self.true_width = width
         self.robot: SimulatedRobot | MapRobot | IRSimRobot
+        robot = self.scenario.robot if robot is None else robot
         if on_map is None:
             if robot != "ideal":
                 raise ValueError(f"robot {robot!r} drives a map (world2d:) only")
@@ -157,7 +155,7 @@ async def run_mission(
     true_width: float | None = None,
     trace: EventSink | None = None,
     planner: PlannerFactory | None = None,
-    robot: RobotKind = "ideal",
+    robot: RobotKind | None = None,
 ) -> MissionResult[Any]:
     """Run one simulated mission of ``scenario`` on the running loop."""
     mission = Mission(
@@ -181,7 +179,7 @@ def run_mission_sync(
     true_width: float | None = None,
     trace: EventSink | None = None,
     planner: PlannerFactory | None = None,
-    robot: RobotKind = "ideal",
+    robot: RobotKind | None = None,
 ) -> MissionResult[Any]:
     """Run one simulated mission of ``scenario`` on its own loop (``clock``: the scenario's)."""
     mission = run_mission(

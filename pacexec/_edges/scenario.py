@@ -89,6 +89,11 @@ class ExecutiveSettings(BaseModel):
     )
 
 
+RobotKind = Literal["ideal", "irsim"]
+"""Which simulated robot drives a map: the ideal :class:`~pacexec.MapRobot` or IR-SIM's
+(:class:`~pacexec.IRSimRobot`, the ``sim`` extra)."""
+
+
 class Scenario(BaseModel):
     """One simulated mission: the world, the truth, the seed, and how to run it."""
 
@@ -116,6 +121,11 @@ class Scenario(BaseModel):
     clock: Literal["virtual", "wall"] = Field(
         default="virtual", description="default clock of the CLI"
     )
+    robot: RobotKind = Field(
+        default="ideal",
+        description="default simulated robot of the CLI: the ideal one, or on a world2d: map "
+        "irsim, IR-SIM's differential drive (needs pacexec[sim])",
+    )
     planner: PlannerSettings = Field(default_factory=PlannerSettings)
     executive: ExecutiveSettings = Field(default_factory=ExecutiveSettings)
     faults: FaultPlan = Field(
@@ -128,6 +138,9 @@ class Scenario(BaseModel):
         # (compared with the default, not by the fields set: with_overrides sets them all)
         if self.world2d is not None and self.world != World.model_validate({}):
             raise ValueError("give world (the corridor) or world2d (a map), not both")
+        if self.robot != "ideal" and self.world2d is None:
+            problem = f"{self.robot!r} drives a map only (world2d:); the corridor's robot is ideal"
+            raise PydanticCustomError(_LIMIT, problem, {"field": "robot"})
         return self
 
     @property

@@ -78,6 +78,13 @@ class TestErrors:
 
         assert str(error) == "s.yaml: world.v_max: Input should be greater than 0, got -1"
 
+    def test_irsims_robot_on_the_corridor_names_the_robot_field(self) -> None:
+        error = error_of("robot: irsim")
+
+        assert error.field == "robot"
+        assert "drives a map only" in error.problem
+        assert parse_scenario("{}").robot == "ideal"
+
     def test_a_wrong_type_names_the_field(self) -> None:
         error = error_of("seed: many")
 
@@ -181,6 +188,7 @@ class TestSchema:
             "seed",
             "strategy",
             "clock",
+            "robot",
             "planner",
             "executive",
             "faults",

@@ -234,3 +234,18 @@ def test_the_deadlines_hold_even_at_a_tenth_of_a_second() -> None:
 
     assert result.outcome == "normal"
     assert result.mission_time == default.mission_time
+
+
+def test_a_scenario_names_irsims_robot_and_the_cli_can_override_it(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    text = (MAPS / "office.yaml").read_text(encoding="utf-8") + "\nrobot: irsim\n"
+    on_irsim = tmp_path / "office_irsim.yaml"
+    on_irsim.write_text(text, encoding="utf-8")
+    assert load_scenario(on_irsim).robot == "irsim"
+    assert main([str(on_irsim), "--strategy", "sequential", "--json"]) == 0
+    real = json.loads(capsys.readouterr().out)
+    assert main([str(on_irsim), "--strategy", "sequential", "--robot", "ideal", "--json"]) == 0
+    ideal = json.loads(capsys.readouterr().out)
+    assert real["mission_time"] > ideal["mission_time"]  # turning and braking cost time
+    assert Mission(load_scenario(on_irsim), strategy="sequential").robot.__class__ is IRSimRobot
