@@ -74,7 +74,7 @@ def hallway_holds(
     """Whether the hallway now from ``origin`` is strictly cheaper than x*'s feasible plan.
 
     Both are known in closed form before anything is evaluated, so this is the root's FP*
-    (docs/model.md, section 9): when it holds, the hallway is FP* when cycle 0 starts, and the
+    (docs/model.md, section 10): when it holds, the hallway is FP* when cycle 0 starts, and the
     strict criterion lets the robot move nowhere until a look beats it.
     """
     if not world.detour_now:

@@ -28,9 +28,11 @@ The rules of a slice (exact by construction):
   ``min_c_new`` are over the evaluated FSS members only (None / inf when there is none);
   ``c_exp_next`` is the modelled cost of the rest of cycle 0 (the remaining slices), which is
   what refining more would cost next; ``pending`` counts the unevaluated candidates and
-  ``fp_star_bracketed`` says whether FP*'s grid neighbours are evaluated; ``exhausted`` is
-  False. A commitment criterion should not commit on a partial report unless it is settled
-  or FP* is bracketed (see :func:`pacexec._executive.criteria.hiding_commitment`).
+  ``fp_star_bracketed`` says whether FP*'s grid neighbours are evaluated (with the hallway as
+  FP*: whether the likely incumbent is evaluated, or else the best look bracketed);
+  ``exhausted`` is False. A commitment criterion should not commit on a partial report
+  unless it is settled or FP* is bracketed (see
+  :func:`pacexec._executive.criteria.hiding_commitment`).
 
 The order, which only decides *when* things are known, never *what* (measured in
 ``benchmarks/RESULTS.md``, "Hiding planning behind acting"):
@@ -45,7 +47,10 @@ The order, which only decides *when* things are known, never *what* (measured in
    incumbent in 96 % of 3,000 random (p, sigma, origin) and within one grid point in the rest.
    It runs in this second slice, charged ``ceil(2 n / (2K + 2))`` evaluations (3 at the
    shipped grid: 0.15 s) out of x*'s K, which x* itself does not need; the rest of x*'s budget
-   is charged with the last slice, so the cycle's total is unchanged. A ``hint`` (a prepared
+   is charged with the last slice, so the cycle's total is unchanged. When the hallway now is
+   cheaper than x*'s plan from the start (:func:`.coarse.hallway_holds`), the hallway is the
+   first FP* and evaluating the nearest candidate frees the robot only if that look beats it,
+   so the coarse pass runs in the first slice, beside the nearest candidate. A ``hint`` (a prepared
    incumbent, :mod:`pacexec._planning.hiding.prepare`) replaces the coarse pass (x*'s whole budget
    goes last).
    Evaluating the incumbent lowers C_FP* at once, so the near candidates, whose C_new is above
