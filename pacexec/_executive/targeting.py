@@ -134,27 +134,33 @@ def choice_weights(
 _STEP = 1e-3
 
 
-def turns_round(view: CycleView[Any], motions: Sequence[Any]) -> FloatArray:
-    """1.0 for each motion whose first step turns the robot round (by more than 90 degrees
-    from its heading, away from ``view.came_from``), else 0.0 (all 0 before it first moved).
+def turns_round(
+    view: CycleView[Any], targets: Sequence[Any], distances: FloatArray | None = None
+) -> FloatArray:
+    """1.0 for each of ``targets`` that turns the robot round to head for (by more than 90
+    degrees from its heading, away from ``view.came_from``), else 0.0 (all 0 before it first
+    moved). ``distances``: the path distances from the robot to ``targets``, if at hand.
 
-    The first step s, a millimetre along the motion's path, turns the robot round when it
-    takes it back towards where its last move began: d(s, came_from) < d(r, came_from) (to
+    The first step s, a millimetre along the path to the target, turns the robot round when
+    it takes it back towards where its last move began: d(s, came_from) < d(r, came_from) (to
     first order the change is |s - r| cos of the angle from the heading; path distances, so
-    a map's walls count as they should).
+    a map's walls count as they should). Every motion towards a target shares that step.
     """
     world, r, came_from = view.world, view.position, view.came_from
-    out = np.zeros(len(motions))
-    if came_from is None:
+    out = np.zeros(len(targets))
+    if came_from is None or not targets:
         return out
     behind = world.distance(came_from, r)
     if not behind > _STEP:
         return out
-    for i, m in enumerate(motions):
-        total = world.distance(r, m)
-        if math.isfinite(total) and total > _STEP:
-            step = world.along(r, m, _STEP, total)
-            out[i] = float(world.distance(came_from, step) < behind - 0.5 * _STEP)
+    if distances is None:
+        distances = distance_matrix(world, [r], targets)[0]
+    ahead = [k for k, total in enumerate(distances) if math.isfinite(total) and total > _STEP]
+    if not ahead:
+        return out
+    steps = [world.along(r, targets[k], _STEP, float(distances[k])) for k in ahead]
+    back = distance_matrix(world, [came_from], steps)[0]
+    out[ahead] = (back < behind - 0.5 * _STEP).astype(np.float64)
     return out
 
 
@@ -225,16 +231,24 @@ class ExpectedGain(TargetCriterion):
         order = [int(i) for i in ranked if directions[i] > -math.inf][: self.directions]
         from_r = distance_matrix(world, [r], points)[0]
         motions: list[Any] = [view.target_min]
+        heading: list[int] = [-1]  # the member each motion heads for (-1: the strict target)
         for i in order:
             total = float(from_r[i])
             if not math.isfinite(total) or total <= 0.0:
                 continue
             reach = min(view.d_all, total)
             motions += [world.along(r, points[i], f * reach, total) for f in (1 / 3, 2 / 3, 1)]
+            heading += [i, i, i]
         to = distance_matrix(world, motions, points)
         gains = np.where(np.isfinite(to), from_r[None, :] - to, -math.inf) @ w
         if self.reversal > 0.0:
-            gains -= self.reversal * turns_round(view, motions)
+            # a motion towards a member turns round as its path's first step does
+            members = sorted(set(heading) - {-1})
+            targets = [view.target_min, *(points[i] for i in members)]
+            known = np.array([world.distance(r, view.target_min), *from_r[members]])
+            turns = turns_round(view, targets, known)
+            row = {i: k + 1 for k, i in enumerate(members)} | {-1: 0}
+            gains -= self.reversal * turns[[row[i] for i in heading]]
         best = int(np.argmax(gains))
         if gains[best] <= _GAIN_TOLERANCE or world.same_point(motions[best], r):
             return None

@@ -144,6 +144,12 @@ class TestTurningRound:
         seen = assess(report(), 5.0, WORLD, came_from=2.0)
         assert list(turns_round(seen, [4.0, 7.0, 5.0])) == [1.0, 0.0, 0.0]
 
+    def test_distances_given_change_nothing(self) -> None:
+        seen = assess(report(), 5.0, WORLD, came_from=2.0)
+        targets = [4.0, 7.0, 5.0, 1.0]
+        given = np.array([abs(t - 5.0) for t in targets])
+        assert list(turns_round(seen, targets, given)) == list(turns_round(seen, targets))
+
     def test_before_the_robot_first_moved_nothing_turns_round(self) -> None:
         assert list(turns_round(view(report(), 5.0), [4.0, 7.0])) == [0.0, 0.0]
 
