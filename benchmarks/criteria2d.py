@@ -61,8 +61,11 @@ FIELDS = ["mission", "idle", "reversals", "search", "shortest", "passable"]
 
 
 def strategies() -> list[Strategy]:
-    """The strategies compared, in :data:`NAMES`' order (fresh criteria: they keep state)."""
-    hiding = STRATEGIES["hiding"]
+    """The strategies compared, in :data:`NAMES`' order (fresh criteria: they keep state),
+    then strict and expected gain with fewer of `hiding`'s levers (``levers2d.py``): whole
+    cycles as the paper's `parallel` (``/whole``), and the sliced first cycle alone, nothing
+    prepared while acting (``/sliced``: the built-in `sliced`)."""
+    hiding, parallel, sliced = STRATEGIES["hiding"], STRATEGIES["parallel"], STRATEGIES["sliced"]
     return [
         STRATEGIES["sequential"],
         dataclasses.replace(hiding, name="strict"),
@@ -70,6 +73,10 @@ def strategies() -> list[Strategy]:
         dataclasses.replace(hiding, name="expected-gain", consistency=ExpectedGain()),
         dataclasses.replace(hiding, name="clusters", consistency=Clusters()),
         dataclasses.replace(hiding, name="stand", consistency=Stand()),
+        dataclasses.replace(parallel, name="strict/whole"),
+        dataclasses.replace(sliced, name="strict/sliced"),
+        dataclasses.replace(parallel, name="expected-gain/whole", consistency=ExpectedGain()),
+        dataclasses.replace(sliced, name="expected-gain/sliced", consistency=ExpectedGain()),
     ]
 
 
@@ -81,15 +88,15 @@ def one_world(args: tuple[str, float, int]) -> list[tuple[float, ...]]:
 def run_world(
     path: str, p: float, seed: int, names: list[str], tau: float | None = None
 ) -> list[tuple[float, ...]]:
-    """The :data:`FIELDS` of each strategy of ``names`` (of :data:`NAMES`) in one world, with
-    the planner's tau set to ``tau`` (None: the scenario's)."""
+    """The :data:`FIELDS` of each strategy of ``names`` (of :func:`strategies`), in that
+    order, in one world, with the planner's tau set to ``tau`` (None: the scenario's)."""
     scenario = load_scenario(path).with_p_passable(p)
     if tau is not None:
         scenario = scenario.with_overrides(planner={**scenario.planner.model_dump(), "tau": tau})
     out: list[tuple[float, ...]] = []
-    for strategy in strategies():
-        if strategy.name not in names:
-            continue
+    by_name = {strategy.name: strategy for strategy in strategies()}
+    for name in names:
+        strategy = by_name[name]
         r = run(Mission(scenario, strategy=strategy, seed=seed).run())
         passable = r.true_width is not None and r.true_width > scenario.robot_width
         out.append(
