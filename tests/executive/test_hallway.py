@@ -87,12 +87,13 @@ class TestShippedScenarios:
         # that look does not beat the hallway, the hallway is trusted (issue 23)
         scenario = DEFAULT.with_p_passable(0.1)
         settings = scenario.planner
-        n_noisy = scenario.world.candidate_space(settings.n_grid).first_looks(5.0).size - 1
+        world = scenario.world
+        n_noisy = world.candidate_space(settings.n_grid).first_looks(world.x0).size - 1
         evaluations = 2 * settings.n_bins + coarse_evaluations(settings, n_noisy)
         result = run_mission_sync(scenario, strategy="hiding", seed=0)
         assert result.route_reason == "hallway-now"
         assert result.idle_time == pytest.approx(settings.tau * evaluations)
-        hallway = scenario.world.l_detour / scenario.world.v_max
+        hallway = world.l_detour / world.v_max
         assert result.mission_time == pytest.approx(hallway + settings.tau * evaluations)
 
     def test_the_forced_look_never_takes_it(self) -> None:
