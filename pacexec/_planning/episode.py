@@ -18,7 +18,10 @@ with a report from the state. A schedule knows the state only through the surfac
   :meth:`~EpisodeState.mid_report` (a report in the middle of a sliced cycle).
 
 :class:`WholeCycles` is the plain planner's schedule: cycle 0 evaluates every candidate,
-each later cycle expands every open node of the FSS. The sliced first cycle
+each later cycle expands every open node of the FSS. Before cycle 0 every schedule asks
+:meth:`EpisodeState.hallway_proven` (the clairvoyant bound of :func:`hallway_proven`); where it
+holds, :class:`WholeCycles`' first step is the episode's one report: the hallway, nothing to
+refine. The sliced first cycle
 (:class:`~pacexec._planning.hiding.slicing.SlicedFirstCycle`) and sliced refinement cycles
 (:class:`~pacexec._planning.hiding.refining.SlicedRefinement`) are schedules over the same
 state; the episode (:class:`~pacexec._planning.planner.AnytimeEpisode`) asks its schedules
@@ -34,6 +37,7 @@ from typing import Generic, Protocol
 import numpy as np
 from numpy.typing import NDArray
 
+from .._model.belief import prob_passable
 from .._model.candidates import CandidateSpace, PlanningWorld
 from .._model.space import Point
 from .._model.world import Belief
@@ -44,11 +48,45 @@ from .report import CycleReport, Forecast
 from .settings import PlannerSettings
 from .timing import Schedule, charge
 
-__all__ = ["CycleSchedule", "EpisodeState", "WholeCycles"]
+__all__ = ["CycleSchedule", "EpisodeState", "WholeCycles", "hallway_proven"]
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
 IntArray = NDArray[np.intp]
+
+
+def hallway_proven(
+    world: PlanningWorld[Point], space: CandidateSpace[Point], origin: Point, belief: Belief
+) -> bool:
+    """Whether the hallway now from ``origin`` beats every plan that looks first, proven by
+    a bound before anything is evaluated (docs/model.md, section 10).
+
+    A plan whose first look is at x costs at least the drive there, one observation and then
+    the gate's truth known at no cost: d(origin, x) / v_max + t_obs + p pass(x) + (1 - p)
+    detour(x) (any policy after the look costs, given the truth, at least the best route
+    from x for that truth, and the truth is passable with probability p). At x* that bound
+    is x*'s feasible plan itself. When the hallway is strictly cheaper than the least bound
+    (a tie keeps a look, as the incumbent rule does), no plan that looks can beat it.
+    """
+    if not world.detour_now:
+        return False
+    t = space.tables
+    first = space.first_looks(origin)
+    p = float(prob_passable(world, belief.mu, belief.sigma))
+    bound = (
+        space.distances_from(origin, first) / world.v_max
+        + world.t_obs
+        + p * t.pass_[first]
+        + (1.0 - p) * t.detour[first]
+    )
+    return bool(space.hallway_time(origin) < float(np.min(bound)))
+
+
+def bound_evaluations(settings: PlannerSettings, candidates: int) -> int:
+    """Evaluations charged for the bound of :func:`hallway_proven` over ``candidates``: a few
+    multiply-adds a candidate against the ~2K + 2 normal CDFs of one (bin x action)
+    evaluation."""
+    return math.ceil(candidates / (2 * settings.n_bins + 2))
 
 
 class EpisodeState(Generic[Point]):
@@ -196,6 +234,13 @@ class EpisodeState(Generic[Point]):
 
     # -- how a step ends -----------------------------------------------------------------
 
+    def hallway_proven(self) -> bool:
+        """Whether the hallway now is proven cheaper than every plan that looks, before
+        cycle 0 (:func:`hallway_proven`, from the origin)."""
+        return self.forest is None and hallway_proven(
+            self.world, self.space, self.origin, self.belief
+        )
+
     def end_cycle(self, charged: float, *, start: int | None = None) -> CycleReport[Point]:
         """The end of a whole cycle, for every schedule: FP* by the incumbent rule from
         ``start`` (the FP* the cycle began with if None), C_new, the FSS test, the report
@@ -339,6 +384,19 @@ class WholeCycles(Generic[Point]):
         open node of the live FSS candidates and predict their dC anew."""
         settings = state.settings
         work: Callable[[], None]
+        if state.hallway_proven():
+            # Cycle 0 decided by the bound: charged as its pass over the candidates; the
+            # forest is built for the books only. No look can beat the hallway, so the FSS is
+            # empty and the incumbent rule picks the hallway (a look's C_temp is the cost of
+            # one of its plans, at least its bound); nothing is left to refine.
+            n = state.space.first_looks(state.origin).size
+
+            def work() -> None:
+                state.start()
+                state.fss[:] = False
+
+            charged = await state.charge(work, settings.tau * bound_evaluations(settings, n))
+            return state.end_cycle(charged)
         if state.forest is None:
             evaluations = settings.n_bins * state.space.first_looks(state.origin).size
 

@@ -8,6 +8,7 @@ import pytest
 
 from pacexec import World, load_scenario, run_mission_sync
 from pacexec._executive.criteria import assess
+from pacexec._planning.episode import bound_evaluations
 from pacexec._planning.hiding.coarse import coarse_evaluations
 from pacexec.testing import cycle_report
 from tests.support import WORLD
@@ -95,6 +96,17 @@ class TestShippedScenarios:
         assert result.idle_time == pytest.approx(settings.tau * evaluations)
         hallway = world.l_detour / world.v_max
         assert result.mission_time == pytest.approx(hallway + settings.tau * evaluations)
+
+    @pytest.mark.parametrize("strategy", ["hiding", "parallel", "sequential"])
+    def test_where_the_bound_proves_it_every_strategy_stands_only_for_the_bound(
+        self, strategy: str
+    ) -> None:
+        scenario = DEFAULT.with_p_passable(0.05)  # the bound proves the hallway up to 0.051
+        settings, world = scenario.planner, scenario.world
+        n = world.candidate_space(settings.n_grid).first_looks(world.x0).size
+        result = run_mission_sync(scenario, strategy=strategy, seed=3)
+        assert result.route_reason == "hallway-now"
+        assert result.idle_time == pytest.approx(settings.tau * bound_evaluations(settings, n))
 
     def test_the_forced_look_never_takes_it(self) -> None:
         scenario = DEFAULT.with_p_passable(0.05)

@@ -10,6 +10,7 @@ import pytest
 from pacexec import PlannerSettings, World
 from pacexec._clock import run
 from pacexec._model.world import detour_cost
+from pacexec._planning.episode import bound_evaluations, hallway_proven
 from pacexec._planning.hiding.coarse import coarse_evaluations, hallway_holds
 from pacexec._planning.optimal import optimal_plan
 from pacexec._planning.planner import AnytimePlanner, run_to_exhaustion
@@ -155,3 +156,43 @@ class TestSlicedFirstCycle:
         world = World(p_passable=0.4, x0=5.0, detour_now=False)
         belief = belief_at(world, 0.05, 0.2)
         assert not hallway_holds(world, world.candidate_space(SETTINGS.n_grid), 5.0, belief)
+
+
+class TestTheClairvoyantBound:
+    """The hallway proven before anything is evaluated (episode.hallway_proven)."""
+
+    @staticmethod
+    def proven(world: World, p: float) -> bool:
+        belief = belief_at(world, p, world.sigma0)
+        space = world.candidate_space(SETTINGS.n_grid)
+        return hallway_proven(world, space, world.x0, belief)
+
+    def test_in_the_default_world_it_proves_the_hallway_at_p_0_05_and_not_at_0_1(self) -> None:
+        # the least bound is 62 - 39 p s there (at x0): below 60 s from p 0.0513
+        world = World(p_passable=0.4, x0=5.0)
+        assert self.proven(world, 0.05)
+        assert not self.proven(world, 0.1)
+        assert not self.proven(World(p_passable=0.4, x0=5.0, detour_now=False), 0.05)
+
+    @pytest.mark.parametrize("p", [0.02, 0.05])
+    def test_where_it_holds_the_optimum_is_the_hallway(self, p: float) -> None:
+        world = World(p_passable=p, x0=5.0)
+        assert self.proven(world, p)
+        optimum = optimal_plan(world, settings=FREE, estimate_error=False, forced_look=False)
+        assert optimum.optimal_cost == pytest.approx(world.l_detour / world.v_max, rel=1e-9)
+
+    def test_a_proven_episode_reports_the_hallway_at_once_for_one_pass_of_the_bound(
+        self,
+    ) -> None:
+        world = World(p_passable=0.05, x0=5.0)
+        n = world.candidate_space(SETTINGS.n_grid).first_looks(world.x0).size
+        charge = SETTINGS.tau * bound_evaluations(SETTINGS, n)
+        slices, *_ = sliced_cycle(world, world.x0, world.prior)
+        whole, second, _, _ = whole_cycle(world, world.x0, world.prior)
+        for report in (slices[0], whole):
+            assert report.fp_star_hallway
+            assert report.fss == ()
+            assert report.exhausted
+            assert report.cycle_time == pytest.approx(charge)
+        assert len(slices) == 1
+        assert second is None

@@ -243,7 +243,7 @@ class SlicedFirstCycle(Generic[Point]):
         """One slice: evaluate one candidate; the last one ends the cycle as a whole one."""
         settings = state.settings
         n_candidates = state.space.first_looks(state.origin).size
-        if n_candidates <= 1:  # at x*
+        if n_candidates <= 1 or state.hallway_proven():  # at x*, or nothing to evaluate
             return await self._whole.step(state)
         k = settings.n_bins
         first = state.forest is None
