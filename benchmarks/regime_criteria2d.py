@@ -16,6 +16,7 @@ what ``expected-gain`` saves over ``strict``; a dot marks a cell whose interval 
 from __future__ import annotations
 
 import argparse
+import csv
 import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
@@ -55,6 +56,12 @@ def rows_of(tau: float, p: float, best: float, data: np.ndarray) -> dict[str, fl
     row["gain_vs_strict"] = float(gain.mean())
     row["gain_vs_strict_hw"] = half_width(gain)
     return row
+
+
+def read_rows(path: Path) -> list[dict[str, float]]:
+    """The rows a run wrote to ``path`` (every field is a number)."""
+    with path.open(newline="", encoding="utf-8") as source:
+        return [{key: float(value) for key, value in row.items()} for row in csv.DictReader(source)]
 
 
 def show(rows: list[dict[str, float]]) -> None:
@@ -131,10 +138,31 @@ def main() -> int:
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--csv", type=Path, default=None, help="default: figures/")
     parser.add_argument("--plot", type=Path, default=None, help="default: figures/")
+    parser.add_argument(
+        "--merge",
+        type=Path,
+        nargs="+",
+        default=None,
+        metavar="CSV",
+        help="run nothing: join the rows of earlier runs' CSV files (say, one a p, run one after"
+        " the other) into one table, CSV and heatmap",
+    )
     args = parser.parse_args()
     figures = ROOT / "benchmarks" / "figures"
     out_csv = args.csv or figures / f"regime_criteria2d_{args.map}.csv"
     out_png = args.plot or figures / f"regime_criteria2d_{args.map}.png"
+    if args.merge:
+        if out_csv.resolve() in {path.resolve() for path in args.merge}:
+            print(f"--csv {out_csv} is one of the files to merge; name another", file=sys.stderr)
+            return 2
+        merged = [row for path in args.merge for row in read_rows(path)]
+        show(merged)
+        write_rows(out_csv, merged)
+        plot(merged, out_png, args.map)
+        print(
+            f"\nmerged {len(merged)} rows of {len(args.merge)} files into {out_csv} and {out_png}"
+        )
+        return 0
     optima = {p: recorded_optimum(args.map, p) for p in args.p}
     missing = [p for p, best in optima.items() if best is None]
     if missing:
