@@ -28,7 +28,8 @@ Robot (``pacexec._robot``)
     :class:`DriveLimits`, :class:`FaultyRobot`,
     :class:`FaultPlan`, :class:`FaultRule`
 Executive (``pacexec._executive``)
-    :class:`Executive`, :class:`Strategy`, :data:`STRATEGIES`, :func:`get_strategy`; the
+    :class:`Executive`, :class:`Strategy`, :data:`STRATEGIES`, :func:`get_strategy`,
+    :func:`with_consistency` and :data:`CONSISTENCY_NAMES` (the criteria by name); the
     criteria :class:`Consistency`, :class:`Commitment`, :func:`assess`, :class:`CycleView`,
     :class:`Verdict`, :func:`paper_commitment`, :func:`sequential_commitment`,
     :func:`free_commitment`, :func:`hiding_commitment`, :func:`goodwin_commitment`,
@@ -104,6 +105,7 @@ from ._errors import ScenarioError as ScenarioError
 from ._errors import UnsupportedOnVirtualClock as UnsupportedOnVirtualClock
 
 # Executive
+from ._executive import CONSISTENCY_NAMES as CONSISTENCY_NAMES
 from ._executive import STRATEGIES as STRATEGIES
 from ._executive import Clusters as Clusters
 from ._executive import Commitment as Commitment
@@ -130,6 +132,7 @@ from ._executive import stand_still as stand_still
 from ._executive import towards_fp_star_goodwin as towards_fp_star_goodwin
 from ._executive import towards_p_star as towards_p_star
 from ._executive import towards_target_min as towards_target_min
+from ._executive import with_consistency as with_consistency
 
 # Model
 from ._model import Belief as Belief
@@ -173,6 +176,7 @@ from ._robot import SimulatedRobot as SimulatedRobot
 __version__ = "0.2.0"
 
 __all__ = [
+    "CONSISTENCY_NAMES",
     "STRATEGIES",
     "AnytimePlanner",
     "Belief",
@@ -264,4 +268,5 @@ __all__ = [
     "towards_fp_star_goodwin",
     "towards_p_star",
     "towards_target_min",
+    "with_consistency",
 ]

@@ -25,7 +25,7 @@ from pathlib import Path
 from typing import Any, NoReturn, TextIO
 
 from .._errors import DataSetError, ScenarioError
-from .._executive import STRATEGY_NAMES
+from .._executive import CONSISTENCY_NAMES, STRATEGY_NAMES
 
 __all__ = ["SUBCOMMANDS", "main"]
 
@@ -94,6 +94,13 @@ def _run_parser() -> _Parser:
         help="on a map: the ideal robot, or IR-SIM's differential drive (needs pacexec[sim]) "
         "(default: the scenario's)",
     )
+    parser.add_argument(
+        "--consistency",
+        choices=CONSISTENCY_NAMES,
+        default=None,
+        help="where the robot heads while it plans, in the strategies that use the strict "
+        "criterion (parallel, oracle, the hiding family) (default: the scenario's, strict)",
+    )
     parser.add_argument("--json", action="store_true", help="print the summary as JSON")
     parser.add_argument("--trace", metavar="FILE", help="write the trace (JSON lines) to FILE")
     parser.add_argument(
@@ -132,7 +139,9 @@ def _run(argv: Sequence[str], out: TextIO) -> int:
     from .scenario import load_scenario  # noqa: PLC0415
 
     scenario = load_scenario(args.scenario)
-    scenario = scenario.with_overrides(seed=args.seed, true_width=args.true_width)
+    scenario = scenario.with_overrides(
+        seed=args.seed, true_width=args.true_width, consistency=args.consistency
+    )
     names = list(STRATEGIES) if args.strategy == "all" else [args.strategy or scenario.strategy]
     clock = args.clock or scenario.clock
     for option, wanted in (("--plot", args.plot), ("--animate", args.animate)):
@@ -309,7 +318,10 @@ def _report(
     faults: dict[str, str] | None = None,
 ) -> None:
     if args.json:
-        summaries = [{"scenario": args.scenario, **r.summary()} for r in results]
+        summaries = [
+            {"scenario": args.scenario, "consistency": scenario.consistency, **r.summary()}
+            for r in results
+        ]
         if len(results) == 1 and args.strategy != "all":
             # What the text summary says beyond the result, under keys of their own.
             if results[0].strategy in (faults or {}):

@@ -10,7 +10,15 @@ from collections.abc import Callable
 from typing import Any, Literal
 
 from .._clock import run
-from .._executive import EventSink, Executive, MissionResult, Strategy, get_strategy
+from .._executive import (
+    ConsistencyName,
+    EventSink,
+    Executive,
+    MissionResult,
+    Strategy,
+    get_strategy,
+    with_consistency,
+)
 from .._model.candidates import PlanningWorld
 from .._planning import Planner, Timing
 from .._robot import FaultyRobot, IRSimRobot, MapRobot, Robot, SimulatedRobot
@@ -83,7 +91,9 @@ class Mission:
     wrap the robot in a :class:`~pacexec.FaultyRobot` (seeded by the plan's seed, else the
     mission's); :attr:`robot` stays the simulated robot itself. ``robot="irsim"`` drives a
     map with IR-SIM's differential-drive robot instead of the ideal one (docs/robot.md);
-    None: the scenario's ``robot``.
+    None: the scenario's ``robot``. ``consistency`` names the consistency criterion that
+    replaces the strict one in the strategy (:func:`~pacexec.with_consistency`); None: the
+    scenario's ``consistency``.
     """
 
     def __init__(
@@ -96,9 +106,15 @@ class Mission:
         trace: EventSink | None = None,
         planner: PlannerFactory | None = None,
         robot: RobotKind | None = None,
+        consistency: ConsistencyName | None = None,
     ) -> None:
-        self.scenario = scenario.with_overrides(seed=seed, true_width=true_width)
-        self.strategy = get_strategy(self.scenario.strategy if strategy is None else strategy)
+        self.scenario = scenario.with_overrides(
+            seed=seed, true_width=true_width, consistency=consistency
+        )
+        self.strategy = with_consistency(
+            get_strategy(self.scenario.strategy if strategy is None else strategy),
+            self.scenario.consistency,
+        )
         on_map = self.scenario.map_world
         world: PlanningWorld[Any] = self.scenario.world if on_map is None else on_map
         width, self.width_sampled, noise = self.scenario.random_streams()
@@ -156,6 +172,7 @@ async def run_mission(
     trace: EventSink | None = None,
     planner: PlannerFactory | None = None,
     robot: RobotKind | None = None,
+    consistency: ConsistencyName | None = None,
 ) -> MissionResult[Any]:
     """Run one simulated mission of ``scenario`` on the running loop."""
     mission = Mission(
@@ -166,6 +183,7 @@ async def run_mission(
         trace=trace,
         planner=planner,
         robot=robot,
+        consistency=consistency,
     )
     return await mission.run()
 
@@ -180,6 +198,7 @@ def run_mission_sync(
     trace: EventSink | None = None,
     planner: PlannerFactory | None = None,
     robot: RobotKind | None = None,
+    consistency: ConsistencyName | None = None,
 ) -> MissionResult[Any]:
     """Run one simulated mission of ``scenario`` on its own loop (``clock``: the scenario's)."""
     mission = run_mission(
@@ -190,5 +209,6 @@ def run_mission_sync(
         trace=trace,
         planner=planner,
         robot=robot,
+        consistency=consistency,
     )
     return run(mission, clock=scenario.clock if clock is None else clock)

@@ -72,7 +72,8 @@ def dithering(result: Any) -> str:
 
 def human(result: Any, name: str, scenario: Any, faults: dict[str, str]) -> str:
     lines = [
-        f"{name}: strategy {result.strategy}, {result.clock} clock, seed {result.seed}",
+        f"{name}: strategy {result.strategy}{criterion(scenario)}, {result.clock} clock, "
+        f"seed {result.seed}",
         f"  {width_line(result, scenario)}",
         f"  observed   {observed(result) or 'nothing'}",
         f"  route      {route_text(result)}; robot at {position(result.position, ' m')}",
@@ -143,6 +144,12 @@ def versus_sequential(result: Any, scenario: Any, robot: str = "ideal") -> str:
     )
 
 
+def criterion(scenario: Any) -> str:
+    """The header's word on a consistency criterion other than the strict one, else ''."""
+    name = scenario.consistency
+    return "" if name == "strict" else f", consistency {name}"
+
+
 def plural(count: int, noun: str) -> str:
     return f"{count} {noun}{'' if count == 1 else 's'}"
 
@@ -150,7 +157,7 @@ def plural(count: int, noun: str) -> str:
 def table(results: Sequence[Any], name: str, scenario: Any) -> str:
     first = results[0]
     lines = [
-        f"{name}: {first.clock} clock, seed {first.seed}",
+        f"{name}: {first.clock} clock, seed {first.seed}{criterion(scenario)}",
         f"  {width_line(first, scenario)}",
         f"  {'strategy':<15}{'mission':>9}{'planning':>10}{'idle':>8}{'distance':>10}"
         f"{'cycles':>8}  {'route':<7}observed",

@@ -43,7 +43,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 from pydantic_core import PydanticCustomError
 
 from .._errors import EXCERPT, DataSetError, ScenarioError, excerpt
-from .._executive import DEFAULT_STRATEGY, Fallback, StrategyName
+from .._executive import DEFAULT_STRATEGY, ConsistencyName, Fallback, StrategyName
 from .._model.belief import Belief
 from .._model.map2d import MapWorld
 from .._model.world import MAX_SECONDS, World
@@ -125,6 +125,12 @@ class Scenario(BaseModel):
         default="ideal",
         description="default simulated robot of the CLI: the ideal one, or on a world2d: map "
         "irsim, IR-SIM's differential drive (needs pacexec[sim])",
+    )
+    consistency: ConsistencyName = Field(
+        default="strict",
+        description="where the robot heads while it plans, in every strategy that uses the "
+        "paper's strict criterion (parallel, oracle and the hiding family): strict, "
+        "expected-gain, clusters or stand (pacexec.with_consistency)",
     )
     planner: PlannerSettings = Field(default_factory=PlannerSettings)
     executive: ExecutiveSettings = Field(default_factory=ExecutiveSettings)

@@ -25,12 +25,15 @@ from .results import CycleRecord as CycleRecord
 from .results import MissionResult as MissionResult
 from .results import Observation as Observation
 from .robot_calls import HALT_TIMEOUT as HALT_TIMEOUT
+from .strategies import CONSISTENCY_NAMES as CONSISTENCY_NAMES
 from .strategies import DEFAULT_STRATEGY as DEFAULT_STRATEGY
 from .strategies import STRATEGIES as STRATEGIES
 from .strategies import STRATEGY_NAMES as STRATEGY_NAMES
+from .strategies import ConsistencyName as ConsistencyName
 from .strategies import Strategy as Strategy
 from .strategies import StrategyName as StrategyName
 from .strategies import get_strategy as get_strategy
+from .strategies import with_consistency as with_consistency
 from .targeting import Clusters as Clusters
 from .targeting import ExpectedGain as ExpectedGain
 from .targeting import Stand as Stand

@@ -24,6 +24,7 @@ point ("settled"), and when the planner has nothing left to refine ("exhausted")
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from typing import Literal, get_args
@@ -46,15 +47,18 @@ from .criteria import (
     towards_p_star,
     towards_target_min,
 )
-from .targeting import retarget
+from .targeting import Clusters, ExpectedGain, Stand, TargetCriterion, retarget
 
 __all__ = [
+    "CONSISTENCY_NAMES",
     "DEFAULT_STRATEGY",
     "STRATEGIES",
     "STRATEGY_NAMES",
+    "ConsistencyName",
     "Strategy",
     "StrategyName",
     "get_strategy",
+    "with_consistency",
 ]
 
 StrategyName = Literal[
@@ -196,3 +200,39 @@ def get_strategy(strategy: str | Strategy) -> Strategy:
     except KeyError:
         choices = ", ".join(STRATEGIES)
         raise ValueError(f"unknown strategy {strategy!r}; expected one of {choices}") from None
+
+
+ConsistencyName = Literal["strict", "expected-gain", "clusters", "stand"]
+"""The consistency criteria a scenario file (``consistency:``) and the CLI (``--consistency``)
+name: the paper's strict one (:func:`~pacexec.towards_target_min`, the built-in strategies'),
+:class:`~pacexec.ExpectedGain`, :class:`~pacexec.Clusters` and :class:`~pacexec.Stand`, each
+with its defaults (``benchmarks/RESULTS.md`` compares them)."""
+
+CONSISTENCY_NAMES: tuple[ConsistencyName, ...] = get_args(ConsistencyName)
+"""The names :func:`with_consistency` takes, the strict one first."""
+
+_CRITERIA: dict[str, type[TargetCriterion]] = {
+    "expected-gain": ExpectedGain,
+    "clusters": Clusters,
+    "stand": Stand,
+}
+
+
+def with_consistency(strategy: Strategy, name: str) -> Strategy:
+    """``strategy`` with the consistency criterion ``name`` (of :data:`CONSISTENCY_NAMES`) in
+    place of the strict one; ValueError names the choices.
+
+    Only the strict criterion is replaced (:func:`~pacexec.towards_target_min`: ``parallel``,
+    ``oracle`` and the ``hiding`` family); a strategy that heads elsewhere by design comes
+    back as it is (``sequential`` stands, ``naive`` heads for p*, ``goodwin`` for FP*), and
+    so does every strategy for ``"strict"``. Each call builds a fresh criterion, because
+    :class:`~pacexec.Clusters` remembers its cluster through an episode: one criterion serves
+    one mission at a time.
+    """
+    if name not in CONSISTENCY_NAMES:
+        choices = ", ".join(CONSISTENCY_NAMES)
+        raise ValueError(f"unknown consistency criterion {name!r}; expected one of {choices}")
+    criterion = _CRITERIA.get(name)
+    if criterion is None or strategy.consistency is not towards_target_min:
+        return strategy
+    return dataclasses.replace(strategy, consistency=criterion())

@@ -44,7 +44,8 @@ CASES = [
                  id="a-string"),
     # unknown keys
     pytest.param("wrold: {}\n", "wrold: unknown key; expected one of description, world, "
-                 "world2d, true_width, seed, strategy, clock, robot, planner, executive, faults",
+                 "world2d, true_width, seed, strategy, clock, robot, consistency, planner, "
+                 "executive, faults",
                  id="top-key"),
     pytest.param("world: {speed: 1}\n", "world.speed: unknown key; expected one of x0, x_star, "
                  "x_gate, l_after, l_detour, v_max, t_obs, robot_width, sigma0, mu0, p_passable, "

@@ -29,6 +29,7 @@ TINY = str(ROOT / "scenarios" / "tiny.yaml")
 
 SUMMARY_KEYS = {
     "scenario",
+    "consistency",
     "heading_reversals",
     "search_path",
     "search_shortest",
@@ -103,6 +104,22 @@ class TestRun:
         }
         total = summary["motion_time"] + summary["observation_time"] + summary["idle_time"]
         assert summary["mission_time"] == pytest.approx(total)
+
+    def test_consistency_names_the_criterion_in_the_summary(
+        self, capsys: pytest.CaptureFixture[str]
+    ) -> None:
+        status, out, _ = cli(capsys, DEFAULT, "--consistency", "expected-gain")
+        _, json_out, _ = cli(capsys, DEFAULT, "--consistency", "expected-gain", "--json")
+        _, strict, _ = cli(capsys, DEFAULT)
+
+        assert status == 0
+        assert out.splitlines()[0].endswith(
+            "strategy hiding, consistency expected-gain, virtual clock, seed 0"
+        )
+        assert "mission    24.95 s" in out  # the strict criterion's mission takes 25.15 s
+        assert "mission    25.15 s" in strict
+        assert "consistency" not in strict.splitlines()[0]
+        assert json.loads(json_out)["consistency"] == "expected-gain"
 
     def test_all_runs_every_strategy_and_json_lists_them(
         self, capsys: pytest.CaptureFixture[str]

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 from typing import ClassVar
 
@@ -9,15 +10,41 @@ import pytest
 from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
+from pacexec import ExpectedGain, Stand, load_scenario
 from pacexec._clock import run
 from pacexec._edges.mission import Mission, anytime_planner, run_mission_sync
 from pacexec._edges.scenario import Scenario
 from pacexec._edges.trace import MemorySink, Trace
+from pacexec._executive import STRATEGIES
 from pacexec._model import World
 from pacexec._planning import AnytimePlanner, Planner, PlannerSettings
 from pacexec._robot import SimulatedRobot
 from pacexec.testing import ScriptedPlanner
 from tests.support import Flight, check_invariants, decisions, one_core_each, report
+
+
+class TestConsistencyByName:
+    """The scenario's ``consistency`` (or Mission's) is the named criterion in the strategy."""
+
+    DEFAULT = Path(__file__).parents[2] / "scenarios" / "default.yaml"
+
+    def test_it_runs_as_the_strategy_built_by_hand(self) -> None:
+        scenario = load_scenario(self.DEFAULT)
+        by_hand = dataclasses.replace(STRATEGIES["hiding"], consistency=ExpectedGain())
+
+        named = run_mission_sync(scenario.with_overrides(consistency="expected-gain"))
+        argument = run_mission_sync(scenario, consistency="expected-gain")
+        built = run_mission_sync(scenario, strategy=by_hand)
+        strict = run_mission_sync(scenario)
+
+        assert named.mission_time == argument.mission_time == built.mission_time == 24.95
+        assert strict.mission_time == 25.15  # it matters in this world: 0.2 s sooner
+
+    def test_the_strategy_shows_the_criterion(self) -> None:
+        scenario = load_scenario(self.DEFAULT).with_overrides(consistency="stand")
+
+        assert isinstance(Mission(scenario).strategy.consistency, Stand)
+        assert Mission(scenario, consistency="strict").strategy is STRATEGIES["hiding"]
 
 
 class TestPlannerFactory:

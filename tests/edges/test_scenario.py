@@ -85,6 +85,14 @@ class TestErrors:
         assert "drives a map only" in error.problem
         assert parse_scenario("{}").robot == "ideal"
 
+    def test_an_unknown_consistency_criterion_names_the_field_and_the_choices(self) -> None:
+        error = error_of("consistency: greedy")
+
+        assert error.field == "consistency"
+        assert "'strict', 'expected-gain', 'clusters' or 'stand'" in error.problem
+        assert parse_scenario("{}").consistency == "strict"
+        assert parse_scenario("consistency: clusters").consistency == "clusters"
+
     def test_a_wrong_type_names_the_field(self) -> None:
         error = error_of("seed: many")
 
@@ -189,6 +197,7 @@ class TestSchema:
             "strategy",
             "clock",
             "robot",
+            "consistency",
             "planner",
             "executive",
             "faults",

@@ -420,6 +420,17 @@ class TestResume:
 
         assert spec.fingerprint() != before
 
+    def test_a_consistency_criterion_is_another_sweep_and_strict_the_sweep_before_it(
+        self,
+    ) -> None:
+        spec = small_spec()
+        gain = SweepSpec(SCENARIO.with_overrides(consistency="expected-gain"), (0.2, 0.6), 3, 7)
+
+        assert gain.fingerprint() != spec.fingerprint()
+        # a store written before the field existed holds no such key: strict leaves it out
+        assert "consistency" not in sweep_spec._identity(SCENARIO)
+        assert sweep_spec._identity(gain.scenario)["consistency"] == "expected-gain"
+
 
 class TtyStream(io.StringIO):
     def isatty(self) -> bool:

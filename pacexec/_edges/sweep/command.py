@@ -9,6 +9,7 @@ from pathlib import Path
 from typing import TextIO
 
 from ..._errors import ScenarioError
+from ..._executive import CONSISTENCY_NAMES
 from ..optimal_summary import check_scenario_optimal
 from ..outputs import PLOT_FORMATS, check_output
 from ..plot import require_matplotlib
@@ -65,6 +66,13 @@ def add_sweep_arguments(parser: argparse.ArgumentParser) -> None:
         "--plot", metavar="FILE", help="draw Fig. 12 as a PNG (needs pacexec[plot])"
     )
     parser.add_argument(
+        "--consistency",
+        choices=CONSISTENCY_NAMES,
+        default=None,
+        help="the consistency criterion of the strategies that use the strict one (default: "
+        "the scenario's, strict)",
+    )
+    parser.add_argument(
         "--strategies",
         nargs="+",
         choices=STRATEGY_NAMES,
@@ -78,7 +86,7 @@ def add_sweep_arguments(parser: argparse.ArgumentParser) -> None:
 def sweep_command(args: argparse.Namespace, out: TextIO) -> int:
     """Run ``pacexec sweep`` from parsed arguments; mistakes raise ScenarioError (exit 2)."""
     # Everything a user can get wrong is checked before the first task runs.
-    scenario = load_scenario(args.scenario)
+    scenario = load_scenario(args.scenario).with_overrides(consistency=args.consistency)
     spec = SweepSpec(
         scenario=scenario,
         p_values=parse_p_range(args.p),
@@ -122,6 +130,8 @@ def sweep_command(args: argparse.Namespace, out: TextIO) -> int:
     # The files first: a reader that closes the pipe early (`| head`) must not cost them.
     failed = False  # an output that could not be written (a full disk): exit status 1
     title = f"{Path(args.scenario).name}: N = {spec.samples} worlds per p, seed {spec.seed}"
+    if scenario.consistency != "strict":
+        title += f", consistency {scenario.consistency}"
 
     def write_table(path: Path) -> None:
         write_csv(done.points, strategies, path)

@@ -149,12 +149,21 @@ class SweepSpec:
             "pacexec": version("pacexec"),
             "code": code_digest(),
             "data": None if data is None else _file_digest(Path(data)),
-            "scenario": _neutral(self.scenario).model_dump(mode="json"),
+            "scenario": _identity(self.scenario),
             "seed": self.seed,
             "strategies": sorted(self.strategies),
         }
         text = json.dumps(document, sort_keys=True)
         return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def _identity(scenario: Scenario) -> dict[str, object]:
+    """The scenario's part of the fingerprint: its neutral form's fields, less a consistency
+    criterion left strict (the stores written before the field existed stay resumable)."""
+    document: dict[str, object] = _neutral(scenario).model_dump(mode="json")
+    if document.get("consistency") == "strict":
+        del document["consistency"]
+    return document
 
 
 def _neutral(scenario: Scenario) -> Scenario:
