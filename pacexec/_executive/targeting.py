@@ -207,15 +207,35 @@ class ExpectedGain(TargetCriterion):
     up for a few centimetres of expected gain flips between near-equal candidates (dithering:
     :attr:`MissionResult.heading_reversals <pacexec.MissionResult.heading_reversals>`), which
     no real robot should do. 0 turns it off.
+
+    **Short hops** (``hop``, off by default): a motion shorter than ``hop`` x v_max x the
+    report's ``cycle_time`` (what the robot drives before the next report if the next step
+    takes as long as this one) is not started; the robot stands. On a line the best point is
+    the weighted median of the members, so late in a sliced first cycle the motion shrinks to
+    hops of a few centimetres towards members still ahead; each hop counts as advancing, so
+    :func:`~pacexec.hiding_commitment` never commits during cycle 0 and the robot stands in
+    small pieces instead (benchmarks/RESULTS.md, "Expected gain in the default world", where
+    ``hop=1`` is measured). Off by default until the figures that use expected gain are rerun
+    with it.
     """
 
-    def __init__(self, *, spread: float = 0.5, directions: int = 6, reversal: float = 1.0) -> None:
+    def __init__(
+        self,
+        *,
+        spread: float = 0.5,
+        directions: int = 6,
+        reversal: float = 1.0,
+        hop: float = 0.0,
+    ) -> None:
         super().__init__()
         if not reversal >= 0.0:
             raise ValueError(f"reversal must be >= 0 metres; got {reversal!r}")
+        if not (math.isfinite(hop) and hop >= 0.0):
+            raise ValueError(f"hop must be a finite number >= 0 (reports); got {hop!r}")
         self.spread = spread
         self.directions = directions
         self.reversal = reversal
+        self.hop = hop
 
     def target(self, view: CycleView[Any]) -> Any | None:
         points, w = choice_weights(view, spread=self.spread)
@@ -252,6 +272,9 @@ class ExpectedGain(TargetCriterion):
         best = int(np.argmax(gains))
         if gains[best] <= _GAIN_TOLERANCE or world.same_point(motions[best], r):
             return None
+        shortest = self.hop * view.v_max * view.report.cycle_time
+        if shortest > 0.0 and world.distance(r, motions[best]) < shortest:
+            return None  # a short hop: standing lets the commitment see the robot blocked
         return motions[best]
 
 

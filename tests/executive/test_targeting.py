@@ -130,6 +130,21 @@ class TestExpectedGain:
                    c_fp_star=60.0)  # fmt: skip
         assert ExpectedGain()(view(r)) is None
 
+    def test_a_short_hop_is_not_started_when_hop_is_set(self) -> None:
+        # the likelier point 0.1 m ahead, the other far: the best motion is the 0.1 m hop
+        r = report(fss=(0.1, 10.0), c_new=(70.0, 70.5), p_star=0.1, fp_star_first=10.0,
+                   c_fp_star=71.0)  # fmt: skip
+        assert ExpectedGain()(view(r)) == pytest.approx(0.1)
+        # hop 1: shorter than v_max x cycle_time = 0.5 m, so the robot stands
+        assert ExpectedGain(hop=1.0)(view(r)) is None
+        # hop 0.1: 0.05 m is the shortest motion worth starting, and 0.1 m is longer
+        assert ExpectedGain(hop=0.1)(view(r)) == pytest.approx(0.1)
+
+    @pytest.mark.parametrize("hop", [-1.0, math.inf, math.nan])
+    def test_a_bad_hop_is_refused(self, hop: float) -> None:
+        with pytest.raises(ValueError, match="hop must be a finite number >= 0"):
+            ExpectedGain(hop=hop)
+
     def test_the_commitment_sees_the_distance_it_chose(self) -> None:
         strategy = Strategy("eg", ExpectedGain(), paper_commitment)
         r = report(fss=(2.0, 30.0), c_new=(79.9, 70.0), p_star=30.0, fp_star_first=30.0,
