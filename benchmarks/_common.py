@@ -8,7 +8,7 @@ import math
 import os
 import platform
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -65,3 +65,35 @@ def print_cost(began: float, cpu: float) -> None:
         f"{time.perf_counter() - began:.0f} s wall, "
         f"{children + time.process_time() - cpu:.0f} s of CPU (this process and its workers)"
     )
+
+
+def sweep_worlds_paired(
+    scenario: Any, p: float, samples: int, make: Callable[[], Sequence[Any]]
+) -> tuple[np.ndarray, np.ndarray, list[bool]]:
+    """Mission and idle times (samples x strategies) of the strategies ``make()`` builds, one
+    fresh set a world (criteria may keep state), in the sweep's worlds at ``p`` (``task_world``,
+    seed 0: the worlds ``pacexec sweep`` meets with that N), and whether each world's gate is
+    passable. Paired: every strategy meets the same worlds."""
+    from pacexec import run_mission_sync
+    from pacexec._edges.sweep import SweepSpec, SweepTask, task_world
+
+    spec = SweepSpec(scenario, (p,), samples, strategies=("hiding",))
+    times: list[list[float]] = []
+    idle: list[list[float]] = []
+    passable: list[bool] = []
+    for sample in range(samples):
+        world, width, _ = task_world(spec, SweepTask(p, sample))
+        passable.append(width > world.robot_width)
+        results = [run_mission_sync(world, strategy=s, clock="virtual") for s in make()]
+        times.append([r.mission_time for r in results])
+        idle.append([r.idle_time for r in results])
+    return np.array(times, dtype=np.float64), np.array(idle, dtype=np.float64), passable
+
+
+def paired_cell(values: Any) -> str:
+    """A paired difference as a table cell: mean ± 95 % t half-width, * when beyond it."""
+    from pacexec._edges.sweep import MeanCI
+
+    ci = MeanCI.of(np.asarray(values, dtype=np.float64).tolist())
+    mark = "*" if abs(ci.mean) > ci.half_width else ""
+    return f"{ci.mean:+.3f} ± {ci.half_width:.3f}{mark}"

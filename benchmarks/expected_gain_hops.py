@@ -20,11 +20,10 @@ import sys
 import time
 from pathlib import Path
 
-import numpy as np
-from _common import machine, print_cost
+from _common import machine, paired_cell, print_cost, sweep_worlds_paired
 
-from pacexec import STRATEGIES, ExpectedGain, Strategy, load_scenario, run_mission_sync
-from pacexec._edges.sweep import MeanCI, SweepSpec, SweepTask, parse_p_range, task_world
+from pacexec import STRATEGIES, ExpectedGain, Strategy, load_scenario
+from pacexec._edges.sweep import MeanCI, parse_p_range
 from pacexec._edges.sweep.aggregation import optimal_costs
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -38,12 +37,6 @@ def variants(hop: float) -> list[tuple[str, Strategy]]:
         ("expected-gain", dataclasses.replace(hiding, consistency=ExpectedGain())),
         (f"hop {hop:g}", dataclasses.replace(hiding, consistency=ExpectedGain(hop=hop))),
     ]
-
-
-def cell(values: np.ndarray) -> str:
-    ci = MeanCI.of(values.tolist())
-    mark = "*" if abs(ci.mean) > ci.half_width else ""
-    return f"{ci.mean:+.3f} ± {ci.half_width:.3f}{mark}"
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -63,24 +56,17 @@ def main(argv: list[str] | None = None) -> int:
           f"strict [s] | {names[2]} − strict [s] | {names[2]} − expected-gain [s] |")  # fmt: skip
     print("|---|" + "---|---|" * len(names) + "---|---|---|")
     for p in p_values:
-        spec = SweepSpec(scenario, (p,), args.samples, strategies=("hiding",))
-        times = np.zeros((args.samples, len(names)))
-        idle = np.zeros_like(times)
-        passable: list[bool] = []
-        for sample in range(args.samples):
-            world, width, _ = task_world(spec, SweepTask(p, sample))
-            passable.append(width > world.robot_width)
-            for k, (_, strategy) in enumerate(variants(args.hop)):
-                result = run_mission_sync(world, strategy=strategy, clock="virtual")
-                times[sample, k], idle[sample, k] = result.mission_time, result.idle_time
+        times, idle, passable = sweep_worlds_paired(
+            scenario, p, args.samples, lambda: [s for _, s in variants(args.hop)]
+        )
         ratios = [
             MeanCI.stratified(times[:, k].tolist(), passable, p).mean / optimum[p]
             for k in range(len(names))
         ]
         cells = [f"{ratios[k]:.4f} | {idle[:, k].mean():.2f}" for k in range(len(names))]
         diffs = [times[:, 1] - times[:, 0], times[:, 2] - times[:, 0], times[:, 2] - times[:, 1]]
-        print(f"| {p:g} | " + " | ".join(cells) + " | " + " | ".join(map(cell, diffs)) + " |",
-              flush=True)  # fmt: skip
+        row = [*cells, *map(paired_cell, diffs)]
+        print(f"| {p:g} | " + " | ".join(row) + " |", flush=True)
     print("\n(ratios: stratified means over the optimum; differences: paired, * = beyond the CI)")
     print_cost(began, cpu)
     return 0

@@ -20,8 +20,7 @@ from collections import defaultdict
 from pathlib import Path
 
 import numpy as np
-
-from pacexec._edges.sweep.confidence import MeanCI
+from _common import paired_cell
 
 Row = tuple[float, float]  # (mission time, idle time)
 
@@ -68,12 +67,11 @@ def main(argv: list[str] | None = None) -> int:
     print("|---|---|---|---|---|---|---|---|")
     for p, pairs in sorted(by_p.items()):
         data = np.array([[*ra, *rb] for ra, rb in pairs], dtype=np.float64)
-        diff = MeanCI.of((data[:, 0] - data[:, 2]).tolist())
+        diff = paired_cell(data[:, 0] - data[:, 2])
         differ = int(np.sum(np.abs(data[:, 0] - data[:, 2]) > 1e-9))
-        mark = "*" if abs(diff.mean) > diff.half_width else ""
-        print(f"| {p:g} | {len(pairs)} | {data[:, 0].mean():.2f} | {data[:, 2].mean():.2f} | "
-              f"{diff.mean:+.3f} ± {diff.half_width:.3f}{mark} | {data[:, 1].mean():.2f} | "
-              f"{data[:, 3].mean():.2f} | {differ} |")  # fmt: skip
+        means = [f"{data[:, k].mean():.2f}" for k in (0, 2)]
+        idle = [f"{data[:, k].mean():.2f}" for k in (1, 3)]
+        print(f"| {p:g} | {len(pairs)} | " + " | ".join([*means, diff, *idle, str(differ)]) + " |")
     print("\n(* the interval excludes 0; plain means of the missions, not stratified)")
     return 0
 

@@ -24,8 +24,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-from _common import machine, print_cost
+from _common import machine, paired_cell, print_cost, sweep_worlds_paired
 
 from pacexec import (
     STRATEGIES,
@@ -35,9 +34,8 @@ from pacexec import (
     Verdict,
     hiding_commitment,
     load_scenario,
-    run_mission_sync,
 )
-from pacexec._edges.sweep import MeanCI, SweepSpec, SweepTask, parse_p_range, task_world
+from pacexec._edges.sweep import parse_p_range
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -83,20 +81,11 @@ def main(argv: list[str] | None = None) -> int:
           + " |")  # fmt: skip
     print("|---|" + "---|" * (2 * len(names) - 1))
     for p in parse_p_range(args.p):
-        spec = SweepSpec(scenario, (p,), args.samples, strategies=("hiding",))
-        times = np.zeros((args.samples, len(names)))
-        for sample in range(args.samples):
-            world, _, _ = task_world(spec, SweepTask(p, sample))
-            for k, (_, strategy) in enumerate(strategies()):
-                times[sample, k] = run_mission_sync(
-                    world, strategy=strategy, clock="virtual"
-                ).mission_time
+        times, _idle, _passable = sweep_worlds_paired(
+            scenario, p, args.samples, lambda: [s for _, s in strategies()]
+        )
         means = [f"{times[:, k].mean():.2f}" for k in range(len(names))]
-        diffs = []
-        for k in range(1, len(names)):
-            ci = MeanCI.of((times[:, k] - times[:, 0]).tolist())
-            mark = "*" if abs(ci.mean) > ci.half_width else ""
-            diffs.append(f"{ci.mean:+.3f} ± {ci.half_width:.3f}{mark}")
+        diffs = [paired_cell(times[:, k] - times[:, 0]) for k in range(1, len(names))]
         print(f"| {p:g} | " + " | ".join(means + diffs) + " |", flush=True)
     print()
     print_cost(began, cpu)
