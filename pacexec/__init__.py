@@ -29,7 +29,8 @@ Robot (``pacexec._robot``)
     :class:`FaultPlan`, :class:`FaultRule`
 Executive (``pacexec._executive``)
     :class:`Executive`, :class:`Strategy`, :data:`STRATEGIES`, :func:`get_strategy`,
-    :func:`with_consistency` and :data:`CONSISTENCY_NAMES` (the criteria by name); the
+    :func:`with_consistency`, :func:`consistency_name` and :data:`CONSISTENCY_NAMES` (the
+    criteria by name); the
     criteria :class:`Consistency`, :class:`Commitment`, :func:`assess`, :class:`CycleView`,
     :class:`Verdict`, :func:`paper_commitment`, :func:`sequential_commitment`,
     :func:`free_commitment`, :func:`hiding_commitment`, :func:`goodwin_commitment`,
@@ -122,6 +123,7 @@ from ._executive import Strategy as Strategy
 from ._executive import TargetCriterion as TargetCriterion
 from ._executive import Verdict as Verdict
 from ._executive import assess as assess
+from ._executive import consistency_name as consistency_name
 from ._executive import free_commitment as free_commitment
 from ._executive import get_strategy as get_strategy
 from ._executive import goodwin_commitment as goodwin_commitment
@@ -245,6 +247,7 @@ __all__ = [
     "charge",
     "clairvoyant_bound",
     "compute",
+    "consistency_name",
     "default_predictor",
     "free_commitment",
     "get_strategy",

@@ -98,8 +98,9 @@ def _run_parser() -> _Parser:
         "--consistency",
         choices=CONSISTENCY_NAMES,
         default=None,
-        help="where the robot heads while it plans, in the strategies that use the strict "
-        "criterion (parallel, oracle, the hiding family) (default: the scenario's, strict)",
+        help="where the robot heads while it plans, in the strategies that head by the FSS "
+        "(parallel, oracle, the hiding family) (default: the scenario's, else each "
+        "strategy's own: expected-gain for the hiding family, strict for the others)",
     )
     parser.add_argument("--json", action="store_true", help="print the summary as JSON")
     parser.add_argument("--trace", metavar="FILE", help="write the trace (JSON lines) to FILE")
@@ -318,10 +319,7 @@ def _report(
     faults: dict[str, str] | None = None,
 ) -> None:
     if args.json:
-        summaries = [
-            {"scenario": args.scenario, "consistency": scenario.consistency, **r.summary()}
-            for r in results
-        ]
+        summaries = [{"scenario": args.scenario, **r.summary()} for r in results]
         if len(results) == 1 and args.strategy != "all":
             # What the text summary says beyond the result, under keys of their own.
             if results[0].strategy in (faults or {}):

@@ -65,7 +65,11 @@ def _cycle(f: Mapping[str, Any]) -> str:
 
 
 _LINES: dict[str, Callable[[Mapping[str, Any]], str]] = {
-    "mission": lambda f: f"mission: strategy {f.get('strategy')}, {f.get('clock')} clock",
+    "mission": lambda f: (
+        f"mission: strategy {f.get('strategy')}"
+        + ("" if f.get("consistency") is None else f", consistency {f['consistency']}")
+        + f", {f.get('clock')} clock"
+    ),
     "episode": lambda f: (
         f"episode {f.get('episode')}: belief mu {f.get('mu', 0):.3f} m, sigma "
         f"{f.get('sigma', 0):.3f} m"

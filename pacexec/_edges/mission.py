@@ -92,8 +92,8 @@ class Mission:
     mission's); :attr:`robot` stays the simulated robot itself. ``robot="irsim"`` drives a
     map with IR-SIM's differential-drive robot instead of the ideal one (docs/robot.md);
     None: the scenario's ``robot``. ``consistency`` names the consistency criterion that
-    replaces the strict one in the strategy (:func:`~pacexec.with_consistency`); None: the
-    scenario's ``consistency``.
+    replaces the strategy's own (:func:`~pacexec.with_consistency`); None: the scenario's
+    ``consistency``, and where that is None too, the strategy's own.
     """
 
     def __init__(
@@ -111,10 +111,9 @@ class Mission:
         self.scenario = scenario.with_overrides(
             seed=seed, true_width=true_width, consistency=consistency
         )
-        self.strategy = with_consistency(
-            get_strategy(self.scenario.strategy if strategy is None else strategy),
-            self.scenario.consistency,
-        )
+        self.strategy = get_strategy(self.scenario.strategy if strategy is None else strategy)
+        if self.scenario.consistency is not None:
+            self.strategy = with_consistency(self.strategy, self.scenario.consistency)
         on_map = self.scenario.map_world
         world: PlanningWorld[Any] = self.scenario.world if on_map is None else on_map
         width, self.width_sampled, noise = self.scenario.random_streams()

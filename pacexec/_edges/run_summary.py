@@ -72,7 +72,7 @@ def dithering(result: Any) -> str:
 
 def human(result: Any, name: str, scenario: Any, faults: dict[str, str]) -> str:
     lines = [
-        f"{name}: strategy {result.strategy}{criterion(scenario)}, {result.clock} clock, "
+        f"{name}: strategy {result.strategy}{criterion(result.consistency)}, {result.clock} clock, "
         f"seed {result.seed}",
         f"  {width_line(result, scenario)}",
         f"  observed   {observed(result) or 'nothing'}",
@@ -144,10 +144,19 @@ def versus_sequential(result: Any, scenario: Any, robot: str = "ideal") -> str:
     )
 
 
-def criterion(scenario: Any) -> str:
-    """The header's word on a consistency criterion other than the strict one, else ''."""
-    name = scenario.consistency
-    return "" if name == "strict" else f", consistency {name}"
+def criterion(name: str | None) -> str:
+    """The header's word on a consistency criterion, or '' for a strategy without one."""
+    return "" if name is None else f", consistency {name}"
+
+
+def criteria(results: Sequence[Any]) -> str:
+    """Which strategies head by which consistency criterion, as one line (or '')."""
+    by_name: dict[str, list[str]] = {}
+    for r in results:
+        if r.consistency is not None:
+            by_name.setdefault(r.consistency, []).append(r.strategy)
+    named = "; ".join(f"{name} ({', '.join(who)})" for name, who in by_name.items())
+    return f"  consistency {named}" if named else ""
 
 
 def plural(count: int, noun: str) -> str:
@@ -157,8 +166,9 @@ def plural(count: int, noun: str) -> str:
 def table(results: Sequence[Any], name: str, scenario: Any) -> str:
     first = results[0]
     lines = [
-        f"{name}: {first.clock} clock, seed {first.seed}{criterion(scenario)}",
+        f"{name}: {first.clock} clock, seed {first.seed}",
         f"  {width_line(first, scenario)}",
+        *filter(None, [criteria(results)]),
         f"  {'strategy':<15}{'mission':>9}{'planning':>10}{'idle':>8}{'distance':>10}"
         f"{'cycles':>8}  {'route':<7}observed",
     ]

@@ -126,11 +126,12 @@ class Scenario(BaseModel):
         description="default simulated robot of the CLI: the ideal one, or on a world2d: map "
         "irsim, IR-SIM's differential drive (needs pacexec[sim])",
     )
-    consistency: ConsistencyName = Field(
-        default="strict",
-        description="where the robot heads while it plans, in every strategy that uses the "
-        "paper's strict criterion (parallel, oracle and the hiding family): strict, "
-        "expected-gain, clusters or stand (pacexec.with_consistency)",
+    consistency: ConsistencyName | None = Field(
+        default=None,
+        description="where the robot heads while it plans, in every strategy that heads by "
+        "the FSS (parallel, oracle and the hiding family): strict, expected-gain, clusters or "
+        "stand (pacexec.with_consistency); default: each strategy's own (expected-gain for "
+        "the hiding family, strict for parallel and oracle)",
     )
     planner: PlannerSettings = Field(default_factory=PlannerSettings)
     executive: ExecutiveSettings = Field(default_factory=ExecutiveSettings)

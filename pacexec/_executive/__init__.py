@@ -32,6 +32,7 @@ from .strategies import STRATEGY_NAMES as STRATEGY_NAMES
 from .strategies import ConsistencyName as ConsistencyName
 from .strategies import Strategy as Strategy
 from .strategies import StrategyName as StrategyName
+from .strategies import consistency_name as consistency_name
 from .strategies import get_strategy as get_strategy
 from .strategies import with_consistency as with_consistency
 from .targeting import Clusters as Clusters

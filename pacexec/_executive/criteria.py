@@ -231,6 +231,14 @@ def hiding_commitment(view: CycleView[Any]) -> Verdict:
     bracketed apply 2-a / 2-b with C_exp = the rest of cycle 0 (``slice-2-a`` /
     ``slice-2-b``), min C_new being over the evaluated FSS members (the unevaluated ones are
     the far side of a unimodal C_temp).
+
+    The robot **advances** only while the consistency criterion lets it drive through the next
+    slice, D_to_min >= v_max x the report's ``cycle_time`` (the next slice taken to last as
+    long as this one). A shorter motion is read as the robot blocked: otherwise a criterion
+    that offers hops of a few centimetres late in cycle 0 (expected gain on a line, towards
+    the weighted median of the members) keeps cycle 0 from ever committing while the robot
+    in fact stands in small pieces (benchmarks/RESULTS.md, "Expected gain in the default
+    world": the commitment variant, measured before it became this rule).
     """
     report = view.report
     if report.pending == 0:
@@ -240,7 +248,9 @@ def hiding_commitment(view: CycleView[Any]) -> Verdict:
     if report.cycle > 0:
         verdict = paper_commitment(view)
         return Verdict(verdict.commit, f"refine-{verdict.case}")
-    if not view.world.same_point(view.position, view.target_min):
+    if not view.world.same_point(view.position, view.target_min) and (
+        view.d_to_min >= view.v_max * report.cycle_time
+    ):
         return Verdict(False, "slice-move")
     if not report.fp_star_bracketed:
         return Verdict(False, "slice-search")

@@ -78,7 +78,7 @@ from .motion import Motion
 from .preparing import Preparing
 from .results import NOT_TRACED, MissionResult, Outcome, RouteReason
 from .robot_calls import RobotCalls
-from .strategies import DEFAULT_STRATEGY, Strategy, get_strategy
+from .strategies import DEFAULT_STRATEGY, Strategy, consistency_name, get_strategy
 
 __all__ = ["Executive", "Fallback"]
 
@@ -133,7 +133,7 @@ class Executive(Generic[Point]):
         self.world = world
         self.robot = robot
         self.planner = planner
-        self.strategy = get_strategy(strategy)
+        self.strategy = get_strategy(strategy).for_mission()
         self.strategy.check_planner(planner)
         self.call_timeout = call_timeout
         self.max_episodes = max_episodes
@@ -192,6 +192,7 @@ class Executive(Generic[Point]):
         self._event(
             "mission",
             strategy=self.strategy.name,
+            consistency=consistency_name(self.strategy),
             clock=self._clock_name,
             seed=self.seed,
             true_width=self.true_width,
@@ -393,6 +394,7 @@ class Executive(Generic[Point]):
 
     def _build(self, outcome: Outcome, cause: str | None) -> MissionResult[Point]:
         return self._books.result(
-            strategy=self.strategy.name, clock=self._clock_name, seed=self.seed,
+            strategy=self.strategy.name, consistency=consistency_name(self.strategy),
+            clock=self._clock_name, seed=self.seed,
             true_width=self.true_width, outcome=outcome, cause=cause, now=self._now(),
         )  # fmt: skip

@@ -124,6 +124,7 @@ class Ledger(Generic[Point]):
         self,
         *,
         strategy: str,
+        consistency: str | None = None,
         clock: Literal["virtual", "wall"],
         seed: int | None,
         true_width: float | None,
@@ -152,6 +153,7 @@ class Ledger(Generic[Point]):
         )
         return MissionResult(
             strategy=strategy,
+            consistency=consistency,
             clock=clock,
             seed=seed,
             true_width=true_width,

@@ -61,9 +61,12 @@ class Motion(Generic[Point]):
         x = await self.read_position()
         t_read = self.now()
         if target is None:
+            move = self.ledger.move
+            # a robot with inertia brakes: it stands no later than it would have arrived
+            travel = 0.0 if move is None else max(move.eta - t_read, 0.0)
             self.ledger.close_move(x, t_read)
             self.target = target
-            x = await self.calls.stop()
+            x = await self.calls.stop(travel)
             self.sink.event("stop", x=x, reason=reason)
             return
         self.target = target

@@ -78,6 +78,10 @@ class MissionResult(Generic[Point]):
 
     strategy: str
     clock: Literal["virtual", "wall"]
+    consistency: str | None = None
+    """The strategy's consistency criterion by name (``strict``, ``expected-gain``, ...:
+    :data:`~pacexec.CONSISTENCY_NAMES`); None for a strategy that heads elsewhere by design
+    (``sequential``, ``naive``, ``goodwin``) or a criterion of the user's own."""
     seed: int | None
     true_width: float | None
     outcome: Outcome
@@ -127,6 +131,7 @@ class MissionResult(Generic[Point]):
         """A JSON-ready summary (everything but the path and the cycle log)."""
         return {
             "strategy": self.strategy,
+            "consistency": self.consistency,
             "clock": self.clock,
             "seed": self.seed,
             "true_width": self.true_width,

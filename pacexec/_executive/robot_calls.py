@@ -1,7 +1,8 @@
 """Calls to the robot, each within its deadline; a failure becomes a :class:`MissionError`.
 
-Every call gets ``call_timeout`` seconds (None: no deadline); waiting for arrival gets the
-predicted travel time on top, observing ``t_obs``. The stop sent on the way out of an abnormal
+Every call gets ``call_timeout`` seconds (None: no deadline); waiting for arrival, and
+stopping a move (a robot brakes), get the rest of the predicted travel time on top, observing
+``t_obs``. The stop sent on the way out of an abnormal
 end gets :data:`HALT_TIMEOUT` when there is no call deadline, so a mission always ends.
 
 Every answer must be a real number of at most :data:`MAX_MAGNITUDE` (a position, an arrival
@@ -65,8 +66,11 @@ class RobotCalls(Generic[Point]):
             "arrival time",
         )  # fmt: skip
 
-    async def stop(self) -> Point:
-        return await self._point("stop", self.robot.stop(), self.call_timeout)
+    async def stop(self, travel: float = 0.0) -> Point:
+        """Stop the move in progress, predicted to take ``travel`` more seconds: a robot that
+        brakes (IR-SIM's) stands no later than it would have arrived, so the deadline is the
+        arrival's."""
+        return await self._point("stop", self.robot.stop(), self._on_top(travel))
 
     async def halt(self) -> Point:
         """The stop on the way out of an abnormal end (never without a deadline)."""

@@ -8,8 +8,9 @@ strategy       consistency (where to head)      commitment (when to stop refinin
 ``oracle``     target_min                       never, until settled or exhausted; its
                                                 planner runs with ``timing="none"``
 ``naive``      p*'s first observation point     the paper's cases 1 / 2-a / 2-b
-``hiding``     target_min, after every slice    :func:`hiding_commitment`; sliced cycles
-               of a sliced cycle                and planning while acting (docs/model.md, 7)
+``hiding``     expected gain                    :func:`hiding_commitment`; sliced cycles
+               (:class:`ExpectedGain`), after   and planning while acting (docs/model.md, 7)
+               every slice of a sliced cycle
 ``sliced``     the same                         the same; no preparation (lever 1 alone)
 ``prepared``   the same                         the same; nearest-first slices, prepared
                                                 hints (lever 2 on plain slicing)
@@ -20,6 +21,19 @@ nearest``                                       prepared
 
 Every strategy commits at once when the FSS is empty or holds only FP*'s first observation
 point ("settled"), and when the planner has nothing left to refine ("exhausted").
+
+**Why the ``hiding`` family heads by expected gain.** The paper's strict criterion lets the
+robot move only where no remaining candidate loses anything; in 2-D that is often nowhere (the
+candidates lie in several directions), and the robot stands while it plans. Expected gain
+drives where the candidate the planner is likely to choose gains most, weighted by the
+planner's own C_new, and pays for turning round. Measured against strict, each with
+``hiding``'s levers (benchmarks/RESULTS.md, "Expected gain, the default of ``hiding``"): it
+saves 3.0-4.9 s a mission on the office map and wins 24 of the 25 cells of the office regime
+map (p x tau), without dithering (at most 0.12 heading reversals a mission at the shipped
+speed); in the corridor, with :func:`hiding_commitment`'s rule for short motions, it is as
+fast as strict or faster. ``parallel`` and ``oracle`` keep the paper's strict criterion: they
+are the paper's method and its bound. ``consistency: strict`` (or ``--consistency strict``)
+gives ``hiding`` the strict one again.
 """
 
 from __future__ import annotations
@@ -57,6 +71,7 @@ __all__ = [
     "ConsistencyName",
     "Strategy",
     "StrategyName",
+    "consistency_name",
     "get_strategy",
     "with_consistency",
 ]
@@ -136,6 +151,14 @@ class Strategy:
         view = assess(report, position, world, regret=self.regret, came_from=came_from)
         return retarget(view, self.consistency)
 
+    def for_mission(self) -> Strategy:
+        """This strategy with its own copy of a criterion that remembers
+        (:meth:`TargetCriterion.fresh`): a mission's criterion forgets nothing another
+        mission told it, and no two missions share its memory."""
+        if isinstance(self.consistency, TargetCriterion):
+            return dataclasses.replace(self, consistency=self.consistency.fresh())
+        return self
+
     def check_planner(self, planner: object) -> None:
         """Raise ValueError, naming both, unless ``planner`` gives what this strategy needs.
 
@@ -170,21 +193,20 @@ STRATEGIES: dict[str, Strategy] = {
     "sequential": Strategy("sequential", stand_still, sequential_commitment),
     "oracle": Strategy("oracle", towards_target_min, free_commitment, planner_timing="none"),
     "naive": Strategy("naive", towards_p_star, paper_commitment),
-    # docs/model.md, section 7: both levers, each alone, and a Goodwin-style baseline
-    "hiding": Strategy(
-        "hiding", towards_target_min, hiding_commitment, slicing=True, preparing=True
-    ),
-    "sliced": Strategy("sliced", towards_target_min, hiding_commitment, slicing=True),
+    # docs/model.md, section 7: both levers, each alone, and a Goodwin-style baseline; all
+    # head by expected gain (the module docstring says why)
+    "hiding": Strategy("hiding", ExpectedGain(), hiding_commitment, slicing=True, preparing=True),
+    "sliced": Strategy("sliced", ExpectedGain(), hiding_commitment, slicing=True),
     "prepared": Strategy(
         "prepared",
-        towards_target_min,
+        ExpectedGain(),
         hiding_commitment,
         slicing=True,
         preparing=True,
         guess="nearest",
     ),
     "sliced-nearest": Strategy(
-        "sliced-nearest", towards_target_min, hiding_commitment, slicing=True, guess="nearest"
+        "sliced-nearest", ExpectedGain(), hiding_commitment, slicing=True, guess="nearest"
     ),
     "goodwin": Strategy("goodwin", towards_fp_star_goodwin, goodwin_commitment),
 }
@@ -204,35 +226,54 @@ def get_strategy(strategy: str | Strategy) -> Strategy:
 
 ConsistencyName = Literal["strict", "expected-gain", "clusters", "stand"]
 """The consistency criteria a scenario file (``consistency:``) and the CLI (``--consistency``)
-name: the paper's strict one (:func:`~pacexec.towards_target_min`, the built-in strategies'),
-:class:`~pacexec.ExpectedGain`, :class:`~pacexec.Clusters` and :class:`~pacexec.Stand`, each
-with its defaults (``benchmarks/RESULTS.md`` compares them)."""
+name: the paper's strict one (:func:`~pacexec.towards_target_min`: ``parallel``'s and
+``oracle``'s), :class:`~pacexec.ExpectedGain` (the ``hiding`` family's),
+:class:`~pacexec.Clusters` and :class:`~pacexec.Stand`, each with its defaults
+(``benchmarks/RESULTS.md`` compares them)."""
 
 CONSISTENCY_NAMES: tuple[ConsistencyName, ...] = get_args(ConsistencyName)
 """The names :func:`with_consistency` takes, the strict one first."""
 
-_CRITERIA: dict[str, type[TargetCriterion]] = {
+_CRITERIA: dict[ConsistencyName, type[TargetCriterion]] = {
     "expected-gain": ExpectedGain,
     "clusters": Clusters,
     "stand": Stand,
 }
 
 
-def with_consistency(strategy: Strategy, name: str) -> Strategy:
-    """``strategy`` with the consistency criterion ``name`` (of :data:`CONSISTENCY_NAMES`) in
-    place of the strict one; ValueError names the choices.
+def _steers_by_the_fss(consistency: Consistency) -> bool:
+    """Does this criterion head by the FSS (the strict one or a :class:`TargetCriterion`)?"""
+    return consistency is towards_target_min or isinstance(consistency, TargetCriterion)
 
-    Only the strict criterion is replaced (:func:`~pacexec.towards_target_min`: ``parallel``,
-    ``oracle`` and the ``hiding`` family); a strategy that heads elsewhere by design comes
-    back as it is (``sequential`` stands, ``naive`` heads for p*, ``goodwin`` for FP*), and
-    so does every strategy for ``"strict"``. Each call builds a fresh criterion, because
-    :class:`~pacexec.Clusters` remembers its cluster through an episode: one criterion serves
-    one mission at a time.
+
+def with_consistency(strategy: Strategy, name: str) -> Strategy:
+    """``strategy`` with the consistency criterion ``name`` (of :data:`CONSISTENCY_NAMES`);
+    ValueError names the choices.
+
+    Only a criterion that heads by the FSS is replaced: the strict one
+    (:func:`~pacexec.towards_target_min`: ``parallel``, ``oracle``) or one that chooses its own
+    target (:class:`TargetCriterion`: the ``hiding`` family's expected gain). A strategy that
+    heads elsewhere by design comes back as it is (``sequential`` stands, ``naive`` heads for
+    p*, ``goodwin`` for FP*). Each call builds a fresh criterion.
     """
     if name not in CONSISTENCY_NAMES:
         choices = ", ".join(CONSISTENCY_NAMES)
         raise ValueError(f"unknown consistency criterion {name!r}; expected one of {choices}")
-    criterion = _CRITERIA.get(name)
-    if criterion is None or strategy.consistency is not towards_target_min:
+    if not _steers_by_the_fss(strategy.consistency):
         return strategy
-    return dataclasses.replace(strategy, consistency=criterion())
+    criterion = _CRITERIA.get(name)
+    return dataclasses.replace(
+        strategy, consistency=towards_target_min if criterion is None else criterion()
+    )
+
+
+def consistency_name(strategy: Strategy) -> ConsistencyName | None:
+    """The name of ``strategy``'s consistency criterion (of :data:`CONSISTENCY_NAMES`), or
+    None for one that heads elsewhere by design or is not a named one."""
+    criterion = strategy.consistency
+    if criterion is towards_target_min:
+        return "strict"
+    for name, kind in _CRITERIA.items():
+        if type(criterion) is kind:
+            return name
+    return None

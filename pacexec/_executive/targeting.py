@@ -10,8 +10,9 @@ criterion reads it, and the executive then heads where the criterion said (the a
 for the report it was given, so a criterion with memory is asked once a report).
 
 All three work on the corridor too (its points are floats; nothing there is ever a cluster
-apart, so :class:`Clusters` is bounded regret over the whole FSS). The built-in strategies use
-none of them.
+apart, so :class:`Clusters` is bounded regret over the whole FSS). :class:`ExpectedGain` is
+the ``hiding`` family's criterion (:mod:`pacexec._executive.strategies` says why); the others
+are there to compare and to choose by name.
 
 **Which candidate the planner will choose** (:func:`choice_weights`). The members are the FSS
 points the planner has scored (a sliced cycle 0's unevaluated ones are left out: the coarse
@@ -29,10 +30,11 @@ give them) weighs p* alone.
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import math
 from collections.abc import Sequence
-from typing import Any
+from typing import Any, Self
 
 import numpy as np
 from numpy.typing import NDArray
@@ -60,7 +62,9 @@ class TargetCriterion:
     """A consistency criterion that chooses its target and tells the commitment criterion.
 
     Subclasses implement :meth:`target`. Calling the criterion returns the target for the
-    report of the view (asked once a report: the answer is kept until the next report).
+    report of the view (asked once a report: the answer is kept until the next report). That
+    memory is one mission's: the :class:`~pacexec.Executive` runs on its own :meth:`fresh`
+    copy, so one criterion may sit in a strategy that many missions share.
     """
 
     def __init__(self) -> None:
@@ -68,6 +72,17 @@ class TargetCriterion:
         """The report (held, so that no later report can take its id) and the position last
         asked about."""
         self._answer: Any | None = None
+
+    def fresh(self) -> Self:
+        """A copy with this criterion's settings and none of its memory."""
+        twin = copy.copy(self)
+        twin.forget()
+        return twin
+
+    def forget(self) -> None:
+        """Drop what the criterion remembers of the reports it was asked about."""
+        self._asked = None
+        self._answer = None
 
     def target(self, view: CycleView[Any]) -> Any | None:
         """The point to head for during the next cycle, or None to stand."""
@@ -212,11 +227,10 @@ class ExpectedGain(TargetCriterion):
     report's ``cycle_time`` (what the robot drives before the next report if the next step
     takes as long as this one) is not started; the robot stands. On a line the best point is
     the weighted median of the members, so late in a sliced first cycle the motion shrinks to
-    hops of a few centimetres towards members still ahead; each hop counts as advancing, so
-    :func:`~pacexec.hiding_commitment` never commits during cycle 0 and the robot stands in
-    small pieces instead (benchmarks/RESULTS.md, "Expected gain in the default world", where
-    ``hop=1`` is measured). Off by default until the figures that use expected gain are rerun
-    with it.
+    hops of a few centimetres towards members still ahead. :func:`~pacexec.hiding_commitment`
+    now reads such a hop as the robot blocked, which fixes the same loss without refusing the
+    hop (benchmarks/RESULTS.md, "Expected gain in the default world": ``hop=1`` costs 0.26 s
+    a mission on office, the commitment's rule nothing), so the hop rule stays off.
     """
 
     def __init__(
@@ -316,6 +330,11 @@ class Clusters(TargetCriterion):
         self.spread = spread
         self._episode: tuple[int, Any, int, int] | None = None
         self._anchor: Any | None = None
+
+    def forget(self) -> None:
+        super().forget()
+        self._episode = None
+        self._anchor = None
 
     def target(self, view: CycleView[Any]) -> Any | None:
         points, w = choice_weights(view, spread=self.spread, unscored=True)

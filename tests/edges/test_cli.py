@@ -70,7 +70,9 @@ class TestRun:
 
         assert (status, err) == (0, "")
         lines = out.splitlines()
-        assert lines[0] == f"{TINY}: strategy hiding, virtual clock, seed 0"
+        assert lines[0] == (
+            f"{TINY}: strategy hiding, consistency expected-gain, virtual clock, seed 0"
+        )
         assert lines[1] == "  true gate width 0.900 m (given; passable for a 0.7 m robot)"
         assert [line.split()[0] for line in lines[2:]] == [
             "observed",
@@ -108,18 +110,20 @@ class TestRun:
     def test_consistency_names_the_criterion_in_the_summary(
         self, capsys: pytest.CaptureFixture[str]
     ) -> None:
-        status, out, _ = cli(capsys, DEFAULT, "--consistency", "expected-gain")
-        _, json_out, _ = cli(capsys, DEFAULT, "--consistency", "expected-gain", "--json")
-        _, strict, _ = cli(capsys, DEFAULT)
+        status, out, _ = cli(capsys, DEFAULT, "--consistency", "strict")
+        _, json_out, _ = cli(capsys, DEFAULT, "--consistency", "strict", "--json")
+        _, own, _ = cli(capsys, DEFAULT)
+        _, sequential, _ = cli(capsys, DEFAULT, "--strategy", "sequential")
 
         assert status == 0
         assert out.splitlines()[0].endswith(
-            "strategy hiding, consistency expected-gain, virtual clock, seed 0"
+            "strategy hiding, consistency strict, virtual clock, seed 0"
         )
-        assert "mission    24.95 s" in out  # the strict criterion's mission takes 25.15 s
-        assert "mission    25.15 s" in strict
-        assert "consistency" not in strict.splitlines()[0]
-        assert json.loads(json_out)["consistency"] == "expected-gain"
+        assert "mission    25.15 s" in out  # hiding's own, expected gain, takes 24.35 s
+        assert "mission    24.35 s" in own
+        assert "consistency expected-gain," in own.splitlines()[0]
+        assert json.loads(json_out)["consistency"] == "strict"
+        assert "consistency" not in sequential.splitlines()[0]  # it stands by design
 
     def test_all_runs_every_strategy_and_json_lists_them(
         self, capsys: pytest.CaptureFixture[str]
@@ -133,7 +137,11 @@ class TestRun:
         status, out, _ = cli(capsys, TINY, "--strategy", "all")
 
         assert status == 0
-        assert out.splitlines()[2].split() == [
+        assert out.splitlines()[2] == (
+            "  consistency strict (parallel, oracle); "
+            "expected-gain (hiding, sliced, prepared, sliced-nearest)"
+        )
+        assert out.splitlines()[3].split() == [
             "strategy",
             "mission",
             "planning",
@@ -143,7 +151,7 @@ class TestRun:
             "route",
             "observed",
         ]
-        assert [line.split()[0] for line in out.splitlines()[3:]] == list(STRATEGIES)
+        assert [line.split()[0] for line in out.splitlines()[4:]] == list(STRATEGIES)
 
     def test_seed_and_true_width_override_the_scenario(
         self, capsys: pytest.CaptureFixture[str]

@@ -118,7 +118,9 @@ class TestVerbose:
 
         assert status == 0
         assert out.startswith(f"{TINY}: strategy parallel")  # stdout is the summary alone
-        assert lines[0] == "[   0.00 s] x=  0.00  mission: strategy parallel, virtual clock"
+        assert lines[0] == (
+            "[   0.00 s] x=  0.00  mission: strategy parallel, consistency strict, virtual clock"
+        )
         assert lines[2] == (
             "[   0.05 s] x=  0.00  cycle 0: FSS 0.7-0.8 (3 points), p* 0.75, C_FP* 3.57, "
             "min C_new 3.54; case 1 -> head for 0.70"
@@ -145,7 +147,8 @@ class TestVerbose:
         still_running = proc.poll() is None
         _, rest = proc.communicate(timeout=60)
 
-        assert first.endswith("mission: strategy hiding, wall clock\n")  # the default
+        # the default strategy, with its own criterion
+        assert first.endswith("mission: strategy hiding, consistency expected-gain, wall clock\n")
         assert still_running  # the first line came before the mission ended
         assert proc.returncode == 0
         assert rest.splitlines()[-1].split("]")[1].strip().startswith("end: normal, route gate")

@@ -10,7 +10,7 @@ import pytest
 from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
-from pacexec import ExpectedGain, Stand, load_scenario
+from pacexec import ExpectedGain, Stand, load_scenario, towards_target_min
 from pacexec._clock import run
 from pacexec._edges.mission import Mission, anytime_planner, run_mission_sync
 from pacexec._edges.scenario import Scenario
@@ -30,21 +30,27 @@ class TestConsistencyByName:
 
     def test_it_runs_as_the_strategy_built_by_hand(self) -> None:
         scenario = load_scenario(self.DEFAULT)
-        by_hand = dataclasses.replace(STRATEGIES["hiding"], consistency=ExpectedGain())
+        by_hand = dataclasses.replace(STRATEGIES["hiding"], consistency=towards_target_min)
 
-        named = run_mission_sync(scenario.with_overrides(consistency="expected-gain"))
-        argument = run_mission_sync(scenario, consistency="expected-gain")
+        named = run_mission_sync(scenario.with_overrides(consistency="strict"))
+        argument = run_mission_sync(scenario, consistency="strict")
         built = run_mission_sync(scenario, strategy=by_hand)
-        strict = run_mission_sync(scenario)
+        own = run_mission_sync(scenario)  # hiding's own criterion, expected gain
 
-        assert named.mission_time == argument.mission_time == built.mission_time == 24.95
-        assert strict.mission_time == 25.15  # it matters in this world: 0.2 s sooner
+        assert named.mission_time == argument.mission_time == built.mission_time == 25.15
+        assert (named.consistency, built.consistency, own.consistency) == (
+            "strict",
+            "strict",
+            "expected-gain",
+        )
+        assert own.mission_time == 24.35  # it matters in this world: 0.8 s sooner
 
     def test_the_strategy_shows_the_criterion(self) -> None:
         scenario = load_scenario(self.DEFAULT).with_overrides(consistency="stand")
 
         assert isinstance(Mission(scenario).strategy.consistency, Stand)
-        assert Mission(scenario, consistency="strict").strategy is STRATEGIES["hiding"]
+        assert Mission(scenario, consistency="strict").strategy.consistency is towards_target_min
+        assert isinstance(Mission(load_scenario(self.DEFAULT)).strategy.consistency, ExpectedGain)
 
 
 class TestPlannerFactory:

@@ -90,7 +90,7 @@ class TestErrors:
 
         assert error.field == "consistency"
         assert "'strict', 'expected-gain', 'clusters' or 'stand'" in error.problem
-        assert parse_scenario("{}").consistency == "strict"
+        assert parse_scenario("{}").consistency is None  # each strategy's own
         assert parse_scenario("consistency: clusters").consistency == "clusters"
 
     def test_a_wrong_type_names_the_field(self) -> None:

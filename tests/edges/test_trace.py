@@ -26,7 +26,7 @@ from tests.support import WORLD, report
 
 # A robot at 9 m told at once to execute the incumbent (observe at x*), finding the gate shut.
 WHOLE_TRACE = (
-    '{"clock":"virtual","event":"mission","seed":1,"strategy":"parallel","t":0.0,"true_width":0.5,"x":9.0}\n'
+    '{"clock":"virtual","consistency":"strict","event":"mission","seed":1,"strategy":"parallel","t":0.0,"true_width":0.5,"x":9.0}\n'
     '{"episode":1,"event":"episode","mu":0.6493305794,"sigma":0.2,"strategy":"parallel","t":0.0,"x":9.0}\n'
     '{"c_exp":0.0,"c_fp_star":40.0,"case":"commit-at-once","commit":true,"cycle":0,"cycle_time":0.25,"d_all":0.0,"d_to_min":1.0,"episode":1,"event":"cycle","exhausted":false,"fp_star_first":10.0,"fp_star_hallway":false,"fss":[],"min_c_new":null,"origin":0.0,"p_star":null,"penalty":0.0,"strategy":"parallel","t":0.25,"target":null,"target_min":10.0,"x":9.0}\n'
     '{"c_fp_star":40.0,"case":"commit-at-once","cycle":0,"episode":1,"event":"commit","fp_star_first":10.0,"hallway":false,"observe_at":10.0,"strategy":"parallel","t":0.25,"x":9.0}\n'
@@ -36,7 +36,7 @@ WHOLE_TRACE = (
     '{"event":"route","reason":"impassable","route":"detour","strategy":"parallel","t":4.25}\n'
     '{"eta":84.25,"event":"retarget","reason":"detour","speed":0.5,"strategy":"parallel","t":4.25,"target":-30.0,"x":10.0}\n'
     '{"event":"arrival","strategy":"parallel","t":84.25,"target":-30.0,"x":-30.0}\n'
-    '{"cause":null,"clock":"virtual","cycles":1,"distance":41.0,"episodes":1,"event":"end","idle_time":0.25,"mission_time":84.25,"motion_time":82.0,"observation_time":2.0,"outcome":"normal","planning_time":0.25,"position":-30.0,"route":"detour","route_reason":"impassable","seed":1,"strategy":"parallel","t":84.25,"true_width":0.5,"waiting_time":0.0}\n'
+    '{"cause":null,"clock":"virtual","consistency":"strict","cycles":1,"distance":41.0,"episodes":1,"event":"end","idle_time":0.25,"mission_time":84.25,"motion_time":82.0,"observation_time":2.0,"outcome":"normal","planning_time":0.25,"position":-30.0,"route":"detour","route_reason":"impassable","seed":1,"strategy":"parallel","t":84.25,"true_width":0.5,"waiting_time":0.0}\n'
 )  # fmt: skip
 
 

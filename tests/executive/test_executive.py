@@ -100,7 +100,8 @@ class TestScheduler:
         flight = fly([[report(0, (), 10.0, cycle_time=0.5, c_fp=45.0)]])
 
         assert flight.events == [
-        E("mission", t=0.0, x=0.0, clock="virtual", seed=None, strategy="parallel",
+        E("mission", consistency="strict",
+          t=0.0, x=0.0, clock="virtual", seed=None, strategy="parallel",
             true_width=None),
         E("episode", t=0.0, episode=1, x=0.0, mu=0.6493305794, sigma=0.2),
         E("cycle", t=0.5, episode=1, cycle=0, x=0.0, c_exp=0.0, c_fp_star=45.0,
@@ -117,7 +118,8 @@ class TestScheduler:
         E("route", t=22.5, reason="passable", route="gate"),
         E("retarget", t=22.5, x=10.0, eta=33.5, reason="gate", speed=0.5, target=15.5),
         E("arrival", t=33.5, x=15.5, target=15.5),
-        E("end", t=33.5, cause=None, clock="virtual", cycles=1, distance=15.5, episodes=1,
+        E("end", consistency="strict",
+          t=33.5, cause=None, clock="virtual", cycles=1, distance=15.5, episodes=1,
             idle_time=0.5, mission_time=33.5, motion_time=31.0, observation_time=2.0,
             outcome="normal", planning_time=0.5, position=15.5, route="gate",
             route_reason="passable", seed=None,
@@ -131,7 +133,8 @@ class TestScheduler:
         ]])
 
         assert flight.events == [
-        E("mission", t=0.0, x=0.0, clock="virtual", seed=None, strategy="parallel",
+        E("mission", consistency="strict",
+          t=0.0, x=0.0, clock="virtual", seed=None, strategy="parallel",
             true_width=None),
         E("episode", t=0.0, episode=1, x=0.0, mu=0.6493305794, sigma=0.2),
         E("cycle", t=1.0, episode=1, cycle=0, x=0.0, c_exp=4.0, c_fp_star=60.0, case="1",
@@ -154,7 +157,8 @@ class TestScheduler:
         E("route", t=23.0, reason="passable", route="gate"),
         E("retarget", t=23.0, x=10.0, eta=34.0, reason="gate", speed=0.5, target=15.5),
         E("arrival", t=34.0, x=15.5, target=15.5),
-        E("end", t=34.0, cause=None, clock="virtual", cycles=2, distance=15.5, episodes=1,
+        E("end", consistency="strict",
+          t=34.0, cause=None, clock="virtual", cycles=2, distance=15.5, episodes=1,
             idle_time=1.0, mission_time=34.0, motion_time=31.0, observation_time=2.0,
             outcome="normal", planning_time=5.0, position=15.5, route="gate",
             route_reason="passable", seed=None,
@@ -168,7 +172,8 @@ class TestScheduler:
         ]], true_width=1.5)
 
         assert flight.events == [
-        E("mission", t=0.0, x=0.0, clock="virtual", seed=None, strategy="parallel",
+        E("mission", consistency="strict",
+          t=0.0, x=0.0, clock="virtual", seed=None, strategy="parallel",
             true_width=None),
         E("episode", t=0.0, episode=1, x=0.0, mu=0.6493305794, sigma=0.2),
         E("cycle", t=1.0, episode=1, cycle=0, x=0.0, c_exp=10.0, c_fp_star=60.0, case="2-a",
@@ -191,7 +196,8 @@ class TestScheduler:
         E("route", t=21.0, reason="passable", route="gate"),
         E("retarget", t=21.0, x=6.0, eta=40.0, reason="gate", speed=0.5, target=15.5),
         E("arrival", t=40.0, x=15.5, target=15.5),
-        E("end", t=40.0, cause=None, clock="virtual", cycles=2, distance=15.5, episodes=1,
+        E("end", consistency="strict",
+          t=40.0, cause=None, clock="virtual", cycles=2, distance=15.5, episodes=1,
             idle_time=7.0, mission_time=40.0, motion_time=31.0, observation_time=2.0,
             outcome="normal", planning_time=11.0, position=15.5, route="gate",
             route_reason="passable", seed=None,
@@ -203,7 +209,8 @@ class TestScheduler:
         flight = fly([[report(0, (2.0, 6.0), 10.0, c_exp=10.0, cycle_time=1.0, c_new=57.0)]])
 
         assert flight.events == [
-        E("mission", t=0.0, x=0.0, clock="virtual", seed=None, strategy="parallel",
+        E("mission", consistency="strict",
+          t=0.0, x=0.0, clock="virtual", seed=None, strategy="parallel",
             true_width=None),
         E("episode", t=0.0, episode=1, x=0.0, mu=0.6493305794, sigma=0.2),
         E("cycle", t=1.0, episode=1, cycle=0, x=0.0, c_exp=10.0, c_fp_star=60.0, case="2-b",
@@ -220,7 +227,8 @@ class TestScheduler:
         E("route", t=23.0, reason="passable", route="gate"),
         E("retarget", t=23.0, x=10.0, eta=34.0, reason="gate", speed=0.5, target=15.5),
         E("arrival", t=34.0, x=15.5, target=15.5),
-        E("end", t=34.0, cause=None, clock="virtual", cycles=1, distance=15.5, episodes=1,
+        E("end", consistency="strict",
+          t=34.0, cause=None, clock="virtual", cycles=1, distance=15.5, episodes=1,
             idle_time=1.0, mission_time=34.0, motion_time=31.0, observation_time=2.0,
             outcome="normal", planning_time=1.0, position=15.5, route="gate",
             route_reason="passable", seed=None,
@@ -232,7 +240,8 @@ class TestScheduler:
                      true_width=1.5)
 
         assert flight.events == [
-        E("mission", t=0.0, x=0.0, clock="virtual", seed=None, strategy="parallel",
+        E("mission", consistency="strict",
+          t=0.0, x=0.0, clock="virtual", seed=None, strategy="parallel",
             true_width=None),
         E("episode", t=0.0, episode=1, x=0.0, mu=0.6493305794, sigma=0.2),
         E("cycle", t=1.0, episode=1, cycle=0, x=0.0, c_exp=0.0, c_fp_star=60.0, case="exhausted",
@@ -249,7 +258,8 @@ class TestScheduler:
         E("route", t=19.0, reason="passable", route="gate"),
         E("retarget", t=19.0, x=8.0, eta=34.0, reason="gate", speed=0.5, target=15.5),
         E("arrival", t=34.0, x=15.5, target=15.5),
-        E("end", t=34.0, cause=None, clock="virtual", cycles=1, distance=15.5, episodes=1,
+        E("end", consistency="strict",
+          t=34.0, cause=None, clock="virtual", cycles=1, distance=15.5, episodes=1,
             idle_time=1.0, mission_time=34.0, motion_time=31.0, observation_time=2.0,
             outcome="normal", planning_time=1.0, position=15.5, route="gate",
             route_reason="passable", seed=None,

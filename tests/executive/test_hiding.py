@@ -20,6 +20,7 @@ from pacexec._executive import (
     assess,
     goodwin_commitment,
     hiding_commitment,
+    with_consistency,
 )
 from pacexec._model.world import World
 from pacexec._planning.hiding.slicing import SlicedEpisode
@@ -47,11 +48,13 @@ WORLDS = [(p, seed) for p in (0.05, 0.15, 0.3, 0.4, 0.45, 0.6, 0.9) for seed in 
 
 class TestMissions:
     @pytest.mark.parametrize("strategy", ["hiding", "sliced", "prepared", "sliced-nearest"])
-    def test_the_robot_never_passes_a_candidate_that_may_still_be_chosen(
+    def test_with_the_strict_criterion_the_robot_never_passes_a_candidate_that_may_be_chosen(
         self, strategy: str
     ) -> None:
+        # the strict criterion's promise (their own, expected gain, trades it for progress)
+        strict = with_consistency(STRATEGIES[strategy], "strict")
         for p, seed in WORLDS:
-            events, _ = traced(DEFAULT.with_p_passable(p), strategy, seed)
+            events, _ = traced(DEFAULT.with_p_passable(p), strict, seed)
             allowed = math.inf
             for e in events:
                 if e["event"] == "episode":
@@ -82,12 +85,15 @@ class TestMissions:
         # hiding = sliced + prepared hints. Over these worlds (and 280 in benchmarks/RESULTS.md)
         # every episode commits to the same observation point; the prepared order makes the
         # commit come sooner or at the same time, and later by at most a slice when the hint
-        # of z's bin is not z's incumbent (1 world in 280).
+        # of z's bin is not z's incumbent (1 world in 280). With the strict criterion, which
+        # holds the robot where it is in these worlds' cycles 0: expected gain drives on
+        # while it plans, and a sooner commit then starts from another point.
+        hiding, sliced = (with_consistency(STRATEGIES[n], "strict") for n in ("hiding", "sliced"))
         sooner = 0
         for p, seed in WORLDS:
             scenario = DEFAULT.with_p_passable(p)
-            a, ra = traced(scenario, "hiding", seed)
-            b, rb = traced(scenario, "sliced", seed)
+            a, ra = traced(scenario, hiding, seed)
+            b, rb = traced(scenario, sliced, seed)
             commits_a = [(e["episode"], e["fp_star_first"]) for e in a if e["event"] == "commit"]
             commits_b = [(e["episode"], e["fp_star_first"]) for e in b if e["event"] == "commit"]
             assert commits_a == commits_b, (p, seed)
@@ -176,6 +182,18 @@ class TestCriteria:
         assert hiding_commitment(self.view(cheap)).case == "slice-2-a"
         settled = self.report(fss=(8.0,))
         assert hiding_commitment(self.view(settled)).commit
+
+    def test_a_motion_that_ends_within_the_next_slice_is_read_as_the_robot_blocked(self) -> None:
+        # the slice took 0.4 s: at 0.5 m/s the robot advances if it may drive 0.2 m or more
+        near = self.report(fss=(0.15, 5.0), fp_star_bracketed=True, min_c_new=71.0)
+        view = self.view(near)
+        assert view.d_to_min == pytest.approx(0.15)
+        # standing 4 s for at best 1 s, as if it could not move at all: 2-b
+        assert hiding_commitment(view) == Verdict(True, "slice-2-b")
+        far_enough = self.view(dataclasses.replace(near, fss=(0.2, 5.0)))
+        assert hiding_commitment(far_enough) == Verdict(False, "slice-move")
+        # unbracketed, a short motion still waits for the bracket rather than commit
+        assert hiding_commitment(self.view(self.report(fss=(0.15, 5.0)))).case == "slice-search"
 
     def test_a_partial_refinement_report_gets_the_papers_criterion_on_the_rest(self) -> None:
         # cycle >= 1, two candidates still to refine: the next step is the rest of the cycle

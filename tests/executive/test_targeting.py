@@ -81,7 +81,7 @@ class TestStand:
     def test_a_plain_criterion_leaves_the_view_as_assess_gives_it(self) -> None:
         r = report()
         for strategy in (
-            STRATEGIES["hiding"],
+            STRATEGIES["parallel"],
             Strategy("r", towards_target_min, paper_commitment, regret=1.0),
         ):
             assert strategy.assess(r, 0.0, WORLD) == assess(r, 0.0, WORLD, regret=strategy.regret)

@@ -29,7 +29,7 @@ from pacexec import (
     World,
     run,
 )
-from pacexec._executive import STRATEGIES, Executive
+from pacexec._executive import STRATEGIES, Executive, with_consistency
 from pacexec._model.belief import Belief
 from tests.maps import shipped_map
 
@@ -121,7 +121,8 @@ class TestTheOffice:
         assert hiding.mission_time < sequential.mission_time
 
     def test_a_bounded_regret_lets_the_robot_drive_while_it_plans_and_stand_less(self) -> None:
-        strict = STRATEGIES["hiding"]
+        # regret relaxes the strict criterion (hiding's own, expected gain, ignores it)
+        strict = with_consistency(STRATEGIES["hiding"], "strict")
         relaxed = dataclasses.replace(strict, name="hiding-regret-2", regret=2.0)
         world = MapWorld(shipped_map("office"), detour_now=False)
         idle = {}

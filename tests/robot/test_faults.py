@@ -235,7 +235,8 @@ class TestObservationFaults:
             E("route", t=23.0, reason="passable", route="gate"),
             E("retarget", t=23.0, x=10.0, eta=34.0, reason="gate", speed=0.5, target=15.5),
             E("arrival", t=34.0, x=15.5, target=15.5),
-            E("end", t=34.0, cause=None, clock="virtual", cycles=1, distance=15.5, episodes=1,
+            E("end", consistency="strict",
+              t=34.0, cause=None, clock="virtual", cycles=1, distance=15.5, episodes=1,
               idle_time=1.0, mission_time=34.0, motion_time=31.0, observation_time=2.0,
               outcome="normal", planning_time=1.0, position=15.5, route="gate",
               route_reason="passable",
@@ -332,7 +333,8 @@ class TestConnectionDrop:
             E("stop-failed", t=2.0, reason="fault",
               error="robot.stop() raised ConnectionResetError: connection dropped: stop() after "
               "the link went down"),
-            E("end", t=2.0, cause=cause, clock="virtual", cycles=2, distance=0.5, episodes=1,
+            E("end", consistency="strict",
+              t=2.0, cause=cause, clock="virtual", cycles=2, distance=0.5, episodes=1,
               idle_time=1.0, mission_time=2.0, motion_time=1.0, observation_time=0.0,
               outcome="fault", planning_time=2.0, position=0.5, route=None, route_reason=None,
               seed=None,
@@ -392,7 +394,8 @@ class TestCancellation:
         assert events[-2:] == [
             # Driving since 1 s at 0.5 m/s, until the stop was acknowledged at 2.75 s.
             E("stop", t=2.75, x=0.875, reason="cancelled"),
-            E("end", t=2.75, cause="the mission was cancelled", clock="virtual", cycles=2,
+            E("end", consistency="strict",
+              t=2.75, cause="the mission was cancelled", clock="virtual", cycles=2,
               distance=0.875, episodes=1, idle_time=1.0, mission_time=2.75, motion_time=1.75,
               observation_time=0.0, outcome="cancelled", planning_time=2.5, position=0.875,
               route=None, route_reason=None,

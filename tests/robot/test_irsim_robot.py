@@ -12,9 +12,17 @@ from typing import Any
 import numpy as np
 import pytest
 
-from pacexec import IRSimRobot, MotionError, ObservationError, Robot, load_scenario, run
+from pacexec import (
+    IRSimRobot,
+    MotionError,
+    ObservationError,
+    Robot,
+    load_scenario,
+    run,
+)
 from pacexec._edges.cli import main
 from pacexec._edges.mission import Mission, RobotKind
+from pacexec._executive.strategies import ConsistencyName
 from pacexec._robot.follower import DriveLimits, predict_duration
 from pacexec._robot.irsim_body import irsim_available
 from tests.maps import shipped_world
@@ -168,7 +176,11 @@ def office(p: float) -> Any:
 
 
 def mission(
-    robot: RobotKind, strategy: str, seed: int, p: float = 0.8
+    robot: RobotKind,
+    strategy: str,
+    seed: int,
+    p: float = 0.8,
+    consistency: ConsistencyName | None = None,
 ) -> tuple[Any, Any, list[Any]]:
     events: list[Any] = []
 
@@ -176,18 +188,22 @@ def mission(
         def event(self, name: str, /, **fields: Any) -> None:
             events.append((name, fields))
 
-    m = Mission(office(p), strategy=strategy, seed=seed, trace=Sink(), robot=robot)
+    m = Mission(
+        office(p), strategy=strategy, seed=seed, trace=Sink(), robot=robot, consistency=consistency
+    )
     calls = Calls(m.robot)
     result = run(m.run())
     return result, (m.robot, calls), events
 
 
+# hiding with the strict criterion: its decisions do not depend on how fast the robot got
+# where it is (in this map it stands while it plans); with expected gain they do (below)
 @pytest.mark.parametrize(("strategy", "seed"), [("sequential", 0), ("hiding", 1)])
 def test_the_office_mission_on_irsim_takes_longer_by_what_its_drive_explains(
     strategy: str, seed: int
 ) -> None:
-    ideal, _, _ = mission("ideal", strategy, seed)
-    real, (robot, calls), _ = mission("irsim", strategy, seed)
+    ideal, _, _ = mission("ideal", strategy, seed, consistency="strict")
+    real, (robot, calls), _ = mission("irsim", strategy, seed, consistency="strict")
 
     assert ideal.outcome == real.outcome == "normal"
     assert real.route == ideal.route
@@ -203,6 +219,22 @@ def test_the_office_mission_on_irsim_takes_longer_by_what_its_drive_explains(
     timeout = office(0.8).executive.call_timeout
     assert calls.ends
     assert all(end - eta < 0.5 * timeout for end, eta in calls.ends)
+
+
+def test_with_expected_gain_the_irsim_mission_looks_where_the_ideal_one_does() -> None:
+    # the robot drives while it plans, so where it is at each report depends on its drive
+    # and the times differ by more than the drive's breakdown; the looks and route do not
+    ideal, _, _ = mission("ideal", "hiding", 1)
+    real, (robot, _), _ = mission("irsim", "hiding", 1)
+
+    assert ideal.consistency == real.consistency == "expected-gain"
+    assert ideal.outcome == real.outcome == "normal"
+    assert real.route == ideal.route
+    assert [o.position for o in real.observations] == [o.position for o in ideal.observations]
+    assert real.mission_time > ideal.mission_time
+    # a redirect mid-move brakes on the old heading (at most v^2 / 2 a_max, 0.25 m) before it
+    # turns; IR-SIM found no collision (it would have ended the mission in a fault)
+    assert 0.05 < robot.max_cross_track <= V**2 / (2 * LIMITS.a_max) + 1e-9
 
 
 def test_two_runs_on_irsim_give_the_same_trace() -> None:
@@ -225,15 +257,27 @@ def test_the_cli_runs_a_map_on_irsims_robot(capsys: pytest.CaptureFixture[str]) 
     assert "drives a map (world2d:) only" in capsys.readouterr().err
 
 
-def test_the_deadlines_hold_even_at_a_tenth_of_a_second() -> None:
+def test_the_deadlines_hold_even_at_a_tenth_of_a_second_but_braking_takes_its_time() -> None:
     # The robot's estimates err late, so arrived() answers before estimate + call_timeout
-    # however short the timeout: the mission runs as with the default 5 s.
-    tight = office(0.8).with_overrides(executive={"call_timeout": 0.1})
-    result = run(Mission(tight, strategy="hiding", seed=2, robot="irsim").run())
-    default, _, _ = mission("irsim", "hiding", 2)
+    # however short the timeout: with the strict criterion, which never stops this robot
+    # mid-move, the mission runs as with the default 5 s.
+    def run_with(call_timeout: float, consistency: ConsistencyName | None) -> Any:
+        tight = office(0.8).with_overrides(executive={"call_timeout": call_timeout})
+        m = Mission(tight, strategy="hiding", seed=2, robot="irsim", consistency=consistency)
+        return run(m.run())
 
-    assert result.outcome == "normal"
-    assert result.mission_time == default.mission_time
+    default = run_with(5.0, "strict")
+    assert run_with(0.1, "strict").outcome == "normal"
+    assert run_with(0.1, "strict").mission_time == default.mission_time
+    # hiding's own criterion stops it mid-move at 7.15 s (0.33 m/s): a stop gets the rest of
+    # the move's predicted travel (0.53 s) on top of call_timeout, but braking takes 0.65 s,
+    # so 0.1 s is too tight for it and the mission ends in a fault that names the call
+    braked = run_with(0.1, None)
+    assert (braked.outcome, braked.cause) == (
+        "fault",
+        "MotionError: robot.stop() did not answer within 0.631695 s",
+    )
+    assert run_with(0.2, None).mission_time == run_with(5.0, None).mission_time
 
 
 def test_a_scenario_names_irsims_robot_and_the_cli_can_override_it(

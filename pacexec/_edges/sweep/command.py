@@ -69,8 +69,8 @@ def add_sweep_arguments(parser: argparse.ArgumentParser) -> None:
         "--consistency",
         choices=CONSISTENCY_NAMES,
         default=None,
-        help="the consistency criterion of the strategies that use the strict one (default: "
-        "the scenario's, strict)",
+        help="the consistency criterion of the strategies that head by the FSS (default: "
+        "the scenario's, else each strategy's own)",
     )
     parser.add_argument(
         "--strategies",
@@ -130,7 +130,7 @@ def sweep_command(args: argparse.Namespace, out: TextIO) -> int:
     # The files first: a reader that closes the pipe early (`| head`) must not cost them.
     failed = False  # an output that could not be written (a full disk): exit status 1
     title = f"{Path(args.scenario).name}: N = {spec.samples} worlds per p, seed {spec.seed}"
-    if scenario.consistency != "strict":
+    if scenario.consistency is not None:
         title += f", consistency {scenario.consistency}"
 
     def write_table(path: Path) -> None:

@@ -159,9 +159,10 @@ class SweepSpec:
 
 def _identity(scenario: Scenario) -> dict[str, object]:
     """The scenario's part of the fingerprint: its neutral form's fields, less a consistency
-    criterion left strict (the stores written before the field existed stay resumable)."""
+    criterion left to the strategies (the field's default, which the fields of a scenario
+    written before it existed hash as)."""
     document: dict[str, object] = _neutral(scenario).model_dump(mode="json")
-    if document.get("consistency") == "strict":
+    if document.get("consistency") is None:
         del document["consistency"]
     return document
 
