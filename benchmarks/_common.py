@@ -97,3 +97,20 @@ def paired_cell(values: Any) -> str:
     ci = MeanCI.of(np.asarray(values, dtype=np.float64).tolist())
     mark = "*" if abs(ci.mean) > ci.half_width else ""
     return f"{ci.mean:+.3f} ± {ci.half_width:.3f}{mark}"
+
+
+def commitment_before_the_rule(view: Any) -> Any:
+    """:func:`pacexec.hiding_commitment` as it was before this round's rule for short motions:
+    in a partial report of a sliced cycle 0 any motion at all counts as the robot advancing
+    (``slice-move``), however short. Kept so that the figures measured with it reproduce."""
+    from pacexec import Verdict, hiding_commitment
+
+    report = view.report
+    if (
+        report.pending
+        and report.cycle == 0
+        and not view.settled
+        and not view.world.same_point(view.position, view.target_min)
+    ):
+        return Verdict(False, "slice-move")
+    return hiding_commitment(view)

@@ -7,9 +7,10 @@ strategy, as ``regret2d.py`` and a sweep pair them) and runs ``sequential`` and 
 strategies that are ``hiding`` (both of its levers: the sliced first cycle and planning while
 acting) with another consistency criterion:
 
-- ``strict``: ``hiding`` itself (docs/model.md section 11);
+- ``strict``: ``hiding`` with the paper's strict criterion (docs/model.md section 11;
+  ``hiding``'s own was strict until this round);
 - ``regret-0.5``: ``Strategy.regret`` = 0.5 m (one lattice spacing);
-- ``expected-gain``: :class:`pacexec.ExpectedGain` (its defaults);
+- ``expected-gain``: :class:`pacexec.ExpectedGain` (its defaults): ``hiding`` as shipped;
 - ``clusters``: :class:`pacexec.Clusters` (its defaults: link 1 m, regret 0.5 m,
   hysteresis 0.5);
 - ``stand``: :class:`pacexec.Stand`, no motion while planning.
@@ -45,7 +46,7 @@ from pacexec._edges.mission import Mission
 from pacexec._edges.optimal_summary import scenario_optimal_cost
 from pacexec._edges.scenario import load_scenario
 from pacexec._edges.sweep.confidence import MeanCI
-from pacexec._executive import STRATEGIES, Strategy
+from pacexec._executive import STRATEGIES, Strategy, with_consistency
 
 ROOT = Path(__file__).resolve().parents[1]
 MAPS = {
@@ -65,7 +66,8 @@ def strategies() -> list[Strategy]:
     then strict and expected gain with fewer of `hiding`'s levers (``levers2d.py``): whole
     cycles as the paper's `parallel` (``/whole``), and the sliced first cycle alone, nothing
     prepared while acting (``/sliced``: the built-in `sliced`)."""
-    hiding, parallel, sliced = STRATEGIES["hiding"], STRATEGIES["parallel"], STRATEGIES["sliced"]
+    hiding, sliced = (with_consistency(STRATEGIES[n], "strict") for n in ("hiding", "sliced"))
+    parallel = STRATEGIES["parallel"]
     return [
         STRATEGIES["sequential"],
         dataclasses.replace(hiding, name="strict"),

@@ -20,18 +20,28 @@ import sys
 import time
 from pathlib import Path
 
-from _common import machine, paired_cell, print_cost, sweep_worlds_paired
+from _common import (
+    commitment_before_the_rule,
+    machine,
+    paired_cell,
+    print_cost,
+    sweep_worlds_paired,
+)
 
-from pacexec import STRATEGIES, ExpectedGain, Strategy, load_scenario
+from pacexec import STRATEGIES, ExpectedGain, Strategy, load_scenario, with_consistency
 from pacexec._edges.sweep import MeanCI, parse_p_range
 from pacexec._edges.sweep.aggregation import optimal_costs
 
 ROOT = Path(__file__).resolve().parent.parent
 
 
-def variants(hop: float) -> list[tuple[str, Strategy]]:
-    """The three `hiding` strategies compared (fresh criteria: one per mission)."""
-    hiding = STRATEGIES["hiding"]
+def variants(hop: float, before: bool = False) -> list[tuple[str, Strategy]]:
+    """The three `hiding` strategies compared (fresh criteria: one per mission); with
+    ``before``, with the commitment's rule for short motions as it was before this round
+    (:func:`_common.commitment_before_the_rule`: how the recorded table was measured)."""
+    hiding = with_consistency(STRATEGIES["hiding"], "strict")
+    if before:
+        hiding = dataclasses.replace(hiding, commitment=commitment_before_the_rule)
     return [
         ("strict", hiding),
         ("expected-gain", dataclasses.replace(hiding, consistency=ExpectedGain())),
@@ -45,19 +55,24 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--samples", type=int, default=500)
     parser.add_argument("--p", default="0.05:0.95:0.05")
     parser.add_argument("--hop", type=float, default=1.0)
+    parser.add_argument(
+        "--before",
+        action="store_true",
+        help="the commitment's rule for short motions as before this round (the recorded table)",
+    )
     args = parser.parse_args(argv)
     scenario = load_scenario(args.scenario)
     p_values = parse_p_range(args.p)
     began, cpu = time.perf_counter(), time.process_time()
     optimum = optimal_costs(scenario, p_values)
-    names = [name for name, _ in variants(args.hop)]
+    names = [name for name, _ in variants(args.hop, args.before)]
     print(f"{args.scenario.name}: N = {args.samples} worlds per p, seed 0; {machine()}\n")
     print("| p | " + " | ".join(f"{n} / opt | {n} idle [s]" for n in names) + " | expected-gain − "
           f"strict [s] | {names[2]} − strict [s] | {names[2]} − expected-gain [s] |")  # fmt: skip
     print("|---|" + "---|---|" * len(names) + "---|---|---|")
     for p in p_values:
         times, idle, passable = sweep_worlds_paired(
-            scenario, p, args.samples, lambda: [s for _, s in variants(args.hop)]
+            scenario, p, args.samples, lambda: [s for _, s in variants(args.hop, args.before)]
         )
         ratios = [
             MeanCI.stratified(times[:, k].tolist(), passable, p).mean / optimum[p]

@@ -30,13 +30,13 @@ from pacexec import run
 from pacexec._edges.mission import Mission
 from pacexec._edges.optimal_summary import scenario_optimal_cost
 from pacexec._edges.scenario import Scenario, load_scenario
-from pacexec._executive import STRATEGIES, Strategy
+from pacexec._executive import STRATEGIES, Strategy, with_consistency
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
 def strategies(bounds: list[float]) -> list[Strategy]:
-    hiding = STRATEGIES["hiding"]
+    hiding = with_consistency(STRATEGIES["hiding"], "strict")  # regret relaxes the strict one
     return [hiding] + [
         dataclasses.replace(hiding, name=f"hiding-regret-{b:g}", regret=b) for b in bounds
     ]

@@ -1,4 +1,4 @@
-"""A variant of `hiding`'s commitment measured, not shipped: advancing means a whole slice.
+"""A variant of `hiding`'s commitment, measured before it shipped: advancing means a whole slice.
 
 Usage: ``python benchmarks/slice_move_variant.py [--scenario FILE] [--samples 200]
 [--p 0.25,0.4,0.55,0.8]``
@@ -13,6 +13,11 @@ otherwise reads the slice's report as the shipped rule does for a blocked robot.
 with the strict criterion and with expected gain, beside both as shipped and beside
 ``ExpectedGain(hop=1)`` (the criterion's side of the same fix), in the sweep's worlds
 (``task_world``, seed 0), paired with strict as shipped.
+
+The variant has since become :func:`pacexec.hiding_commitment`'s rule, and expected gain
+``hiding``'s criterion. The columns keep their names: "strict" and "expected-gain" run with
+the rule as it was before (:func:`_common.commitment_before_the_rule`), ", variant" with the
+shipped one, so the recorded table reproduces; "expected-gain, variant" is ``hiding`` now.
 """
 
 from __future__ import annotations
@@ -22,45 +27,37 @@ import dataclasses
 import sys
 import time
 from pathlib import Path
-from typing import Any
 
-from _common import machine, paired_cell, print_cost, sweep_worlds_paired
-
-from pacexec import (
-    STRATEGIES,
-    CycleView,
-    ExpectedGain,
-    Strategy,
-    Verdict,
-    hiding_commitment,
-    load_scenario,
+from _common import (
+    commitment_before_the_rule,
+    machine,
+    paired_cell,
+    print_cost,
+    sweep_worlds_paired,
 )
+
+from pacexec import STRATEGIES, ExpectedGain, Strategy, load_scenario, with_consistency
 from pacexec._edges.sweep import parse_p_range
 
 ROOT = Path(__file__).resolve().parent.parent
 
 
-def through_the_slice(view: CycleView[Any]) -> Verdict:
-    """:func:`pacexec.hiding_commitment` with ``slice-move`` only while the criterion's motion
-    lasts through the next slice; a shorter one is read as the robot blocked."""
-    verdict = hiding_commitment(view)
-    if verdict.case != "slice-move" or view.d_to_min >= view.v_max * view.report.cycle_time:
-        return verdict
-    return hiding_commitment(dataclasses.replace(view, target_min=view.position))
-
-
 def strategies() -> list[tuple[str, Strategy]]:
-    """The strategies compared, strict as shipped first (fresh criteria: one per mission)."""
-    hiding = STRATEGIES["hiding"]
+    """The strategies compared, strict as it shipped first (fresh criteria: one per mission)."""
+    strict = with_consistency(STRATEGIES["hiding"], "strict")  # with the shipped rule
+    before = commitment_before_the_rule
     return [
-        ("strict", hiding),
-        ("strict, variant", dataclasses.replace(hiding, commitment=through_the_slice)),
-        ("expected-gain", dataclasses.replace(hiding, consistency=ExpectedGain())),
+        ("strict", dataclasses.replace(strict, commitment=before)),
+        ("strict, variant", strict),
         (
-            "expected-gain, variant",
-            dataclasses.replace(hiding, consistency=ExpectedGain(), commitment=through_the_slice),
+            "expected-gain",
+            dataclasses.replace(strict, consistency=ExpectedGain(), commitment=before),
         ),
-        ("expected-gain hop 1", dataclasses.replace(hiding, consistency=ExpectedGain(hop=1.0))),
+        ("expected-gain, variant", dataclasses.replace(strict, consistency=ExpectedGain())),
+        (
+            "expected-gain hop 1",
+            dataclasses.replace(strict, consistency=ExpectedGain(hop=1.0), commitment=before),
+        ),
     ]
 
 

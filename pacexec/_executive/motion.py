@@ -62,7 +62,7 @@ class Motion(Generic[Point]):
         t_read = self.now()
         if target is None:
             move = self.ledger.move
-            # a robot with inertia brakes: it stands no later than it would have arrived
+            # a robot with inertia brakes: the stop gets the arrival's deadline
             travel = 0.0 if move is None else max(move.eta - t_read, 0.0)
             self.ledger.close_move(x, t_read)
             self.target = target

@@ -67,9 +67,11 @@ class RobotCalls(Generic[Point]):
         )  # fmt: skip
 
     async def stop(self, travel: float = 0.0) -> Point:
-        """Stop the move in progress, predicted to take ``travel`` more seconds: a robot that
-        brakes (IR-SIM's) stands no later than it would have arrived, so the deadline is the
-        arrival's."""
+        """Stop the move in progress, predicted to take ``travel`` more seconds. A robot that
+        brakes (IR-SIM's) needs time to stand, about what the end of the move would have
+        taken, so the deadline is the arrival's: ``travel`` + ``call_timeout``. (A short
+        ``call_timeout`` may still be too short for a robot whose braking outlasts its own
+        arrival estimate: IR-SIM's by 0.12 s in tests/robot/test_irsim_robot.py.)"""
         return await self._point("stop", self.robot.stop(), self._on_top(travel))
 
     async def halt(self) -> Point:
