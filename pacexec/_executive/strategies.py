@@ -27,11 +27,13 @@ robot move only where no remaining candidate loses anything; in 2-D that is ofte
 candidates lie in several directions), and the robot stands while it plans. Expected gain
 drives where the candidate the planner is likely to choose gains most, weighted by the
 planner's own C_new, and pays for turning round. Measured against strict, each with
-``hiding``'s levers (benchmarks/RESULTS.md, "Expected gain, the default of ``hiding``"): it
-saves 3.0-4.9 s a mission on the office map and wins 24 of the 25 cells of the office regime
-map (p x tau), without dithering (at most 0.12 heading reversals a mission at the shipped
-speed); in the corridor, with :func:`hiding_commitment`'s rule for short motions, it is as
-fast as strict or faster. ``parallel`` and ``oracle`` keep the paper's strict criterion: they
+``hiding``'s levers (benchmarks/RESULTS.md, "Expected gain, the default of ``hiding``"):
+wherever looking pays it saves 2.4-5.2 s a mission on the office map, 0.3-0.4 s round the
+corner and 0.15-1.18 s in the default corridor world (N = 500 worlds a p, paired), and it
+is never slower; it wins 24 of the 25 cells of the office regime map (p x tau), without
+dithering at the shipped speed (at most 0.12 heading reversals a mission). Without
+:func:`hiding_commitment`'s rule for short motions it would lose 1.1 s a mission at p 0.55
+in the corridor. ``parallel`` and ``oracle`` keep the paper's strict criterion: they
 are the paper's method and its bound. ``consistency: strict`` (or ``--consistency strict``)
 gives ``hiding`` the strict one again.
 """
