@@ -14,8 +14,9 @@ Compared, event by event (the traces' JSON lines):
 - **decisions**: the sequence of events and every field of each event except those that
   measure time or the robot's position at a read (``t``, ``x``, ``eta``, ``d_to_min``,
   ``penalty`` and the end's time and distance totals): which cycle, the FSS, p*, FP*, the case
-  of the commitment criterion, targets, observation points, measurements, classifications,
-  routes. These must be identical.
+  of the commitment criterion, observation points, measurements, classifications, routes.
+  These must be identical. Motion targets too, but within the position tolerance: expected
+  gain heads for points that move with the robot's position read (:data:`TARGETS`).
 - **instants**: the largest |t_wall - t_virtual| over all events of a mission, and the largest
   difference in the position-like fields listed above.
 - **speed-up** of the virtual run: robot-seconds (mission time) per wall-second of running the
@@ -40,6 +41,7 @@ from __future__ import annotations
 import argparse
 import asyncio
 import concurrent.futures
+import math
 import multiprocessing
 import sys
 import time
@@ -67,6 +69,26 @@ TIMED = frozenset(
         "began", "ended",
     }
 )  # fmt: skip
+#: Motion targets: a criterion that chooses its own (expected gain) heads for a point that
+#: depends continuously on where the robot was read, so on the wall clock it moves by what the
+#: position did. Compared as positions (with the others in "max abs dx"); the FSS, p*, FP*,
+#: cases, commits, observation points and routes must still be identical.
+TARGETS = frozenset({"target", "target_min"})
+
+
+def _coordinates(value: object) -> tuple[float, ...] | None:
+    """A number or a point ([x, y]) as coordinates, else None."""
+    if isinstance(value, bool):
+        return None
+    if isinstance(value, float | int):
+        return (float(value),)
+    if (
+        isinstance(value, list)
+        and value
+        and all(isinstance(c, float | int) and not isinstance(c, bool) for c in value)
+    ):
+        return tuple(float(c) for c in value)
+    return None
 
 
 async def _ticking(mission: Mission, period: float) -> MissionResult:
@@ -148,11 +170,13 @@ def compare(
             return f"event {i}: fields {sorted(w)} vs {sorted(v)}", max_dt, max_dx
         for key in w:
             a, b = w[key], v[key]
-            if key in TIMED and isinstance(a, float | int) and isinstance(b, float | int):
+            ca, cb = _coordinates(a), _coordinates(b)
+            if (key in TIMED or key in TARGETS) and ca and cb and len(ca) == len(cb):
+                gap = math.dist(ca, cb)
                 if key == "t":
-                    max_dt = max(max_dt, abs(a - b))
+                    max_dt = max(max_dt, gap)
                 else:
-                    max_dx = max(max_dx, abs(a - b))
+                    max_dx = max(max_dx, gap)
             elif key in TIMED and key != "clock" and a is None and b is None:
                 continue
             elif key != "clock" and a != b:
