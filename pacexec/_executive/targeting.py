@@ -67,11 +67,13 @@ class TargetCriterion:
     copy, so one criterion may sit in a strategy that many missions share.
     """
 
+    _asked: tuple[object, Any] | None
+    """The report (held, so that no later report can take its id) and the position last asked
+    about."""
+    _answer: Any | None
+
     def __init__(self) -> None:
-        self._asked: tuple[object, Any] | None = None
-        """The report (held, so that no later report can take its id) and the position last
-        asked about."""
-        self._answer: Any | None = None
+        self.forget()  # a new criterion remembers nothing: the state forget() leaves
 
     def fresh(self) -> Self:
         """A copy with this criterion's settings and none of its memory."""
@@ -315,6 +317,11 @@ class Clusters(TargetCriterion):
     new episode (or mission) starts afresh. One instance serves one mission at a time.
     """
 
+    _episode: tuple[int, Any, int, int] | None
+    """The episode (and place in it) of the last report seen."""
+    _anchor: Any | None
+    """The likeliest member of the cluster held when it was chosen (None: none held)."""
+
     def __init__(
         self,
         *,
@@ -328,8 +335,6 @@ class Clusters(TargetCriterion):
         self.regret = regret
         self.hysteresis = hysteresis
         self.spread = spread
-        self._episode: tuple[int, Any, int, int] | None = None
-        self._anchor: Any | None = None
 
     def forget(self) -> None:
         super().forget()
