@@ -182,6 +182,12 @@ class PathFollower:
         return self._length
 
     @property
+    def first_stand(self) -> float:
+        """The metres along the path to the first place the robot must stand (a sharp vertex,
+        else the end)."""
+        return float(self._stands[0]) if len(self._stands) else 0.0
+
+    @property
     def progress(self) -> float:
         if len(self._lengths) == 0:
             return 0.0
@@ -202,6 +208,17 @@ class PathFollower:
         u = (self._pts[self._segment + 1] - a) / self._lengths[self._segment]
         x, y = a + u * self._t
         return float(x), float(y)
+
+    def ahead(self, distance: float) -> FloatArray:
+        """The polyline from :meth:`here` to ``distance`` metres further along the path (to
+        its end at most): where the robot can brake to rest without leaving the path."""
+        if len(self._lengths) == 0 or (self.done and not self.braked):
+            return self._pts[-1:].copy()
+        progress = self.progress
+        end = min(progress + max(distance, 0.0), self._length)
+        inner = (self._ends[:-1] > progress + 1e-9) & (self._ends[:-1] < end - 1e-9)
+        points = [self.here(), *map(tuple, self._pts[1:-1][inner]), self._at(end)]
+        return _clean(np.asarray(points, dtype=np.float64))
 
     def brake(self) -> None:
         """Come to rest where the robot is, on the path (a stop)."""

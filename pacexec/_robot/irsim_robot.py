@@ -21,7 +21,7 @@ import numpy as np
 
 from .._errors import MotionError, ObservationError
 from .._model.map2d.world import XY, MapWorld, ThroughGate
-from .follower import DriveLimits, PathFollower, predict_duration
+from .follower import DriveLimits, FloatArray, PathFollower, predict_duration
 from .irsim_body import IRSimBody
 
 __all__ = ["IRSimRobot"]
@@ -43,12 +43,19 @@ class IRSimRobot:
       executive computes on the map's free space; at the end of a move, the very target it was
       given (a :class:`~.ThroughGate` included), as :class:`~pacexec.MapRobot` does.
     - :meth:`move_to` starts a new polyline from there and returns the follower's estimate of
-      the arrival (:func:`~.follower.predict_duration`); the robot keeps its speed and heading
-      into the new move, so a new path that turns sharply where the robot is finds it braking
-      on its old heading for up to its braking distance (``v^2 / 2 a_max``, 0.25 m) before it
-      turns. A gate the robot is too wide for ends the move at the gate's entry.
-    - :meth:`stop` brakes at the drive's limits and answers once the robot stands (within
-      ``v / a_max`` seconds).
+      the arrival (:func:`~.follower.predict_duration`). A robot under way keeps its speed into
+      a new path it can drive into: one that starts within ``turn_in_place`` of its heading,
+      whose turn would swing it out by at most half its clearance, and whose first standing
+      point lies beyond its braking distance. Any other redirect first brakes to rest **along
+      the path it is on** (its braking distance at the follower's margin,
+      ``v^2 / 2 a_brake``, 0.31 m at 0.5 m/s, or less where that path ends sooner), then turns
+      in place and follows a new shortest path from where it stands. Braking on the new path
+      instead carried the robot up to 0.2 m past a near target, beyond the body's clearance
+      (benchmarks/RESULTS.md, "The ideal robot against IR-SIM's differential drive"). The
+      estimate covers both parts. A gate the robot is too wide for ends the move at the gate's
+      entry.
+    - :meth:`stop` brakes straight on at the drive's limits and answers once the robot stands
+      (within ``v / a_max`` seconds).
     - A collision stops the robot (IR-SIM's ``stop`` mode) and fails every later call with
       :class:`~pacexec.MotionError`, which ends the mission in a fault.
 
@@ -74,6 +81,7 @@ class IRSimRobot:
         self._rng = rng
         self.limits = DriveLimits() if limits is None else limits
         start = world.start_point() if position is None else position
+        self._clearance = float(clearance)
         radius = world.robot_width / 2.0 - clearance
         if not radius > 0.0:
             raise ValueError(f"clearance {clearance!r} leaves no body of width {world.robot_width}")
@@ -86,6 +94,9 @@ class IRSimRobot:
         self._here: XY = start
         self._end: XY = start
         self._follower: PathFollower | None = None
+        self._then: XY | None = None
+        """Where to go once the follower has braked to rest on its old path (a sharp
+        redirect), or None."""
         self._cruise = 0.0
         self._arrival: asyncio.Future[XY] | None = None
         self._driver: asyncio.Task[None] | None = None
@@ -125,12 +136,27 @@ class IRSimRobot:
         end = world.exact_point() if blocked else value
         self._end = end
         self._cruise = self.limits.cruise(float(speed), world.v_max)
-        polyline = world.path(self._here, end)
-        follower = PathFollower(polyline, self._cruise, self.limits)
-        self._follower = follower
         now = asyncio.get_running_loop().time()
         _, _, theta = self.body.pose
         v, _ = self.body.velocity
+        self._then = None
+        polyline = world.path(self._here, end)
+        braking = self._braking_path(polyline, theta, v)
+        if braking is not None:
+            # it cannot drive into the new path at speed: brake to rest along the old path,
+            # then take a new shortest path from there
+            slowing = min(abs(v), self._cruise)
+            follower = PathFollower(braking, slowing, self.limits)
+            rest = _pair(braking[-1])
+            onward = world.path(rest, end)
+            travel = predict_duration(braking, theta, v, slowing, self.limits)
+            travel += predict_duration(onward, _heading_at_end(braking, theta), 0.0,
+                                       self._cruise, self.limits)  # fmt: skip
+            self._follower, self._then = follower, end
+            self._start_driving()
+            return now + travel
+        follower = PathFollower(polyline, self._cruise, self.limits)
+        self._follower = follower
         eta = now + predict_duration(polyline, theta, v, self._cruise, self.limits)
         if follower.length == 0.0 and self.body.velocity == (0.0, 0.0):
             self._finish()
@@ -142,6 +168,7 @@ class IRSimRobot:
         self._check()
         if self._follower is None:
             return self._here
+        self._then = None
         self._follower.brake()
         self._end = self._here
         self._start_driving()
@@ -196,6 +223,13 @@ class IRSimRobot:
             x, y, theta = self.body.pose
             v, omega = self.body.velocity
             command = follower.command(x, y, theta, v, omega)
+            if command.phase == "rest" and self._then is not None:
+                # braked to rest on the old path: on to the target from here
+                self._follower = PathFollower(
+                    self._world.path(self._here, self._then), self._cruise, self.limits
+                )
+                self._then = None
+                continue
             if command.phase == "rest":
                 self._finish()
                 return
@@ -221,6 +255,32 @@ class IRSimRobot:
 
     def _following(self) -> PathFollower | None:
         return self._follower
+
+    def _braking_path(self, polyline: FloatArray, theta: float, v: float) -> FloatArray | None:
+        """The stretch of the path under way on which the robot brakes to rest before it takes
+        a new path that it cannot drive into at speed: one that starts more sharply than
+        ``turn_in_place`` from its heading, or so sharply that turning onto it at speed would
+        swing the robot out by more than half its clearance, or whose first standing point (a
+        sharp vertex, its end) lies within the braking distance. None when the robot stands
+        or can drive on (the module's move_to)."""
+        follower = self._follower
+        if follower is None or follower.braked or abs(v) <= 1e-9:
+            return None
+        braking = v * v / (2.0 * self.limits.a_max * self.limits.brake)
+        steps = np.diff(polyline, axis=0)
+        moving = np.flatnonzero(np.hypot(steps[:, 0], steps[:, 1]) > 1e-9)
+        if len(moving) > 0:
+            step = steps[moving[0]]
+            turn = abs(math.remainder(math.atan2(step[1], step[0]) - theta, 2.0 * math.pi))
+            onward = PathFollower(polyline, self._cruise, self.limits)
+            # turning onto it at omega_max, the robot swings out by r (1 - cos turn), r = v /
+            # omega_max: half the clearance at most (pure pursuit lags a little beyond that)
+            swing = abs(v) / self.limits.omega_max * (1.0 - math.cos(turn))
+            gentle = turn <= self.limits.turn_in_place and swing <= 0.5 * self._clearance
+            # the simulator's own limit, not the follower's margin: within it the robot stops
+            if gentle and onward.first_stand >= v * v / (2.0 * self.limits.a_max):
+                return None
+        return follower.ahead(braking)
 
     def _account(self, phase: str, progress: float, dt: float) -> None:
         self.moving_time += dt
@@ -253,6 +313,18 @@ class IRSimRobot:
         self._follower = None
         if self._arrival is not None and not self._arrival.done():
             self._arrival.set_exception(self._fault)
+
+
+def _pair(point: FloatArray) -> XY:
+    return (float(point[0]), float(point[1]))
+
+
+def _heading_at_end(polyline: FloatArray, heading: float) -> float:
+    """The heading [rad] of the last segment of ``polyline`` (``heading`` when it has none)."""
+    if len(polyline) < 2:
+        return heading
+    dx, dy = polyline[-1] - polyline[-2]
+    return math.atan2(dy, dx)
 
 
 def _retrieve(future: asyncio.Future[XY]) -> None:

@@ -23,8 +23,9 @@ from pacexec import (
 from pacexec._edges.cli import main
 from pacexec._edges.mission import Mission, RobotKind
 from pacexec._executive.strategies import ConsistencyName
-from pacexec._robot.follower import DriveLimits, predict_duration
+from pacexec._robot.follower import DriveLimits, PathFollower, predict_duration
 from pacexec._robot.irsim_body import irsim_available
+from pacexec._robot.irsim_robot import CLEARANCE
 from tests.maps import shipped_world
 from tests.support import at, on_virtual_clock
 
@@ -118,9 +119,34 @@ class TestMoves:
         # Every stepped second is path at v_max or one of the breakdown's extras.
         assert sum(r.breakdown.values()) == pytest.approx(r.moving_time - r.distance / V)
         assert r.breakdown["turning"] > 0.0  # it turned towards the second target
-        # The new path turns 34 degrees where the robot is: it overruns, braking, on its old
-        # heading, by less than its braking distance.
-        assert 0.05 < r.max_cross_track < V * V / (2 * LIMITS.a_max)
+        # The new path turns 34 degrees where the robot is: turning onto it at speed would
+        # swing it out by 0.06 m, beyond its clearance, so it brakes to rest along its old
+        # path first and keeps to the paths it is given.
+        assert r.max_cross_track < CLEARANCE  # within the body's clearance of its paths
+        assert r.world.distance(mid, second) > 0.0
+
+    @pytest.mark.parametrize("ahead", [0.0, 0.05, 0.15])
+    def test_a_target_within_its_braking_distance_is_reached_exactly_from_behind(
+        self, ahead: float
+    ) -> None:
+        async def body() -> tuple[float, XY, XY, float, IRSimRobot]:
+            r = irsim_robot()
+            await r.move_to((6.0, 4.5), V)
+            await at(3.0)
+            here = await r.position()
+            target = (here[0] + ahead, here[1])
+            eta = await r.move_to(target, V)
+            end = await r.arrived()
+            return eta, target, end, asyncio.get_running_loop().time(), r
+
+        eta, target, end, now, r = on_virtual_clock(body)
+
+        # it cannot stop within `ahead` at 0.5 m/s: it brakes on along its old path, turns
+        # and comes back, which its estimate covers (the executive's deadline is built on it)
+        assert end == target
+        assert r.max_cross_track < CLEARANCE  # within the body's clearance of its paths
+        assert r.breakdown["turning"] > 0.0
+        assert now <= eta < now + 1.0  # an estimate that errs late, as the others do
 
     def test_it_does_not_look_while_moving(self) -> None:
         async def body() -> None:
@@ -141,6 +167,15 @@ class TestMoves:
 
         with pytest.raises(MotionError, match="collided with obstacle"):
             on_virtual_clock(body)
+
+
+def test_the_follower_gives_the_stretch_of_path_ahead_bends_included() -> None:
+    follower = PathFollower(np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 2.0]]), V, LIMITS)
+    follower.locate(0.5, 0.01)  # its projection: (0.5, 0)
+    assert follower.ahead(1.0).tolist() == [[0.5, 0.0], [1.0, 0.0], [1.0, 0.5]]
+    assert follower.ahead(0.2).tolist() == [[0.5, 0.0], [0.7, 0.0]]
+    assert follower.ahead(9.0).tolist() == [[0.5, 0.0], [1.0, 0.0], [1.0, 2.0]]  # its end
+    assert follower.first_stand == 1.0  # the right angle at (1, 0) is a place to stand
 
 
 def test_the_follower_predicts_a_straight_run_as_a_trapezoid() -> None:
@@ -232,9 +267,11 @@ def test_with_expected_gain_the_irsim_mission_looks_where_the_ideal_one_does() -
     assert real.route == ideal.route
     assert [o.position for o in real.observations] == [o.position for o in ideal.observations]
     assert real.mission_time > ideal.mission_time
-    # a redirect mid-move brakes on the old heading (at most v^2 / 2 a_max, 0.25 m) before it
-    # turns; IR-SIM found no collision (it would have ended the mission in a fault)
-    assert 0.05 < robot.max_cross_track <= V**2 / (2 * LIMITS.a_max) + 1e-9
+    # a redirect it cannot drive into at speed (a sharp turn, or a target within its braking
+    # distance) brakes to rest along the old path first: the robot stays within its clearance
+    # of the paths it is given (it strayed 0.20 m past such a target when it braked on the
+    # new path instead)
+    assert robot.max_cross_track < 0.05
 
 
 def test_two_runs_on_irsim_give_the_same_trace() -> None:
@@ -257,27 +294,36 @@ def test_the_cli_runs_a_map_on_irsims_robot(capsys: pytest.CaptureFixture[str]) 
     assert "drives a map (world2d:) only" in capsys.readouterr().err
 
 
-def test_the_deadlines_hold_even_at_a_tenth_of_a_second_but_braking_takes_its_time() -> None:
-    # The robot's estimates err late, so arrived() answers before estimate + call_timeout
-    # however short the timeout: with the strict criterion, which never stops this robot
-    # mid-move, the mission runs as with the default 5 s.
+def test_the_deadlines_hold_even_at_a_tenth_of_a_second() -> None:
+    # The robot's estimates err late, so arrived() and stop() answer before their deadlines
+    # (estimate + call_timeout, and the rest of the move's estimate + call_timeout) however
+    # short the timeout: the mission runs as with the default 5 s, with either criterion.
     def run_with(call_timeout: float, consistency: ConsistencyName | None) -> Any:
         tight = office(0.8).with_overrides(executive={"call_timeout": call_timeout})
-        m = Mission(tight, strategy="hiding", seed=2, robot="irsim", consistency=consistency)
-        return run(m.run())
+        stops: list[Any] = []
 
-    default = run_with(5.0, "strict")
-    assert run_with(0.1, "strict").outcome == "normal"
-    assert run_with(0.1, "strict").mission_time == default.mission_time
-    # hiding's own criterion stops it mid-move at 7.15 s (0.33 m/s): a stop gets the rest of
-    # the move's predicted travel (0.53 s) on top of call_timeout, but braking takes 0.65 s,
-    # so 0.1 s is too tight for it and the mission ends in a fault that names the call
-    braked = run_with(0.1, None)
-    assert (braked.outcome, braked.cause) == (
-        "fault",
-        "MotionError: robot.stop() did not answer within 0.631695 s",
-    )
-    assert run_with(0.2, None).mission_time == run_with(5.0, None).mission_time
+        class Sink:
+            def event(self, name: str, /, **fields: Any) -> None:
+                if name == "stop":
+                    stops.append(fields)
+
+        m = Mission(
+            tight,
+            strategy="hiding",
+            seed=2,
+            robot="irsim",
+            consistency=consistency,
+            trace=Sink(),
+        )
+        return run(m.run()), stops
+
+    for consistency in ("strict", None):
+        (default, _), (tight, stops) = run_with(5.0, consistency), run_with(0.1, consistency)
+        assert tight.outcome == "normal"
+        assert tight.mission_time == default.mission_time
+        # strict never stops this robot mid-move; hiding's own criterion does, once, while it
+        # brakes along its old path after a redirect it could not drive into at speed
+        assert len(stops) == (0 if consistency == "strict" else 1)
 
 
 def test_a_scenario_names_irsims_robot_and_the_cli_can_override_it(
