@@ -25,7 +25,9 @@ the same, without one). The planner's own prediction sets s: every member's C_ne
 between min C_new and C_FP*, the gap the planner still predicts it may close, and s is
 ``spread`` times that gap (0.5: a member at the FSS's edge is e^2, about 7 times, less likely
 than p*). Chosen before any run, not tuned. A report without C_new (a planner that does not
-give them) weighs p* alone.
+give them) weighs p* alone. :class:`ExpectedGain` adds the view's penalty to every FSS
+member's C_new (its ``refining``): a refined plan is reached only through the standing that
+refining costs, while FP* is there now.
 """
 
 from __future__ import annotations
@@ -115,10 +117,11 @@ def retarget(view: CycleView[Any], consistency: object) -> CycleView[Any]:
 
 
 def choice_weights(
-    view: CycleView[Any], *, spread: float = 0.5, unscored: bool = False
+    view: CycleView[Any], *, spread: float = 0.5, unscored: bool = False, refining: float = 0.0
 ) -> tuple[list[Any], FloatArray]:
     """The members the planner may choose and how likely each is (the module docstring);
-    with ``unscored`` the FSS members not scored yet too, with weight 0."""
+    with ``unscored`` the FSS members not scored yet too, with weight 0. ``refining`` [s] is
+    added to every FSS member's C_new: what reaching that refined plan costs beyond FP*'s."""
     report, world = view.report, view.world
     points: list[Any] = []
     costs: list[float] = []
@@ -126,10 +129,10 @@ def choice_weights(
         for point, cost in zip(report.fss, report.c_new, strict=True):
             if unscored or math.isfinite(cost):
                 points.append(point)
-                costs.append(cost)
+                costs.append(cost + refining)
     elif report.p_star is not None:
         points.append(report.p_star)
-        costs.append(report.min_c_new)
+        costs.append(report.min_c_new + refining)
     first = world.destination("detour") if report.fp_star_hallway else report.fp_star_first
     if math.isfinite(report.c_fp_star):
         points.append(first)
@@ -225,6 +228,16 @@ class ExpectedGain(TargetCriterion):
     :attr:`MissionResult.heading_reversals <pacexec.MissionResult.heading_reversals>`), which
     no real robot should do. 0 turns it off.
 
+    **A refined plan is weighed with what it costs to reach** (``refining``, on by default).
+    The planner reaches an FSS member's C_new only by refining on, while FP* is there now; the
+    commitment criterion refines only while min C_new + the view's penalty (the standing the
+    next step costs the robot, with the strict criterion's motion) stays below C_FP*. So each
+    FSS member is weighed at C_new + penalty, FP* at C_FP*. Without it a member just passed
+    whose C_new the planner predicts a little below C_FP* took most of the weight, and the
+    robot stood through the rest of a sliced cycle 0 that then committed to FP* anyway
+    (office forced to look: 1.3-2.8 s of standing a mission in ``slice-search``). Measured
+    against ``refining=False`` in benchmarks/RESULTS.md, "Expected gain prices the refinement".
+
     **Short hops** (``hop``, off by default): a motion shorter than ``hop`` x v_max x the
     report's ``cycle_time`` (what the robot drives before the next report if the next step
     takes as long as this one) is not started; the robot stands. On a line the best point is
@@ -242,6 +255,7 @@ class ExpectedGain(TargetCriterion):
         directions: int = 6,
         reversal: float = 1.0,
         hop: float = 0.0,
+        refining: bool = True,
     ) -> None:
         super().__init__()
         if not reversal >= 0.0:
@@ -252,9 +266,11 @@ class ExpectedGain(TargetCriterion):
         self.directions = directions
         self.reversal = reversal
         self.hop = hop
+        self.refining = refining
 
     def target(self, view: CycleView[Any]) -> Any | None:
-        points, w = choice_weights(view, spread=self.spread)
+        extra = view.penalty if self.refining else 0.0
+        points, w = choice_weights(view, spread=self.spread, refining=extra)
         if not points:
             return None
         world, r = view.world, view.position

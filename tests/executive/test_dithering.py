@@ -87,13 +87,17 @@ class TestInAMission:
         self,
     ) -> None:
         # issue 19's case: at p 0.9 on office_look it drove 7.5 cm past (6.0, 4.5), backed up
-        # when p* became that point, then drove on to look from (6.5, 4.5): two reversals
+        # when p* became that point, then drove on to look from (6.5, 4.5): two reversals.
+        # With the refinement priced (the default) the point just passed no longer holds the
+        # robot, and the case does not arise, whatever turning costs.
         scenario = load_scenario(ROOT / "benchmarks/scenarios/office_look.yaml")
         scenario = scenario.with_p_passable(0.9)
         hiding = STRATEGIES["hiding"]
         reversals = {}
         for cost in (0.0, 1.0):
-            strategy = dataclasses.replace(hiding, consistency=ExpectedGain(reversal=cost))
-            result = run_mission_sync(scenario, strategy=strategy, seed=0)
-            reversals[cost] = result.heading_reversals
-        assert reversals == {0.0: 2, 1.0: 0}
+            for refining in (False, True):
+                criterion = ExpectedGain(reversal=cost, refining=refining)
+                strategy = dataclasses.replace(hiding, consistency=criterion)
+                result = run_mission_sync(scenario, strategy=strategy, seed=0)
+                reversals[cost, refining] = result.heading_reversals
+        assert reversals == {(0.0, False): 2, (1.0, False): 0, (0.0, True): 0, (1.0, True): 0}

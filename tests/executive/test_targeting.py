@@ -60,6 +60,14 @@ class TestChoiceWeights:
         assert points == [2.0, 10.0, 10.0]
         assert w[0] == 0.0
 
+    def test_with_refining_every_fss_member_costs_its_standing_too(self) -> None:
+        seen = view(report())
+        points, w = choice_weights(seen, refining=0.5)
+        assert points == [2.0, 10.0, 10.0]
+        # C 71.5, 70.5 and FP*'s 72.0: the gap to C_FP* is 1.5 s, the scale 0.75 s
+        expected = np.exp(-np.array([1.0, 0.0, 1.5]) / 0.75)
+        assert w == pytest.approx(expected / expected.sum())
+
     def test_without_c_new_weigh_p_star_and_fp_star(self) -> None:
         points, _ = choice_weights(view(report(c_new=())))
         assert points == [10.0, 10.0]
@@ -132,13 +140,14 @@ class TestExpectedGain:
 
     def test_a_short_hop_is_not_started_when_hop_is_set(self) -> None:
         # the likelier point 0.1 m ahead, the other far: the best motion is the 0.1 m hop
+        # (the refinement unpriced, so that its standing does not outweigh the near point)
         r = report(fss=(0.1, 10.0), c_new=(70.0, 70.5), p_star=0.1, fp_star_first=10.0,
                    c_fp_star=71.0)  # fmt: skip
-        assert ExpectedGain()(view(r)) == pytest.approx(0.1)
+        assert ExpectedGain(refining=False)(view(r)) == pytest.approx(0.1)
         # hop 1: shorter than v_max x cycle_time = 0.5 m, so the robot stands
-        assert ExpectedGain(hop=1.0)(view(r)) is None
+        assert ExpectedGain(hop=1.0, refining=False)(view(r)) is None
         # hop 0.1: 0.05 m is the shortest motion worth starting, and 0.1 m is longer
-        assert ExpectedGain(hop=0.1)(view(r)) == pytest.approx(0.1)
+        assert ExpectedGain(hop=0.1, refining=False)(view(r)) == pytest.approx(0.1)
 
     @pytest.mark.parametrize("hop", [-1.0, math.inf, math.nan])
     def test_a_bad_hop_is_refused(self, hop: float) -> None:
@@ -186,8 +195,22 @@ class TestTurningRound:
         r = report(fss=(6.0, 6.5), c_new=(70.0, 70.05), p_star=6.0, fp_star_first=6.5,
                    c_fp_star=70.1, c_exp_next=2.0)  # fmt: skip
         seen = assess(r, 6.075, WORLD, came_from=2.0)
-        assert ExpectedGain(reversal=0.0)(seen) == pytest.approx(6.0)
-        assert ExpectedGain()(seen) is None
+        assert ExpectedGain(reversal=0.0, refining=False)(seen) == pytest.approx(6.0)
+        assert ExpectedGain(refining=False)(seen) is None
+
+    def test_a_refined_plan_dearer_than_fp_star_once_its_standing_counts_is_not_waited_for(
+        self,
+    ) -> None:
+        # the same report: p* 6.0 m is predicted at 70.0 s, 0.1 s below FP*, but refining to it
+        # costs the next step's standing (1 m of driving in the next 2 s, of which the strict
+        # target, 6.5 m, allows 0.425 m: 1.15 s), so FP* at 6.5 m is the likely choice and the
+        # robot drives on
+        r = report(fss=(6.0, 6.5), c_new=(70.0, 70.05), p_star=6.0, fp_star_first=6.5,
+                   c_fp_star=70.1, c_exp_next=2.0)  # fmt: skip
+        seen = assess(r, 6.075, WORLD, came_from=2.0)
+        assert seen.penalty == pytest.approx(1.15)
+        assert ExpectedGain()(seen) == pytest.approx(6.5)
+        assert ExpectedGain(reversal=0.0)(seen) == pytest.approx(6.5)
 
     def test_a_negative_reversal_cost_is_refused(self) -> None:
         with pytest.raises(ValueError, match="reversal"):

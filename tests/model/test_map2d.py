@@ -121,6 +121,17 @@ class TestDistances:
             assert length == pytest.approx(room.distance(a, b), rel=1e-12)
             assert segments_inside(room.graph.region, path[:-1], path[1:]).all()
 
+    def test_a_path_or_distance_asked_again_is_the_same_and_a_caller_cannot_change_it(
+        self, room: Map2D
+    ) -> None:
+        a, b = np.array([1.0, 1.0]), np.array([9.0, 9.0])
+        first = room.path(a, b)
+        first[1] = (-1.0, -1.0)  # the caller's copy, not the map's
+        again = room.path(a, b)
+        assert again.tolist() != first.tolist()
+        np.testing.assert_array_equal(again, room.path(tuple(a), tuple(b)))
+        assert room.distance(a, b) == room.distance(a, b) == float(room.distances(a, b)[0, 0])
+
     def test_the_table_is_symmetric_with_a_zero_diagonal(self, room: Map2D) -> None:
         np.testing.assert_array_equal(room.table, room.table.T)
         np.testing.assert_array_equal(np.diag(room.table), 0.0)

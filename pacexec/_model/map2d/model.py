@@ -29,8 +29,9 @@ from __future__ import annotations
 
 import itertools
 import math
-from collections.abc import Collection, Mapping
-from dataclasses import dataclass
+from collections.abc import Callable, Collection, Mapping
+from dataclasses import dataclass, field
+from typing import TypeVar
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -59,6 +60,34 @@ GateRef = int | str
 
 #: Points closer than this [m] are one point (an entry on a lattice point is not repeated).
 POSITION_TOLERANCE = 1e-9
+
+#: How many polylines (and distances) a map keeps from :meth:`Map2D.path` (and
+#: :meth:`Map2D.distance`) before it forgets them all.
+_PATHS_KEPT = 1024
+
+_Ends = tuple[float, float, float, float]
+_Known = TypeVar("_Known")
+
+
+def _ends(a: FloatArray, b: FloatArray) -> _Ends:
+    return (float(a[0]), float(a[1]), float(b[0]), float(b[1]))
+
+
+def _remembered(memory: dict[_Ends, _Known], key: _Ends, find: Callable[[], _Known]) -> _Known:
+    """``memory[key]``, found by ``find`` the first time; a full memory is forgotten at once
+    (bounded: the paths of the last few reports)."""
+    known = memory.get(key)
+    if known is None:
+        known = find()
+        if len(memory) >= _PATHS_KEPT:
+            memory.clear()
+        memory[key] = known
+    return known
+
+
+def _frozen(array: FloatArray) -> FloatArray:
+    array.flags.writeable = False
+    return array
 
 
 @dataclass(frozen=True, eq=False)
@@ -125,6 +154,10 @@ class Map2D:
     table: FloatArray
     _to_vertices: FloatArray
     _key_index: Mapping[tuple[float, float], int]
+    # What path() and distance() found, by the ends' coordinates: a criterion asks for the same
+    # few a report, in the loop's thread (where its time delays the wall clock).
+    _paths: dict[_Ends, FloatArray] = field(default_factory=dict, repr=False)
+    _distances: dict[_Ends, float] = field(default_factory=dict, repr=False)
 
     def __repr__(self) -> str:
         gates = ", ".join(g.name for g in self.gates)
@@ -228,12 +261,16 @@ class Map2D:
 
     def distance(self, p: ArrayLike, q: ArrayLike) -> float:
         """d(p, q) [m] with every gate closed (inf if no path joins them)."""
-        return float(self.distances(p, q)[0, 0])
+        a, b = _as_points(p)[0], _as_points(q)[0]
+        return _remembered(self._distances, _ends(a, b), lambda: float(self.distances(a, b)[0, 0]))
 
     def path(self, p: ArrayLike, q: ArrayLike) -> FloatArray:
         """The shortest polyline from p to q with every gate closed, (k, 2), p and q included;
         its length is :meth:`distance` (ValueError if no path joins them)."""
         a, b = _as_points(p)[0], _as_points(q)[0]
+        return _remembered(self._paths, _ends(a, b), lambda: _frozen(self._polyline(a, b))).copy()
+
+    def _polyline(self, a: FloatArray, b: FloatArray) -> FloatArray:
         if np.array_equal(a, b):
             return np.asarray(a[None, :], dtype=np.float64).copy()
         graph = self.graph

@@ -17,7 +17,7 @@ both ends; both prunings are exact and keep the graph small.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import shapely
@@ -51,6 +51,10 @@ TANGENT_TOLERANCE = 1e-9
 _CHUNK = 200_000
 #: The largest min-plus product [elements] done in one broadcast rather than column by column.
 _BROADCAST = 2_000_000
+
+#: How many sight_weights rows a graph keeps before it forgets them all (a query of more
+#: points than this is not kept: the planner's tables are computed once, where they are kept).
+_ROWS_KEPT = 4096
 
 
 def segments_inside(region: BaseGeometry, a: FloatArray, b: FloatArray) -> BoolArray:
@@ -166,6 +170,9 @@ class VisibilityGraph:
     after: FloatArray
     distances: FloatArray
     predecessors: IntArray
+    _rows: dict[tuple[float, float], FloatArray] = field(default_factory=dict, repr=False)
+    """:meth:`sight_weights` rows already found, by the point's coordinates: the executive asks
+    about the robot's position many times a report (each row costs V sight tests)."""
 
     @classmethod
     def build(cls, free: BaseGeometry) -> VisibilityGraph:
@@ -192,6 +199,22 @@ class VisibilityGraph:
     def sight_weights(self, points: FloatArray) -> FloatArray:
         """(N, V): |p u| where point p sees vertex u and the path may bend there, else inf."""
         points = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+        if len(points) > _ROWS_KEPT:
+            return self._sight_weights(points)
+        keys = [(float(x), float(y)) for x, y in points]
+        missing = [i for i, key in enumerate(keys) if key not in self._rows]
+        if missing:
+            if len(self._rows) + len(missing) > _ROWS_KEPT:
+                self._rows.clear()  # a bounded memory: the rows of the last few reports
+            for i, row in zip(missing, self._sight_weights(points[missing]), strict=True):
+                row.flags.writeable = False
+                self._rows[keys[i]] = row
+        rows = [self._rows.get(key) for key in keys]
+        if any(row is None for row in rows):  # cleared by another thread meanwhile
+            return self._sight_weights(points)
+        return np.array(rows, dtype=np.float64).reshape(len(points), len(self.vertices))
+
+    def _sight_weights(self, points: FloatArray) -> FloatArray:
         n, v = len(points), len(self.vertices)
         weights = np.full((n, v), np.inf)
         if n == 0 or v == 0:
