@@ -99,11 +99,13 @@ def main(argv: list[str] | None = None) -> int:
         print(f"| {pt.p:g} | {pt.optimal_cost:.2f} | " + " | ".join(cells) + " |")
     print("\nsaved [s], paired by world (mean ± 95 % CI; * beyond the CI)\n")
     head = "| p | sequential − parallel | sequential − hiding | parallel − hiding | "
-    levers = [(s, what) for s, what in LEVERS if s not in ("hiding", "goodwin")]
-    head += " | ".join(f"parallel − {s} ({what})" for s, what in levers)
-    head += " | sliced − hiding (lever 2 on lever 1) |"
-    print(head)
-    print("|---|" + "---|" * (4 + len(levers)))
+    # the levers the sweep ran (a store of fewer strategies gives the columns it can)
+    levers = [(s, what) for s, what in LEVERS if s not in ("hiding", "goodwin") and s in names]
+    head += "".join(f"parallel − {s} ({what}) | " for s, what in levers)
+    stacked = "sliced" in names
+    head += "sliced − hiding (lever 2 on lever 1) |" if stacked else ""
+    print(head.rstrip(" "))
+    print("|---|" + "---|" * (3 + len(levers) + stacked))
     for pt in done.points:
         p, res = pt.p, done.results
         cells = [
@@ -111,15 +113,16 @@ def main(argv: list[str] | None = None) -> int:
             fmt(paired(res, p, "sequential", "hiding")),
             fmt(paired(res, p, "parallel", "hiding")),
             *(fmt(paired(res, p, "parallel", s)) for s, _ in levers),
-            fmt(paired(res, p, "sliced", "hiding")),
+            *([fmt(paired(res, p, "sliced", "hiding"))] if stacked else []),
         ]
         print(f"| {p:g} | " + " | ".join(cells) + " |")
-    print("\nGoodwin-style baseline: sequential − goodwin [s]\n")
-    print("| p | " + " | ".join(f"{pt.p:g}" for pt in done.points) + " |")
-    print("|---|" + "---|" * len(done.points))
-    print("| saved | " + " | ".join(
-        fmt(paired(done.results, pt.p, "sequential", "goodwin")) for pt in done.points
-    ) + " |")  # fmt: skip
+    if "goodwin" in names:
+        print("\nGoodwin-style baseline: sequential − goodwin [s]\n")
+        print("| p | " + " | ".join(f"{pt.p:g}" for pt in done.points) + " |")
+        print("|---|" + "---|" * len(done.points))
+        print("| saved | " + " | ".join(
+            fmt(paired(done.results, pt.p, "sequential", "goodwin")) for pt in done.points
+        ) + " |")  # fmt: skip
     # the targets
     missed = []
     for pt in done.points:

@@ -46,6 +46,13 @@ def view(r: CycleReport, x: Any = 0.0, world: Any = WORLD) -> CycleView:
     return assess(r, x, world)
 
 
+def just_past_p_star() -> CycleView:
+    """The robot 7.5 cm past p* (6.0 m, C_new 70.0 s) on its way to FP* (6.5 m, 70.1 s)."""
+    r = report(fss=(6.0, 6.5), c_new=(70.0, 70.05), p_star=6.0, fp_star_first=6.5,
+               c_fp_star=70.1, c_exp_next=2.0)  # fmt: skip
+    return assess(r, 6.075, WORLD, came_from=2.0)
+
+
 class TestChoiceWeights:
     def test_are_a_softmax_of_c_new_at_half_the_gap_to_c_fp_star(self) -> None:
         points, w = choice_weights(view(report()))
@@ -192,9 +199,7 @@ class TestTurningRound:
     ) -> None:
         # issue 19's office case: the robot drove 7.5 cm past 6.0 m towards FP*'s 6.5 m, and
         # p* is now 6.0 m behind it; backing up gains less than turning round costs
-        r = report(fss=(6.0, 6.5), c_new=(70.0, 70.05), p_star=6.0, fp_star_first=6.5,
-                   c_fp_star=70.1, c_exp_next=2.0)  # fmt: skip
-        seen = assess(r, 6.075, WORLD, came_from=2.0)
+        seen = just_past_p_star()
         assert ExpectedGain(reversal=0.0, refining=False)(seen) == pytest.approx(6.0)
         assert ExpectedGain(refining=False)(seen) is None
 
@@ -205,9 +210,7 @@ class TestTurningRound:
         # costs the next step's standing (1 m of driving in the next 2 s, of which the strict
         # target, 6.5 m, allows 0.425 m: 1.15 s), so FP* at 6.5 m is the likely choice and the
         # robot drives on
-        r = report(fss=(6.0, 6.5), c_new=(70.0, 70.05), p_star=6.0, fp_star_first=6.5,
-                   c_fp_star=70.1, c_exp_next=2.0)  # fmt: skip
-        seen = assess(r, 6.075, WORLD, came_from=2.0)
+        seen = just_past_p_star()
         assert seen.penalty == pytest.approx(1.15)
         assert ExpectedGain()(seen) == pytest.approx(6.5)
         assert ExpectedGain(reversal=0.0)(seen) == pytest.approx(6.5)
