@@ -33,11 +33,7 @@ corner and 0.15-1.18 s in the default corridor world (N = 500 worlds a p, paired
 is never slower; it wins 24 of the 25 cells of the office regime map (p x tau), without
 dithering at the shipped speed (at most 0.12 heading reversals a mission). Without
 :func:`hiding_commitment`'s rule for short motions it would lose 1.1 s a mission at p 0.55
-in the corridor. Weighing each refined plan with the standing it costs to reach
-(``ExpectedGain``'s ``refining``, added later) took another 0.45-3.1 s off on office at 8 of
-the 9 p where looking pays (0.15 s slower at p 0.9) and up to 0.65 s in the corridor worlds
-(benchmarks/RESULTS.md, "Expected gain prices the refinement"). ``parallel`` and ``oracle``
-keep the paper's strict criterion: they
+in the corridor. ``parallel`` and ``oracle`` keep the paper's strict criterion: they
 are the paper's method and its bound. ``consistency: strict`` (or ``--consistency strict``)
 gives ``hiding`` the strict one again.
 """

@@ -25,9 +25,8 @@ the same, without one). The planner's own prediction sets s: every member's C_ne
 between min C_new and C_FP*, the gap the planner still predicts it may close, and s is
 ``spread`` times that gap (0.5: a member at the FSS's edge is e^2, about 7 times, less likely
 than p*). Chosen before any run, not tuned. A report without C_new (a planner that does not
-give them) weighs p* alone. :class:`ExpectedGain` adds the view's penalty to every FSS
-member's C_new (its ``refining``): a refined plan is reached only through the standing that
-refining costs, while FP* is there now.
+give them) weighs p* alone. :class:`ExpectedGain` can add the view's penalty to every FSS
+member's C_new (its ``refining``, off: measured, not adopted).
 """
 
 from __future__ import annotations
@@ -228,15 +227,15 @@ class ExpectedGain(TargetCriterion):
     :attr:`MissionResult.heading_reversals <pacexec.MissionResult.heading_reversals>`), which
     no real robot should do. 0 turns it off.
 
-    **A refined plan is weighed with what it costs to reach** (``refining``, on by default).
-    The planner reaches an FSS member's C_new only by refining on, while FP* is there now; the
-    commitment criterion refines only while min C_new + the view's penalty (the standing the
-    next step costs the robot, with the strict criterion's motion) stays below C_FP*. So each
-    FSS member is weighed at C_new + penalty, FP* at C_FP*. Without it a member just passed
-    whose C_new the planner predicts a little below C_FP* took most of the weight, and the
-    robot stood through the rest of a sliced cycle 0 that then committed to FP* anyway
-    (office forced to look: 1.3-2.8 s of standing a mission in ``slice-search``). Measured
-    against ``refining=False`` in benchmarks/RESULTS.md, "Expected gain prices the refinement".
+    **A refined plan weighed with what it costs to reach** (``refining``, off by default). The
+    planner reaches an FSS member's C_new only by refining on, while FP* is there now; the
+    commitment criterion refines only while min C_new + the view's penalty stays below C_FP*.
+    With ``refining`` each FSS member is weighed at C_new + penalty. Measured at N = 500
+    (benchmarks/RESULTS.md, "Expected gain priced the refinement: measured, not adopted") it is
+    faster in the corridor worlds and on the office map, but round the corner forced to look
+    it is 4.2 s slower at p 0.1 and turns the robot round 3.0 times a mission at p 0.3: it
+    heads for a far FP*, so the commitment keeps reading the robot as advancing, and it stops
+    short when it passes p*. So it stays off until that interplay is fixed.
 
     **Short hops** (``hop``, off by default): a motion shorter than ``hop`` x v_max x the
     report's ``cycle_time`` (what the robot drives before the next report if the next step
@@ -255,7 +254,7 @@ class ExpectedGain(TargetCriterion):
         directions: int = 6,
         reversal: float = 1.0,
         hop: float = 0.0,
-        refining: bool = True,
+        refining: bool = False,
     ) -> None:
         super().__init__()
         if not reversal >= 0.0:

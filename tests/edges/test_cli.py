@@ -83,7 +83,7 @@ class TestRun:
             "versus",
         ]
         assert lines[-1].startswith("  versus     sequential takes ")
-        assert lines[-1].endswith(" s on the same world: hiding saved 0.05 s")
+        assert lines[-1].endswith(" s on the same world: hiding saved 0.04 s")
 
     def test_json_gives_the_whole_summary(self, capsys: pytest.CaptureFixture[str]) -> None:
         status, out, _ = cli(capsys, DEFAULT, "--json", "--strategy", "sequential")
@@ -119,8 +119,8 @@ class TestRun:
         assert out.splitlines()[0].endswith(
             "strategy hiding, consistency strict, virtual clock, seed 0"
         )
-        assert "mission    25.15 s" in out  # hiding's own, expected gain, takes 23.95 s
-        assert "mission    23.95 s" in own
+        assert "mission    25.15 s" in out  # hiding's own, expected gain, takes 24.35 s
+        assert "mission    24.35 s" in own
         assert "consistency expected-gain," in own.splitlines()[0]
         assert json.loads(json_out)["consistency"] == "strict"
         assert "consistency" not in sequential.splitlines()[0]  # it stands by design

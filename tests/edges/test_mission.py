@@ -43,7 +43,7 @@ class TestConsistencyByName:
             "strict",
             "expected-gain",
         )
-        assert own.mission_time == 23.95  # it matters in this world: 1.2 s sooner
+        assert own.mission_time == 24.35  # it matters in this world: 0.8 s sooner
 
     def test_the_strategy_shows_the_criterion(self) -> None:
         scenario = load_scenario(self.DEFAULT).with_overrides(consistency="stand")

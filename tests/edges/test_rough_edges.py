@@ -233,7 +233,7 @@ class TestASampledWidthBelowZero:
         assert (status, err) == (0, "")
         assert "true gate width -0.029 m (sampled from the prior; impassable" in out
         assert "a width <= 0 drawn from the prior is a closed gate" in out
-        assert "  versus     sequential takes 98.40 s on the same world: hiding saved 8.00 s" in out
+        assert "  versus     sequential takes 98.40 s on the same world: hiding saved 7.45 s" in out
 
     def test_the_versus_baseline_is_the_sequential_mission_of_the_same_seed(
         self, capsys: pytest.CaptureFixture[str]

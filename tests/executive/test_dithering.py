@@ -88,8 +88,8 @@ class TestInAMission:
     ) -> None:
         # issue 19's case: at p 0.9 on office_look it drove 7.5 cm past (6.0, 4.5), backed up
         # when p* became that point, then drove on to look from (6.5, 4.5): two reversals.
-        # With the refinement priced (the default) the point just passed no longer holds the
-        # robot, and the case does not arise, whatever turning costs.
+        # With the refinement priced (refining, off by default) the point just passed no
+        # longer holds the robot, and the case does not arise, whatever turning costs.
         scenario = load_scenario(ROOT / "benchmarks/scenarios/office_look.yaml")
         scenario = scenario.with_p_passable(0.9)
         hiding = STRATEGIES["hiding"]

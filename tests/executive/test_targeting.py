@@ -212,8 +212,9 @@ class TestTurningRound:
         # robot drives on
         seen = just_past_p_star()
         assert seen.penalty == pytest.approx(1.15)
-        assert ExpectedGain()(seen) == pytest.approx(6.5)
-        assert ExpectedGain(reversal=0.0)(seen) == pytest.approx(6.5)
+        assert ExpectedGain(refining=True)(seen) == pytest.approx(6.5)
+        assert ExpectedGain(reversal=0.0, refining=True)(seen) == pytest.approx(6.5)
+        assert ExpectedGain()(seen) is None  # off by default: it stands, as above
 
     def test_a_negative_reversal_cost_is_refused(self) -> None:
         with pytest.raises(ValueError, match="reversal"):

@@ -298,8 +298,8 @@ def test_the_deadlines_hold_even_at_a_tenth_of_a_second() -> None:
     # The robot's estimates err late, so arrived() and stop() answer before their deadlines
     # (estimate + call_timeout, and the rest of the move's estimate + call_timeout) however
     # short the timeout: the mission runs as with the default 5 s, with either criterion.
-    def run_with(call_timeout: float, consistency: ConsistencyName | None, p: float) -> Any:
-        tight = office(p).with_overrides(executive={"call_timeout": call_timeout})
+    def run_with(call_timeout: float, consistency: ConsistencyName | None) -> Any:
+        tight = office(0.8).with_overrides(executive={"call_timeout": call_timeout})
         stops: list[Any] = []
 
         class Sink:
@@ -317,16 +317,13 @@ def test_the_deadlines_hold_even_at_a_tenth_of_a_second() -> None:
         )
         return run(m.run()), stops
 
-    # strict never stops this robot mid-move; hiding's own criterion does, once, at p 0.9
-    cases: list[tuple[ConsistencyName | None, float, int]] = [("strict", 0.8, 0), (None, 0.9, 1)]
-    for consistency, p, mid_move_stops in cases:
-        (default, _), (tight, stops) = (
-            run_with(5.0, consistency, p),
-            run_with(0.1, consistency, p),
-        )
+    for consistency in ("strict", None):
+        (default, _), (tight, stops) = run_with(5.0, consistency), run_with(0.1, consistency)
         assert tight.outcome == "normal"
         assert tight.mission_time == default.mission_time
-        assert len(stops) == mid_move_stops
+        # strict never stops this robot mid-move; hiding's own criterion does, once, while it
+        # brakes along its old path after a redirect it could not drive into at speed
+        assert len(stops) == (0 if consistency == "strict" else 1)
 
 
 def test_a_scenario_names_irsims_robot_and_the_cli_can_override_it(
