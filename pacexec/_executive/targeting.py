@@ -230,10 +230,11 @@ class ExpectedGain(TargetCriterion):
     **A refined plan weighed with what it costs to reach** (``refining``, off by default). The
     planner reaches an FSS member's C_new only by refining on, while FP* is there now; the
     commitment criterion refines only while min C_new + the view's penalty stays below C_FP*.
-    With ``refining`` each FSS member is weighed at C_new + penalty. Measured at N = 500
+    With ``refining`` each FSS member is weighed at C_new + penalty. Measured
     (benchmarks/RESULTS.md, "Expected gain priced the refinement: measured, not adopted") it is
-    faster in the corridor worlds and on the office map, but round the corner forced to look
-    it is 4.2 s slower at p 0.1 and turns the robot round 3.0 times a mission at p 0.3: it
+    faster in the corridor worlds and on the office map (N = 500), but round the corner forced
+    to look (N = 100) it is 4.2 s slower at p 0.1 and turns the robot round 3.0 times a mission
+    at p 0.3: it
     heads for a far FP*, so the commitment keeps reading the robot as advancing, and it stops
     short when it passes p*. So it stays off until that interplay is fixed.
 
