@@ -116,11 +116,16 @@ def retarget(view: CycleView[Any], consistency: object) -> CycleView[Any]:
 
 
 def choice_weights(
-    view: CycleView[Any], *, spread: float = 0.5, unscored: bool = False, refining: float = 0.0
+    view: CycleView[Any],
+    *,
+    spread: float = 0.5,
+    unscored: bool = False,
+    refinement_cost: float = 0.0,
 ) -> tuple[list[Any], FloatArray]:
     """The members the planner may choose and how likely each is (the module docstring);
-    with ``unscored`` the FSS members not scored yet too, with weight 0. ``refining`` [s] is
-    added to every FSS member's C_new: what reaching that refined plan costs beyond FP*'s."""
+    with ``unscored`` the FSS members not scored yet too, with weight 0. ``refinement_cost``
+    [s] is added to every FSS member's C_new: what reaching that refined plan costs beyond
+    FP*'s."""
     report, world = view.report, view.world
     points: list[Any] = []
     costs: list[float] = []
@@ -128,10 +133,10 @@ def choice_weights(
         for point, cost in zip(report.fss, report.c_new, strict=True):
             if unscored or math.isfinite(cost):
                 points.append(point)
-                costs.append(cost + refining)
+                costs.append(cost + refinement_cost)
     elif report.p_star is not None:
         points.append(report.p_star)
-        costs.append(report.min_c_new + refining)
+        costs.append(report.min_c_new + refinement_cost)
     first = world.destination("detour") if report.fp_star_hallway else report.fp_star_first
     if math.isfinite(report.c_fp_star):
         points.append(first)
@@ -234,9 +239,8 @@ class ExpectedGain(TargetCriterion):
     (benchmarks/RESULTS.md, "Expected gain priced the refinement: measured, not adopted") it is
     faster in the corridor worlds and on the office map (N = 500), but round the corner forced
     to look (N = 100) it is 4.2 s slower at p 0.1 and turns the robot round 3.0 times a mission
-    at p 0.3: it
-    heads for a far FP*, so the commitment keeps reading the robot as advancing, and it stops
-    short when it passes p*. So it stays off until that interplay is fixed.
+    at p 0.3: it heads for a far FP*, so the commitment keeps reading the robot as advancing,
+    and it stops short when it passes p*. So it stays off until that interplay is fixed.
 
     **Short hops** (``hop``, off by default): a motion shorter than ``hop`` x v_max x the
     report's ``cycle_time`` (what the robot drives before the next report if the next step
@@ -270,7 +274,7 @@ class ExpectedGain(TargetCriterion):
 
     def target(self, view: CycleView[Any]) -> Any | None:
         extra = view.penalty if self.refining else 0.0
-        points, w = choice_weights(view, spread=self.spread, refining=extra)
+        points, w = choice_weights(view, spread=self.spread, refinement_cost=extra)
         if not points:
             return None
         world, r = view.world, view.position

@@ -182,6 +182,11 @@ class PathFollower:
         return self._length
 
     @property
+    def first_heading(self) -> float | None:
+        """The heading [rad] of the path's first segment (None: the path is a point)."""
+        return float(self._heading[0]) if len(self._heading) else None
+
+    @property
     def first_stand(self) -> float:
         """The metres along the path to the first place the robot must stand (a sharp vertex,
         else the end)."""

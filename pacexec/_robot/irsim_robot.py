@@ -140,24 +140,22 @@ class IRSimRobot:
         _, _, theta = self.body.pose
         v, _ = self.body.velocity
         self._then = None
-        polyline = world.path(self._here, end)
-        braking = self._braking_path(polyline, theta, v)
+        onward = PathFollower(world.path(self._here, end), self._cruise, self.limits)
+        braking = self._braking_path(onward, theta, v)
         if braking is not None:
             # it cannot drive into the new path at speed: brake to rest along the old path,
             # then take a new shortest path from there
             slowing = min(abs(v), self._cruise)
             follower = PathFollower(braking, slowing, self.limits)
-            rest = _pair(braking[-1])
-            onward = world.path(rest, end)
+            from_rest = world.path(_pair(braking[-1]), end)
             travel = predict_duration(braking, theta, v, slowing, self.limits)
-            travel += predict_duration(onward, _heading_at_end(braking, theta), 0.0,
+            travel += predict_duration(from_rest, _heading_at_end(braking, theta), 0.0,
                                        self._cruise, self.limits)  # fmt: skip
             self._follower, self._then = follower, end
             self._start_driving()
             return now + travel
-        follower = PathFollower(polyline, self._cruise, self.limits)
-        self._follower = follower
-        eta = now + predict_duration(polyline, theta, v, self._cruise, self.limits)
+        follower = self._follower = onward
+        eta = now + predict_duration(onward.polyline, theta, v, self._cruise, self.limits)
         if follower.length == 0.0 and self.body.velocity == (0.0, 0.0):
             self._finish()
             return now
@@ -256,23 +254,19 @@ class IRSimRobot:
     def _following(self) -> PathFollower | None:
         return self._follower
 
-    def _braking_path(self, polyline: FloatArray, theta: float, v: float) -> FloatArray | None:
+    def _braking_path(self, onward: PathFollower, theta: float, v: float) -> FloatArray | None:
         """The stretch of the path under way on which the robot brakes to rest before it takes
-        a new path that it cannot drive into at speed: one that starts more sharply than
-        ``turn_in_place`` from its heading, or so sharply that turning onto it at speed would
-        swing the robot out by more than half its clearance, or whose first standing point (a
-        sharp vertex, its end) lies within the braking distance. None when the robot stands
-        or can drive on (the module's move_to)."""
+        the new path ``onward`` when it cannot drive into it at speed: one that starts more
+        sharply than ``turn_in_place`` from its heading, or so sharply that turning onto it at
+        speed would swing the robot out by more than half its clearance, or whose first
+        standing point (a sharp vertex, its end) lies within the braking distance. None when
+        the robot stands or can drive on (the module's move_to)."""
         follower = self._follower
         if follower is None or follower.braked or abs(v) <= 1e-9:
             return None
-        braking = v * v / (2.0 * self.limits.a_max * self.limits.brake)
-        steps = np.diff(polyline, axis=0)
-        moving = np.flatnonzero(np.hypot(steps[:, 0], steps[:, 1]) > 1e-9)
-        if len(moving) > 0:
-            step = steps[moving[0]]
-            turn = abs(math.remainder(math.atan2(step[1], step[0]) - theta, 2.0 * math.pi))
-            onward = PathFollower(polyline, self._cruise, self.limits)
+        heading = onward.first_heading
+        if heading is not None:
+            turn = abs(math.remainder(heading - theta, 2.0 * math.pi))
             # turning onto it at omega_max, the robot swings out by r (1 - cos turn), r = v /
             # omega_max: half the clearance at most (pure pursuit lags a little beyond that)
             swing = abs(v) / self.limits.omega_max * (1.0 - math.cos(turn))
@@ -280,7 +274,7 @@ class IRSimRobot:
             # the simulator's own limit, not the follower's margin: within it the robot stops
             if gentle and onward.first_stand >= v * v / (2.0 * self.limits.a_max):
                 return None
-        return follower.ahead(braking)
+        return follower.ahead(v * v / (2.0 * self.limits.a_max * self.limits.brake))
 
     def _account(self, phase: str, progress: float, dt: float) -> None:
         self.moving_time += dt

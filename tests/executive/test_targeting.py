@@ -67,9 +67,9 @@ class TestChoiceWeights:
         assert points == [2.0, 10.0, 10.0]
         assert w[0] == 0.0
 
-    def test_with_refining_every_fss_member_costs_its_standing_too(self) -> None:
+    def test_with_a_refinement_cost_every_fss_member_costs_its_standing_too(self) -> None:
         seen = view(report())
-        points, w = choice_weights(seen, refining=0.5)
+        points, w = choice_weights(seen, refinement_cost=0.5)
         assert points == [2.0, 10.0, 10.0]
         # C 71.5, 70.5 and FP*'s 72.0: the gap to C_FP* is 1.5 s, the scale 0.75 s
         expected = np.exp(-np.array([1.0, 0.0, 1.5]) / 0.75)
